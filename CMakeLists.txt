@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.16)
+project(rollerdem VERSION 0.1.0 LANGUAGES C CXX)
+# C is enabled because Debian's FindHDF5 needs it.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ROLLERDEM_KERNELS_ONLY "Build only the kernels library (device compile check: no scene parser, I/O or tests)" OFF)
+option(ROLLERDEM_TESTS "Build the tests" ON)
+
+find_package(Kokkos REQUIRED)
+if(Kokkos_VERSION VERSION_LESS 3.4)
+  message(FATAL_ERROR "rollerdem needs Kokkos >= 3.4 (found ${Kokkos_VERSION} at ${Kokkos_DIR})")
+endif()
+set(_rd_has_parallel OFF)
+foreach(_dev OPENMP CUDA HIP)
+  kokkos_check(DEVICES ${_dev} RETURN_VALUE _has)
+  if(_has)
+    set(_rd_has_parallel ON)
+    list(APPEND ROLLERDEM_BACKENDS ${_dev})
+  endif()
+endforeach()
+kokkos_check(DEVICES SERIAL RETURN_VALUE _has_serial)
+if(_has_serial)
+  list(APPEND ROLLERDEM_BACKENDS SERIAL)
+endif()
+if(NOT _rd_has_parallel)
+  message(FATAL_ERROR "The Kokkos at ${Kokkos_DIR} has no OpenMP, CUDA or HIP backend (Debian's Serial-only binary is not "
+                      "suitable): run scripts/setup.sh, which builds one, or pass -DKokkos_ROOT=<a Kokkos with OpenMP/CUDA/HIP>.")
+endif()
+
+include(cmake/RollerdemWarnings.cmake)
+include(cmake/RollerdemKernelMenu.cmake)
+
+# ---- kernels: everything that runs on a device, one object per (menu entry x dimension) -----------------
+rollerdem_generate_menu(ROLLERDEM_GENERATED_SOURCES)
+add_library(rollerdem_kernels STATIC ${ROLLERDEM_GENERATED_SOURCES} backends/factory.cpp kernels/engine.cpp)
+target_include_directories(rollerdem_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(rollerdem_kernels PUBLIC Kokkos::kokkos)
+rollerdem_warnings(rollerdem_kernels)
+add_library(rollerdem::kernels ALIAS rollerdem_kernels)
+
+string(REPLACE ";" " " _rd_backends "${ROLLERDEM_BACKENDS}")
+message(STATUS "rollerdem ${PROJECT_VERSION}: Kokkos ${Kokkos_VERSION} (${Kokkos_DIR}), backends: ${_rd_backends}")
+
+if(ROLLERDEM_KERNELS_ONLY)
+  return()
+endif()
+
+# ---- host side: scene model, orchestration, I/O -------------------------------------------------------
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+find_package(Git QUIET)
+set(ROLLERDEM_GIT_REVISION "unknown")
+if(GIT_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE ROLLERDEM_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+configure_file(core/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/rollerdem_version.hpp @ONLY)
+
+file(GLOB ROLLERDEM_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp core/io/*.cpp)
+add_library(rollerdem_core STATIC ${ROLLERDEM_CORE_SOURCES})
+target_include_directories(rollerdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(rollerdem_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(rollerdem_core PUBLIC rollerdem_kernels ${HDF5_C_LIBRARIES} toml11::toml11 fmt::fmt)
+rollerdem_warnings(rollerdem_core)
+
+add_subdirectory(apps)
+if(ROLLERDEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,554 @@
+// rollerdem — host-side HDF5 output, HDF5 C API. See h5_writer.hpp / README.md.
+#include "core/io/h5_writer.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+// H5Pset_file_locking exists in 1.10.7+ and 1.12.1+ (not in 1.12.0).
+#if (H5_VERS_MAJOR == 1 && H5_VERS_MINOR == 10 && H5_VERS_RELEASE >= 7) || \
+    (H5_VERS_MAJOR == 1 && H5_VERS_MINOR == 12 && H5_VERS_RELEASE >= 1) || \
+    (H5_VERS_MAJOR == 1 && H5_VERS_MINOR >= 13) || (H5_VERS_MAJOR > 1)
+#define RD_IO_HAVE_FILE_LOCKING_PROP 1
+#else
+#define RD_IO_HAVE_FILE_LOCKING_PROP 0
+#endif
+
+namespace rd::io {
+namespace {
+
+constexpr hsize_t kSeriesChunkRows = 1024;
+constexpr long long kFormatVersion = 1;
+
+// ---------------------------------------------------------------- helpers --
+
+// Owns one HDF5 identifier; closes it with the matching H5?close.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer c) : id_(id), close_(c) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  void reset() noexcept {
+    if (id_ >= 0 && close_ != nullptr) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  /// Closes and reports the result (for the file handle).
+  herr_t close_checked() noexcept {
+    herr_t r = 0;
+    if (id_ >= 0 && close_ != nullptr) r = close_(id_);
+    id_ = H5I_INVALID_HID;
+    return r;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+// Turns off HDF5's automatic error printing for the lifetime of the object and
+// restores the previous handler afterwards.
+class ErrorSilencer {
+ public:
+  ErrorSilencer() {
+    saved_ok_ = H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0;
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~ErrorSilencer() {
+    if (saved_ok_) H5Eset_auto2(H5E_DEFAULT, func_, data_);
+  }
+  ErrorSilencer(const ErrorSilencer&) = delete;
+  ErrorSilencer& operator=(const ErrorSilencer&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+  bool saved_ok_ = false;
+};
+
+// Most specific description on the current HDF5 error stack (empty if none).
+std::string hdf5_error_detail() {
+  struct Acc {
+    std::string innermost, api;
+  } acc;
+  auto cb = [](unsigned, const H5E_error2_t* e, void* p) -> herr_t {
+    auto* a = static_cast<Acc*>(p);
+    if (a->innermost.empty() && e->desc != nullptr && e->desc[0] != '\0') a->innermost = e->desc;
+    if (e->func_name != nullptr) a->api = e->func_name;  // last one = outermost (API call)
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, cb, &acc);
+  H5Eclear2(H5E_DEFAULT);
+  if (acc.innermost.empty() && acc.api.empty()) return {};
+  std::string s = " (HDF5";
+  if (!acc.api.empty()) s += " " + acc.api;
+  if (!acc.innermost.empty()) s += ": " + acc.innermost;
+  return s + ")";
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& what, bool hdf5 = true) {
+  std::string msg = "rd::io::H5Writer: " + what + " [file '" + file + "']";
+  if (hdf5) msg += hdf5_error_detail();
+  throw std::runtime_error(msg);
+}
+
+Handle own(hid_t id, Handle::Closer c, const std::string& file, const std::string& what) {
+  if (id < 0) fail(file, what);
+  return Handle(id, c);
+}
+
+void check(herr_t r, const std::string& file, const std::string& what) {
+  if (r < 0) fail(file, what);
+}
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || s[0] == '.') return false;
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.' || c == '+';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// Variable-length UTF-8 string type (h5py reads attributes of this type as str).
+Handle vlen_string_type(const std::string& file) {
+  Handle t = own(H5Tcopy(H5T_C_S1), H5Tclose, file, "cannot create string type");
+  check(H5Tset_size(t.get(), H5T_VARIABLE), file, "cannot create string type");
+  check(H5Tset_cset(t.get(), H5T_CSET_UTF8), file, "cannot create string type");
+  return t;
+}
+
+// Group creation property list that tracks link creation order, so readers
+// (h5py, write_xdmf) can list members in the order they were written.
+Handle ordered_gcpl(const std::string& file) {
+  Handle p = own(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, file, "cannot create group property list");
+  check(H5Pset_link_creation_order(p.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), file,
+        "cannot set link creation order");
+  return p;
+}
+
+Handle create_group(hid_t parent, const std::string& name, const std::string& file,
+                    const std::string& full) {
+  Handle gcpl = ordered_gcpl(file);
+  return own(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose, file,
+             "cannot create group '" + full + "'");
+}
+
+// Removes attribute `key` of `obj` if present.
+void delete_attr_if_exists(hid_t obj, const std::string& key, const std::string& file,
+                           const std::string& where) {
+  const htri_t ex = H5Aexists(obj, key.c_str());
+  if (ex < 0) fail(file, "cannot query attribute '" + key + "' of '" + where + "'");
+  if (ex > 0) check(H5Adelete(obj, key.c_str()), file, "cannot replace attribute '" + key + "' of '" + where + "'");
+}
+
+// Scalar numeric attribute; overwritten in place when an attribute of the same
+// type already exists (keeps the object header from churning), else replaced.
+void write_attr_scalar(hid_t obj, const std::string& key, hid_t file_type, hid_t mem_type, const void* v,
+                       const std::string& file, const std::string& where) {
+  const std::string what = "cannot write attribute '" + key + "' of '" + where + "'";
+  const htri_t ex = H5Aexists(obj, key.c_str());
+  if (ex < 0) fail(file, what);
+  if (ex > 0) {
+    Handle a = own(H5Aopen(obj, key.c_str(), H5P_DEFAULT), H5Aclose, file, what);
+    Handle t = own(H5Aget_type(a.get()), H5Tclose, file, what);
+    Handle s = own(H5Aget_space(a.get()), H5Sclose, file, what);
+    const htri_t same = H5Tequal(t.get(), file_type);
+    if (same > 0 && H5Sget_simple_extent_type(s.get()) == H5S_SCALAR) {
+      check(H5Awrite(a.get(), mem_type, v), file, what);
+      return;
+    }
+    a.reset();
+    check(H5Adelete(obj, key.c_str()), file, what);
+  }
+  Handle s = own(H5Screate(H5S_SCALAR), H5Sclose, file, what);
+  Handle a = own(H5Acreate2(obj, key.c_str(), file_type, s.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, file, what);
+  check(H5Awrite(a.get(), mem_type, v), file, what);
+}
+
+void write_attr(hid_t obj, const std::string& key, double v, const std::string& file, const std::string& where) {
+  write_attr_scalar(obj, key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, file, where);
+}
+void write_attr(hid_t obj, const std::string& key, long long v, const std::string& file, const std::string& where) {
+  write_attr_scalar(obj, key, H5T_STD_I64LE, H5T_NATIVE_LLONG, &v, file, where);
+}
+void write_attr(hid_t obj, const std::string& key, int v, const std::string& file, const std::string& where) {
+  write_attr_scalar(obj, key, H5T_STD_I32LE, H5T_NATIVE_INT, &v, file, where);
+}
+void write_attr(hid_t obj, const std::string& key, unsigned long long v, const std::string& file,
+                const std::string& where) {
+  write_attr_scalar(obj, key, H5T_STD_U64LE, H5T_NATIVE_ULLONG, &v, file, where);
+}
+void write_attr(hid_t obj, const std::string& key, const std::string& v, const std::string& file,
+                const std::string& where) {
+  const std::string what = "cannot write attribute '" + key + "' of '" + where + "'";
+  delete_attr_if_exists(obj, key, file, where);
+  Handle t = vlen_string_type(file);
+  Handle s = own(H5Screate(H5S_SCALAR), H5Sclose, file, what);
+  Handle a = own(H5Acreate2(obj, key.c_str(), t.get(), s.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, file, what);
+  const char* p = v.c_str();
+  check(H5Awrite(a.get(), t.get(), &p), file, what);
+}
+// 1-D array of strings.
+void write_attr(hid_t obj, const std::string& key, const std::vector<std::string>& v, const std::string& file,
+                const std::string& where) {
+  const std::string what = "cannot write attribute '" + key + "' of '" + where + "'";
+  delete_attr_if_exists(obj, key, file, where);
+  Handle t = vlen_string_type(file);
+  const hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
+  Handle s = own(H5Screate_simple(1, dims, nullptr), H5Sclose, file, what);
+  Handle a = own(H5Acreate2(obj, key.c_str(), t.get(), s.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, file, what);
+  std::vector<const char*> ptrs;
+  ptrs.reserve(v.size());
+  for (const auto& x : v) ptrs.push_back(x.c_str());
+  if (!ptrs.empty()) check(H5Awrite(a.get(), t.get(), ptrs.data()), file, what);
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  if (gmtime_r(&t, &tm) == nullptr) return {};
+  char buf[32];
+  if (std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm) == 0) return {};
+  return buf;
+}
+
+std::string hdf5_version_string() {
+  unsigned maj = 0, min = 0, rel = 0;
+  if (H5get_libversion(&maj, &min, &rel) < 0) return {};
+  return std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------- Impl --
+
+struct H5Writer::Impl {
+  struct Series {
+    std::vector<Handle> dsets;                  // one per column
+    std::vector<std::string> cols;              // column names, declaration order
+    std::vector<std::vector<double>> pending;   // per column, rows not yet in HDF5
+    hsize_t rows_in_file = 0;
+  };
+
+  std::string path;
+  int dimension = 2;
+  Handle file;
+  Handle g_series;
+  Handle g_snapshots;
+  std::map<std::string, Series> series;
+  long long snap_count = 0;
+
+  [[noreturn]] void fail_(const std::string& what, bool hdf5 = true) const { fail(path, what, hdf5); }
+  void require_open(const char* op) const {
+    if (!file.valid()) fail(path, std::string(op) + ": writer is closed", false);
+  }
+
+  void write_pending(const std::string& name, Series& s) {
+    const std::size_t nrows = s.pending.empty() ? 0 : s.pending[0].size();
+    if (nrows == 0) return;
+    const hsize_t start = s.rows_in_file;
+    const hsize_t count = static_cast<hsize_t>(nrows);
+    const hsize_t new_size = start + count;
+    for (std::size_t c = 0; c < s.dsets.size(); ++c) {
+      const std::string where = "/series/" + name + "/" + s.cols[c];
+      const std::string what = "cannot append to dataset '" + where + "'";
+      const hid_t d = s.dsets[c].get();
+      check(H5Dset_extent(d, &new_size), path, what);
+      Handle fs = own(H5Dget_space(d), H5Sclose, path, what);
+      check(H5Sselect_hyperslab(fs.get(), H5S_SELECT_SET, &start, nullptr, &count, nullptr), path, what);
+      Handle ms = own(H5Screate_simple(1, &count, nullptr), H5Sclose, path, what);
+      check(H5Dwrite(d, H5T_NATIVE_DOUBLE, ms.get(), fs.get(), H5P_DEFAULT, s.pending[c].data()), path, what);
+    }
+    s.rows_in_file = new_size;
+    for (auto& p : s.pending) p.clear();
+  }
+
+  void write_all_pending() {
+    for (auto& [name, s] : series) write_pending(name, s);
+  }
+};
+
+// ------------------------------------------------------------ H5Writer API --
+
+H5Writer::H5Writer(const std::string& path, const RunMeta& meta) : impl_(std::make_unique<Impl>()), path_(path) {
+  ErrorSilencer quiet;
+  Impl& m = *impl_;
+  m.path = path;
+  if (meta.dimension != 2 && meta.dimension != 3)
+    fail(path, "RunMeta::dimension must be 2 or 3, got " + std::to_string(meta.dimension), false);
+  m.dimension = meta.dimension;
+
+  Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, path, "cannot create file access property list");
+#if RD_IO_HAVE_FILE_LOCKING_PROP
+  // Keep HDF5's file locking, but do not fail on file systems without lock support.
+  check(H5Pset_file_locking(fapl.get(), 1, 1), path, "cannot set file locking property");
+#endif
+  m.file = own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, path,
+               "cannot create file");
+
+  const hid_t root = m.file.get();
+  write_attr(root, "format", std::string("rollerdem-h5"), path, "/");
+  write_attr(root, "format_version", kFormatVersion, path, "/");
+
+  Handle g_meta = create_group(root, "meta", path, "/meta");
+  write_attr(g_meta.get(), "program_version", meta.program_version, path, "/meta");
+  write_attr(g_meta.get(), "git_revision", meta.git_revision, path, "/meta");
+  write_attr(g_meta.get(), "backend", meta.backend, path, "/meta");
+  write_attr(g_meta.get(), "scene_path", meta.scene_path, path, "/meta");
+  write_attr(g_meta.get(), "seed", meta.seed, path, "/meta");
+  write_attr(g_meta.get(), "dimension", meta.dimension, path, "/meta");
+  write_attr(g_meta.get(), "created_utc", utc_now_iso8601(), path, "/meta");
+  write_attr(g_meta.get(), "hdf5_version", hdf5_version_string(), path, "/meta");
+  {
+    const std::string what = "cannot write dataset '/meta/scene_text'";
+    Handle t = vlen_string_type(path);
+    Handle s = own(H5Screate(H5S_SCALAR), H5Sclose, path, what);
+    Handle d = own(H5Dcreate2(g_meta.get(), "scene_text", t.get(), s.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose, path, what);
+    const char* p = meta.scene_text.c_str();
+    check(H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p), path, what);
+    write_attr(d.get(), "units", std::string(), path, "/meta/scene_text");
+  }
+
+  m.g_series = create_group(root, "series", path, "/series");
+  m.g_snapshots = create_group(root, "snapshots", path, "/snapshots");
+  write_attr(m.g_snapshots.get(), "count", 0LL, path, "/snapshots");
+
+  // A process killed before its first flush() still leaves a valid (empty) file.
+  check(H5Fflush(root, H5F_SCOPE_GLOBAL), path, "cannot flush file");
+}
+
+H5Writer::~H5Writer() {
+  if (!impl_) return;
+  try {
+    close();
+  } catch (...) {
+    // Destructor never throws; release what is left.
+    ErrorSilencer quiet;
+    impl_->series.clear();
+    impl_->g_series.reset();
+    impl_->g_snapshots.reset();
+    impl_->file.reset();
+  }
+}
+
+H5Writer::H5Writer(H5Writer&&) noexcept = default;
+
+H5Writer& H5Writer::operator=(H5Writer&& o) noexcept {
+  if (this != &o) {
+    if (impl_) {
+      try {
+        close();
+      } catch (...) {
+      }
+    }
+    impl_ = std::move(o.impl_);
+    path_ = std::move(o.path_);
+  }
+  return *this;
+}
+
+const std::string& H5Writer::path() const { return path_; }
+
+long long H5Writer::snapshot_count() const { return impl_ ? impl_->snap_count : 0; }
+
+void H5Writer::declare_series(const std::string& name, const std::vector<Column>& cols) {
+  if (!impl_) fail(path_, "declare_series on a moved-from writer", false);
+  ErrorSilencer quiet;
+  Impl& m = *impl_;
+  m.require_open("declare_series");
+  const std::string gpath = "/series/" + name;
+  if (!valid_name(name)) m.fail_("invalid series name '" + name + "' (allowed: [A-Za-z0-9_.+-])", false);
+  if (m.series.count(name) != 0) m.fail_("series '" + gpath + "' already declared", false);
+  if (cols.empty()) m.fail_("series '" + gpath + "' declared without columns", false);
+  std::set<std::string> seen;
+  for (const auto& c : cols) {
+    if (!valid_name(c.name)) m.fail_("invalid column name '" + c.name + "' in series '" + gpath + "'", false);
+    if (!seen.insert(c.name).second) m.fail_("duplicate column '" + c.name + "' in series '" + gpath + "'", false);
+  }
+
+  Impl::Series s;
+  Handle g = create_group(m.g_series.get(), name, m.path, gpath);
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk = kSeriesChunkRows;
+  for (const auto& c : cols) {
+    const std::string dpath = gpath + "/" + c.name;
+    const std::string what = "cannot create dataset '" + dpath + "'";
+    Handle space = own(H5Screate_simple(1, &zero, &unlimited), H5Sclose, m.path, what);
+    Handle dcpl = own(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, m.path, what);
+    check(H5Pset_chunk(dcpl.get(), 1, &chunk), m.path, what);
+    Handle d = own(H5Dcreate2(g.get(), c.name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
+                              H5P_DEFAULT),
+                   H5Dclose, m.path, what);
+    write_attr(d.get(), "units", c.units, m.path, dpath);
+    write_attr(d.get(), "description", c.description, m.path, dpath);
+    s.dsets.push_back(std::move(d));
+    s.cols.push_back(c.name);
+    s.pending.emplace_back();
+    s.pending.back().reserve(kSeriesChunkRows);
+  }
+  write_attr(g.get(), "columns", s.cols, m.path, gpath);
+  m.series.emplace(name, std::move(s));
+}
+
+void H5Writer::append(const std::string& name, const std::vector<double>& row) {
+  if (!impl_) fail(path_, "append on a moved-from writer", false);
+  Impl& m = *impl_;
+  m.require_open("append");
+  auto it = m.series.find(name);
+  if (it == m.series.end()) m.fail_("append to unknown series '/series/" + name + "'", false);
+  Impl::Series& s = it->second;
+  if (row.size() != s.cols.size())
+    m.fail_("append to series '/series/" + name + "': row has " + std::to_string(row.size()) + " values, expected " +
+                std::to_string(s.cols.size()),
+            false);
+  for (std::size_t c = 0; c < row.size(); ++c) s.pending[c].push_back(row[c]);
+  if (s.pending[0].size() >= kSeriesChunkRows) {
+    ErrorSilencer quiet;
+    m.write_pending(name, s);
+  }
+}
+
+void H5Writer::write_snapshot(double time_s, long long step, const std::vector<Field>& fields) {
+  if (!impl_) fail(path_, "write_snapshot on a moved-from writer", false);
+  ErrorSilencer quiet;
+  Impl& m = *impl_;
+  m.require_open("write_snapshot");
+
+  char gname[32];
+  std::snprintf(gname, sizeof gname, "%06lld", m.snap_count);
+  const std::string gpath = std::string("/snapshots/") + gname;
+
+  // Validate everything before touching the file.
+  std::set<std::string> seen;
+  const std::size_t n = fields.empty() ? 0 : fields[0].n;
+  for (const auto& f : fields) {
+    const std::string where = "field '" + f.name + "' of snapshot '" + gpath + "'";
+    if (!valid_name(f.name)) m.fail_("invalid " + where + " (allowed: [A-Za-z0-9_.+-])", false);
+    if (!seen.insert(f.name).second) m.fail_("duplicate " + where, false);
+    const int nonnull = (f.f64 != nullptr) + (f.i32 != nullptr) + (f.i64 != nullptr);
+    if (nonnull > 1 || (nonnull == 0 && f.n != 0))
+      m.fail_(where + ": exactly one of f64/i32/i64 must be non-null", false);
+    if (f.ncomp == 0) m.fail_(where + ": ncomp must be >= 1", false);
+    if (f.n != n)
+      m.fail_(where + ": has n = " + std::to_string(f.n) + ", other fields have n = " + std::to_string(n), false);
+    if (f.name == "position" && f.ncomp != static_cast<std::size_t>(m.dimension))
+      m.fail_(where + ": position must have ncomp == dimension (" + std::to_string(m.dimension) + "), got " +
+                  std::to_string(f.ncomp),
+              false);
+  }
+
+  Handle g = create_group(m.g_snapshots.get(), gname, m.path, gpath);
+  write_attr(g.get(), "time", time_s, m.path, gpath);
+  write_attr(g.get(), "time_units", std::string("s"), m.path, gpath);
+  write_attr(g.get(), "step", step, m.path, gpath);
+  write_attr(g.get(), "n_particles", static_cast<long long>(n), m.path, gpath);
+
+  for (const auto& f : fields) {
+    const std::string dpath = gpath + "/" + f.name;
+    const std::string what = "cannot write dataset '" + dpath + "'";
+    hid_t ftype = H5T_IEEE_F64LE, mtype = H5T_NATIVE_DOUBLE;
+    const void* data = f.f64;
+    if (f.i32 != nullptr) {
+      ftype = H5T_STD_I32LE;
+      mtype = H5T_NATIVE_INT;
+      data = f.i32;
+    } else if (f.i64 != nullptr) {
+      ftype = H5T_STD_I64LE;
+      mtype = H5T_NATIVE_LLONG;
+      data = f.i64;
+    }
+    const hsize_t dims[2] = {static_cast<hsize_t>(f.n), static_cast<hsize_t>(f.ncomp)};
+    const int rank = f.ncomp == 1 ? 1 : 2;
+    Handle space = own(H5Screate_simple(rank, dims, nullptr), H5Sclose, m.path, what);
+    Handle d = own(H5Dcreate2(g.get(), f.name.c_str(), ftype, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose, m.path, what);
+    if (f.n > 0) check(H5Dwrite(d.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), m.path, what);
+    write_attr(d.get(), "units", f.units, m.path, dpath);
+  }
+  g.reset();
+
+  // The count is bumped last: readers only trust snapshots < count.
+  write_attr(m.g_snapshots.get(), "count", m.snap_count + 1, m.path, "/snapshots");
+  ++m.snap_count;
+}
+
+namespace {
+Handle open_object(hid_t file, const std::string& object_path, const std::string& fname) {
+  return own(H5Oopen(file, object_path.c_str(), H5P_DEFAULT), H5Oclose, fname,
+             "set_attr: cannot open object '" + object_path + "'");
+}
+}  // namespace
+
+void H5Writer::set_attr(const std::string& object_path, const std::string& key, double v) {
+  if (!impl_) fail(path_, "set_attr on a moved-from writer", false);
+  ErrorSilencer quiet;
+  impl_->require_open("set_attr");
+  Handle o = open_object(impl_->file.get(), object_path, impl_->path);
+  write_attr(o.get(), key, v, impl_->path, object_path);
+}
+
+void H5Writer::set_attr(const std::string& object_path, const std::string& key, const std::string& v) {
+  if (!impl_) fail(path_, "set_attr on a moved-from writer", false);
+  ErrorSilencer quiet;
+  impl_->require_open("set_attr");
+  Handle o = open_object(impl_->file.get(), object_path, impl_->path);
+  write_attr(o.get(), key, v, impl_->path, object_path);
+}
+
+void H5Writer::set_attr_i64(const std::string& object_path, const std::string& key, long long v) {
+  if (!impl_) fail(path_, "set_attr on a moved-from writer", false);
+  ErrorSilencer quiet;
+  impl_->require_open("set_attr");
+  Handle o = open_object(impl_->file.get(), object_path, impl_->path);
+  write_attr(o.get(), key, v, impl_->path, object_path);
+}
+
+void H5Writer::flush() {
+  if (!impl_) fail(path_, "flush on a moved-from writer", false);
+  ErrorSilencer quiet;
+  impl_->require_open("flush");
+  impl_->write_all_pending();
+  check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), impl_->path, "cannot flush file");
+}
+
+void H5Writer::close() {
+  if (!impl_) return;
+  Impl& m = *impl_;
+  if (!m.file.valid()) return;
+  ErrorSilencer quiet;
+  try {
+    m.write_all_pending();
+  } catch (...) {
+    m.series.clear();
+    m.g_series.reset();
+    m.g_snapshots.reset();
+    m.file.reset();
+    throw;
+  }
+  m.series.clear();  // closes the series datasets
+  m.g_series.reset();
+  m.g_snapshots.reset();
+  if (m.file.close_checked() < 0) fail(m.path, "cannot close file");
+}
+
+}  // namespace rd::io

@@ -1,0 +1,306 @@
+// rollerdem — XDMF 3 index writer for H5Writer snapshot files. See xdmf.hpp.
+#include "core/io/xdmf.hpp"
+
+#include <hdf5.h>
+
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+// H5Pset_file_locking exists in 1.10.7+ and 1.12.1+ (not in 1.12.0).
+#if (H5_VERS_MAJOR == 1 && H5_VERS_MINOR == 10 && H5_VERS_RELEASE >= 7) || \
+    (H5_VERS_MAJOR == 1 && H5_VERS_MINOR == 12 && H5_VERS_RELEASE >= 1) || \
+    (H5_VERS_MAJOR == 1 && H5_VERS_MINOR >= 13) || (H5_VERS_MAJOR > 1)
+#define RD_IO_HAVE_FILE_LOCKING_PROP 1
+#else
+#define RD_IO_HAVE_FILE_LOCKING_PROP 0
+#endif
+
+namespace rd::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Small local copies of the h5_writer.cpp helpers (kept private to each TU).
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle(hid_t id, Closer c) : id_(id), close_(c) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle& operator=(Handle&&) = delete;
+  ~Handle() {
+    if (id_ >= 0 && close_ != nullptr) close_(id_);
+  }
+  hid_t get() const { return id_; }
+
+ private:
+  hid_t id_;
+  Closer close_;
+};
+
+class ErrorSilencer {
+ public:
+  ErrorSilencer() {
+    saved_ok_ = H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0;
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~ErrorSilencer() {
+    if (saved_ok_) H5Eset_auto2(H5E_DEFAULT, func_, data_);
+  }
+  ErrorSilencer(const ErrorSilencer&) = delete;
+  ErrorSilencer& operator=(const ErrorSilencer&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+  bool saved_ok_ = false;
+};
+
+std::string hdf5_error_detail() {
+  std::string innermost;
+  auto cb = [](unsigned, const H5E_error2_t* e, void* p) -> herr_t {
+    auto* s = static_cast<std::string*>(p);
+    if (s->empty() && e->desc != nullptr && e->desc[0] != '\0') *s = e->desc;
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, cb, &innermost);
+  H5Eclear2(H5E_DEFAULT);
+  return innermost.empty() ? std::string() : " (HDF5: " + innermost + ")";
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& what, bool hdf5 = true) {
+  std::string msg = "rd::io::write_xdmf: " + what + " [file '" + file + "']";
+  if (hdf5) msg += hdf5_error_detail();
+  throw std::runtime_error(msg);
+}
+
+Handle own(hid_t id, Handle::Closer c, const std::string& file, const std::string& what) {
+  if (id < 0) fail(file, what);
+  return Handle(id, c);
+}
+
+void check(herr_t r, const std::string& file, const std::string& what) {
+  if (r < 0) fail(file, what);
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&apos;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string fmt_double(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip, locale independent
+  return std::string(buf, r.ptr);
+}
+
+struct DatasetInfo {
+  std::string name;
+  std::vector<hsize_t> dims;
+  const char* number_type = "Float";  // XDMF NumberType
+  std::size_t precision = 8;          // bytes
+};
+
+struct SnapshotInfo {
+  std::string group;  // "000000"
+  double time = 0.0;
+  std::vector<DatasetInfo> datasets;  // creation order (name order for foreign files)
+};
+
+double read_double_attr(hid_t obj, const char* key, const std::string& file, const std::string& where) {
+  const std::string what = "cannot read attribute '" + std::string(key) + "' of '" + where + "'";
+  Handle a = own(H5Aopen(obj, key, H5P_DEFAULT), H5Aclose, file, what);
+  double v = 0.0;
+  check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v), file, what);
+  return v;
+}
+
+long long read_ll_attr(hid_t obj, const char* key, const std::string& file, const std::string& where) {
+  const std::string what = "cannot read attribute '" + std::string(key) + "' of '" + where + "'";
+  Handle a = own(H5Aopen(obj, key, H5P_DEFAULT), H5Aclose, file, what);
+  long long v = 0;
+  check(H5Aread(a.get(), H5T_NATIVE_LLONG, &v), file, what);
+  return v;
+}
+
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* p) {
+  static_cast<std::vector<std::string>*>(p)->emplace_back(name);
+  return 0;
+}
+
+std::vector<std::string> member_names(hid_t g, const std::string& file, const std::string& where) {
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  if (H5Literate(g, H5_INDEX_CRT_ORDER, H5_ITER_INC, &idx, collect_name, &names) < 0) {
+    // Group without creation-order index (file not written by H5Writer): name order.
+    H5Eclear2(H5E_DEFAULT);
+    names.clear();
+    idx = 0;
+    check(H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &names), file,
+          "cannot list members of '" + where + "'");
+  }
+  return names;
+}
+
+SnapshotInfo read_snapshot(hid_t g_snaps, long long i, const std::string& file) {
+  SnapshotInfo s;
+  char gname[32];
+  std::snprintf(gname, sizeof gname, "%06lld", i);
+  s.group = gname;
+  const std::string gpath = "/snapshots/" + s.group;
+  Handle g = own(H5Gopen2(g_snaps, gname, H5P_DEFAULT), H5Gclose, file, "cannot open group '" + gpath + "'");
+  s.time = read_double_attr(g.get(), "time", file, gpath);
+
+  for (const auto& name : member_names(g.get(), file, gpath)) {
+    const std::string dpath = gpath + "/" + name;
+    const std::string what = "cannot inspect '" + dpath + "'";
+    Handle o = own(H5Oopen(g.get(), name.c_str(), H5P_DEFAULT), H5Oclose, file, what);
+    if (H5Iget_type(o.get()) != H5I_DATASET) continue;
+    DatasetInfo d;
+    d.name = name;
+    Handle sp = own(H5Dget_space(o.get()), H5Sclose, file, what);
+    const int rank = H5Sget_simple_extent_ndims(sp.get());
+    if (rank < 0) fail(file, what);
+    if (rank < 1 || rank > 2) continue;  // not a per-particle array
+    d.dims.resize(static_cast<std::size_t>(rank));
+    if (H5Sget_simple_extent_dims(sp.get(), d.dims.data(), nullptr) < 0) fail(file, what);
+    Handle t = own(H5Dget_type(o.get()), H5Tclose, file, what);
+    const H5T_class_t cls = H5Tget_class(t.get());
+    const std::size_t size = H5Tget_size(t.get());
+    if (size == 0) fail(file, what);
+    if (cls == H5T_FLOAT) {
+      d.number_type = "Float";
+    } else if (cls == H5T_INTEGER) {
+      const H5T_sign_t sign = H5Tget_sign(t.get());
+      d.number_type = sign == H5T_SGN_NONE ? "UInt" : "Int";
+    } else {
+      continue;  // strings etc. are not visualisable
+    }
+    d.precision = size;
+    s.datasets.push_back(std::move(d));
+  }
+  return s;
+}
+
+void write_data_item(std::ostream& os, const std::string& h5ref, const std::string& group, const DatasetInfo& d,
+                     const char* indent) {
+  os << indent << "<DataItem Format=\"HDF\" NumberType=\"" << d.number_type << "\" Precision=\"" << d.precision
+     << "\" Dimensions=\"";
+  for (std::size_t k = 0; k < d.dims.size(); ++k) os << (k ? " " : "") << d.dims[k];
+  os << "\">" << xml_escape(h5ref) << ":/snapshots/" << group << "/" << xml_escape(d.name) << "</DataItem>\n";
+}
+
+const char* attribute_type(hsize_t ncomp) {
+  switch (ncomp) {
+    case 1: return "Scalar";
+    case 2:
+    case 3: return "Vector";
+    case 6: return "Tensor6";
+    case 9: return "Tensor";
+    default: return "Matrix";
+  }
+}
+
+// Path of the h5 file as written into the XDMF: relative to the XDMF's directory.
+std::string h5_reference(const std::string& h5_path, const std::string& xdmf_path) {
+  std::error_code ec;
+  const fs::path h5 = fs::absolute(h5_path, ec).lexically_normal();
+  if (ec) return fs::path(h5_path).filename().string();
+  const fs::path dir = fs::absolute(xdmf_path, ec).lexically_normal().parent_path();
+  if (ec) return fs::path(h5_path).filename().string();
+  const fs::path rel = h5.lexically_relative(dir);
+  return rel.empty() ? h5.string() : rel.generic_string();
+}
+
+}  // namespace
+
+void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
+  ErrorSilencer quiet;
+  std::vector<SnapshotInfo> snaps;
+  {
+    Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, h5_path, "cannot create file access property list");
+#if RD_IO_HAVE_FILE_LOCKING_PROP
+    check(H5Pset_file_locking(fapl.get(), 1, 1), h5_path, "cannot set file locking property");
+#endif
+    Handle f = own(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, h5_path,
+                   "cannot open file for reading");
+    Handle g = own(H5Gopen2(f.get(), "snapshots", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/snapshots'");
+    const long long count = read_ll_attr(g.get(), "count", h5_path, "/snapshots");
+    for (long long i = 0; i < count; ++i) snaps.push_back(read_snapshot(g.get(), i, h5_path));
+  }
+
+  const std::string h5ref = h5_reference(h5_path, xdmf_path);
+  std::ostringstream os;
+  os << "<?xml version=\"1.0\" ?>\n"
+     << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+     << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
+     << "  <Domain>\n"
+     << "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : snaps) {
+    const std::string gpath = "/snapshots/" + s.group;
+    const DatasetInfo* pos = nullptr;
+    for (const auto& d : s.datasets)
+      if (d.name == "position") pos = &d;
+    if (pos == nullptr) fail(h5_path, "snapshot '" + gpath + "' has no dataset 'position'", false);
+    if (pos->dims.size() != 2 || (pos->dims[1] != 2 && pos->dims[1] != 3) || pos->number_type[0] != 'F')
+      fail(h5_path, "dataset '" + gpath + "/position' must be float (n, 2) or (n, 3)", false);
+    const hsize_t n = pos->dims[0];
+    if (n == 0) continue;
+
+    os << "      <Grid Name=\"" << s.group << "\" GridType=\"Uniform\">\n"
+       << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
+       << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+       << "\" NodesPerElement=\"1\"/>\n"
+       << "        <Geometry GeometryType=\"" << (pos->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
+    write_data_item(os, h5ref, s.group, *pos, "          ");
+    os << "        </Geometry>\n";
+    for (const auto& d : s.datasets) {
+      if (&d == pos) continue;
+      if (d.dims[0] != n) continue;  // not per-particle
+      const hsize_t ncomp = d.dims.size() == 2 ? d.dims[1] : 1;
+      os << "        <Attribute Name=\"" << xml_escape(d.name) << "\" AttributeType=\"" << attribute_type(ncomp)
+         << "\" Center=\"Node\">\n";
+      write_data_item(os, h5ref, s.group, d, "          ");
+      os << "        </Attribute>\n";
+    }
+    os << "      </Grid>\n";
+  }
+  os << "    </Grid>\n"
+     << "  </Domain>\n"
+     << "</Xdmf>\n";
+
+  const std::string tmp = xdmf_path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) fail(xdmf_path, "cannot create '" + tmp + "'", false);
+    out << os.str();
+    out.flush();
+    if (!out) fail(xdmf_path, "cannot write '" + tmp + "'", false);
+  }
+  std::error_code ec;
+  fs::rename(tmp, xdmf_path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    fail(xdmf_path, "cannot rename '" + tmp + "' to '" + xdmf_path + "'", false);
+  }
+}
+
+}  // namespace rd::io

@@ -1,0 +1,457 @@
+#include "core/scene.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml.hpp>
+
+namespace rd {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string show(const toml::value& v) {
+  std::ostringstream s;
+  s << v;
+  std::string r = s.str();
+  while (!r.empty() && (r.back() == '\n' || r.back() == ' ')) r.pop_back();
+  return r;
+}
+
+std::string range_text(double lo, double hi, bool lo_open, const std::string& units) {
+  const std::string a = lo == -kInf ? "(-inf" : fmt::format("{}{:g}", lo_open ? "(" : "[", lo);
+  const std::string b = hi == kInf ? "inf)" : fmt::format("{:g}]", hi);
+  return a + ", " + b + (units.empty() ? "" : " " + units);
+}
+
+// A TOML table with its dotted path; remembers the keys read so that unknown keys can be reported.
+class Node {
+ public:
+  Node(const toml::value& v, std::string path, const std::string& file) : v_(&v), path_(std::move(path)), file_(&file) {
+    if (!v.is_table()) fail_here(v, "must be a table");
+  }
+
+  [[noreturn]] void fail_here(const toml::value& v, const std::string& msg) const {
+    const auto loc = v.location();
+    throw SceneError(fmt::format("{}:{}: key '{}' = {}: {}", *file_, loc.line(), path_, show(v), msg));
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& msg) const {
+    if (has(key)) {
+      const auto& x = v_->at(key);
+      throw SceneError(fmt::format("{}:{}: key '{}' = {}: {}", *file_, x.location().line(), full(key), show(x), msg));
+    }
+    throw SceneError(fmt::format("{}: key '{}': {}", *file_, full(key), msg));
+  }
+
+  bool has(const std::string& key) const { return v_->contains(key); }
+  std::string full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& path() const { return path_; }
+
+  const toml::value& get(const std::string& key) {
+    used_.insert(key);
+    if (!has(key)) throw SceneError(fmt::format("{}: key '{}' is missing", *file_, full(key)));
+    return v_->at(key);
+  }
+
+  double number(const std::string& key, double lo, double hi, const std::string& units, bool lo_open = false) {
+    const auto& x = get(key);
+    double d;
+    if (x.is_floating()) d = x.as_floating();
+    else if (x.is_integer()) d = static_cast<double>(x.as_integer());
+    else fail(key, fmt::format("must be a number ({})", range_text(lo, hi, lo_open, units)));
+    if (!std::isfinite(d) || d < lo || d > hi || (lo_open && d == lo))
+      fail(key, fmt::format("out of range: allowed {}", range_text(lo, hi, lo_open, units)));
+    return d;
+  }
+  double number_or(const std::string& key, double dflt, double lo, double hi, const std::string& units, bool lo_open = false) {
+    used_.insert(key);
+    return has(key) ? number(key, lo, hi, units, lo_open) : dflt;
+  }
+  long long integer(const std::string& key, long long lo, long long hi) {
+    const auto& x = get(key);
+    if (!x.is_integer()) fail(key, fmt::format("must be an integer in [{}, {}]", lo, hi));
+    const long long i = x.as_integer();
+    if (i < lo || i > hi) fail(key, fmt::format("out of range: allowed [{}, {}]", lo, hi));
+    return i;
+  }
+  long long integer_or(const std::string& key, long long dflt, long long lo, long long hi) {
+    used_.insert(key);
+    return has(key) ? integer(key, lo, hi) : dflt;
+  }
+  bool boolean_or(const std::string& key, bool dflt) {
+    used_.insert(key);
+    if (!has(key)) return dflt;
+    const auto& x = get(key);
+    if (!x.is_boolean()) fail(key, "must be true or false");
+    return x.as_boolean();
+  }
+  std::string string(const std::string& key, const std::vector<std::string>& allowed = {}) {
+    const auto& x = get(key);
+    if (!x.is_string()) fail(key, "must be a string");
+    std::string s = x.as_string().str;
+    if (!allowed.empty()) {
+      bool ok = false;
+      std::string list;
+      for (const auto& a : allowed) {
+        ok = ok || a == s;
+        list += (list.empty() ? "" : ", ") + a;
+      }
+      if (!ok) fail(key, "must be one of: " + list);
+    }
+    return s;
+  }
+  std::string string_or(const std::string& key, const std::string& dflt, const std::vector<std::string>& allowed = {}) {
+    used_.insert(key);
+    return has(key) ? string(key, allowed) : dflt;
+  }
+  // A vector of exactly n numbers.
+  std::array<double, 3> vec(const std::string& key, int n, const std::string& units, double lo = -kInf, double hi = kInf) {
+    const auto& x = get(key);
+    if (!x.is_array() || static_cast<int>(x.as_array().size()) != n)
+      fail(key, fmt::format("must be an array of {} numbers ({})", n, units));
+    std::array<double, 3> r{0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      const auto& e = x.as_array()[i];
+      if (e.is_floating()) r[i] = e.as_floating();
+      else if (e.is_integer()) r[i] = static_cast<double>(e.as_integer());
+      else fail(key, fmt::format("must be an array of {} numbers ({})", n, units));
+      if (!std::isfinite(r[i]) || r[i] < lo || r[i] > hi)
+        fail(key, fmt::format("component {} out of range: allowed {}", i, range_text(lo, hi, false, units)));
+    }
+    return r;
+  }
+  std::array<double, 3> vec_or(const std::string& key, int n, const std::array<double, 3>& dflt, const std::string& units) {
+    used_.insert(key);
+    return has(key) ? vec(key, n, units) : dflt;
+  }
+  Node table(const std::string& key) { return Node(get(key), full(key), *file_); }
+  std::vector<Node> tables(const std::string& key) {
+    std::vector<Node> out;
+    used_.insert(key);
+    if (!has(key)) return out;
+    const auto& x = get(key);
+    if (!x.is_array()) fail(key, "must be an array of tables ([[" + key + "]])");
+    for (std::size_t i = 0; i < x.as_array().size(); ++i) out.emplace_back(x.as_array()[i], fmt::format("{}[{}]", full(key), i), *file_);
+    return out;
+  }
+  // Unknown keys are errors (a typo must not silently fall back to a default).
+  void finish() const {
+    for (const auto& kv : v_->as_table())
+      if (!used_.count(kv.first)) {
+        std::string known;
+        for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+        throw SceneError(fmt::format("{}:{}: unknown key '{}' (known here: {})", *file_, kv.second.location().line(), full(kv.first), known));
+      }
+  }
+
+ private:
+  const toml::value* v_;
+  std::string path_;
+  const std::string* file_;
+  std::set<std::string> used_;
+};
+
+int material_index(Node& n, const std::string& key, const std::vector<std::string>& names) {
+  const std::string s = n.string(key);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == s) return static_cast<int>(i);
+  std::string list;
+  for (const auto& a : names) list += (list.empty() ? "" : ", ") + a;
+  n.fail(key, "unknown material (defined: " + list + ")");
+}
+
+ContactParams parse_contact(Node& c, int dim) {
+  ContactParams p;
+  const std::string model = c.string("model", {"linear", "rolling", "hertz_mindlin"});
+  if (model == "hertz_mindlin") {
+    if (dim != 3) c.fail("model", "hertz_mindlin is available in 3D only");
+    p.model = NormalModel::hertz_mindlin;
+    const double young = c.number("young", 0.0, kInf, "Pa", true);
+    const double nu = c.number("poisson", 0.0, 0.5, "", false);
+    // Both bodies of the pair share E and nu: E* = E / (2 (1 - nu^2)), G* = E / (4 (2 - nu)(1 + nu)).
+    p.e_eff = young / (2.0 * (1.0 - nu * nu));
+    p.g_eff = young / (4.0 * (2.0 - nu) * (1.0 + nu));
+  } else {
+    const bool direct = c.has("kn");
+    if (direct == c.has("emod"))
+      c.fail(direct ? "emod" : "kn", "give either kn and ks (N/m) or emod and kappa (effective modulus, stiffness ratio)");
+    if (direct) {
+      p.kn = c.number("kn", 0.0, kInf, "N/m", true);
+      p.ks = c.number("ks", 0.0, kInf, "N/m");
+    } else {
+      p.stiffness_from_modulus = true;
+      p.emod = c.number("emod", 0.0, kInf, "Pa", true);
+      p.kappa = c.number_or("kappa", 1.0, 0.0, kInf, "", true);
+    }
+  }
+  p.mu = c.number_or("mu", 0.0, 0.0, 100.0, "");
+  p.mu_r = model == "rolling" ? c.number("mu_r", 0.0, 100.0, "") : 0.0;
+  const int forms = int(c.has("restitution")) + int(c.has("beta_n")) + int(c.has("gamma_n"));
+  if (forms > 1) c.fail("restitution", "give one damping form: restitution, beta_n (+ beta_s) or gamma_n (+ gamma_t)");
+  if (c.has("restitution")) {
+    const double e = c.number("restitution", 0.0, 1.0, "", true);
+    p.beta_n = p.beta_s = damping_ratio_from_restitution(e);
+  } else if (c.has("gamma_n")) {
+    p.damping = DampingForm::per_mass;
+    p.gamma_n = c.number("gamma_n", 0.0, kInf, "1/s");
+    p.gamma_t = c.number_or("gamma_t", 0.0, 0.0, kInf, "1/s");
+  } else {
+    p.beta_n = c.number_or("beta_n", 0.0, 0.0, 0.999, "");
+    p.beta_s = c.number_or("beta_s", p.beta_n, 0.0, 0.999, "");
+  }
+  p.dashpot_mode = static_cast<int>(c.integer_or("dashpot_mode", 0, 0, 3));
+  p.friction_on_total_normal = c.boolean_or("friction_on_total_normal", false);
+  return p;
+}
+
+}  // namespace
+
+double damping_ratio_from_restitution(double e) {
+  const double l = std::log(e);
+  return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+double restitution_from_damping_ratio(double beta) { return std::exp(-M_PI * beta / std::sqrt(1.0 - beta * beta)); }
+
+Scene parse_scene(const std::string& text, const std::string& path) {
+  Scene s;
+  s.path = path;
+  s.text = text;
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, path);
+  } catch (const std::exception& e) {
+    throw SceneError(fmt::format("{}: not valid TOML: {}", path, e.what()));
+  }
+  Node top(root, "", path);
+  EngineConfig& ec = s.engine;
+
+  Node sc = top.table("scene");
+  s.name = sc.string_or("name", "unnamed");
+  ec.dim = static_cast<int>(sc.integer("dimension", 2, 3));
+  const int D = ec.dim;
+  ec.seed = static_cast<std::uint64_t>(sc.integer_or("seed", 1, 0, std::numeric_limits<long long>::max()));
+  ec.thickness = D == 2 ? sc.number_or("thickness", 1.0, 0.0, kInf, "m", true) : 1.0;
+  if (D == 3 && sc.has("thickness")) sc.fail("thickness", "only 2D scenes have an out-of-plane thickness");
+  ec.gravity = sc.vec_or("gravity", D, D == 2 ? std::array<double, 3>{0, -9.81, 0} : std::array<double, 3>{0, 0, -9.81}, "m/s^2");
+  ec.rotation_locked = !sc.boolean_or("rotation", true);
+  sc.finish();
+
+  Node dom = top.table("domain");
+  ec.domain_lo = dom.vec("lo", D, "m");
+  ec.domain_hi = dom.vec("hi", D, "m");
+  for (int d = 0; d < D; ++d)
+    if (!(ec.domain_hi[d] > ec.domain_lo[d])) dom.fail("hi", fmt::format("component {} must exceed domain.lo ({:g} m)", d, ec.domain_lo[d]));
+  dom.finish();
+
+  auto mats = top.tables("material");
+  if (mats.empty()) throw SceneError(fmt::format("{}: key 'material' is missing: define at least one [[material]]", path));
+  for (auto& m : mats) {
+    const std::string name = m.string("name");
+    for (const auto& other : s.materials)
+      if (other == name) m.fail("name", "material defined twice");
+    s.materials.push_back(name);
+    ec.density.push_back(m.number("density", 0.0, kInf, "kg/m^3", true));
+    m.finish();
+  }
+  ec.nmat = static_cast<int>(s.materials.size());
+  ec.table.assign(ec.nmat * ec.nmat, ContactParams{});
+  std::vector<char> set(ec.nmat * ec.nmat, 0);
+  auto contacts = top.tables("contact");
+  if (contacts.empty()) throw SceneError(fmt::format("{}: key 'contact' is missing: define at least one [[contact]]", path));
+  for (auto& c : contacts) {
+    const auto& pr = c.get("pair");
+    if (!pr.is_array() || pr.as_array().size() != 2 || !pr.as_array()[0].is_string() || !pr.as_array()[1].is_string())
+      c.fail("pair", "must be two material names, e.g. pair = [\"sand\", \"sand\"]");
+    int ab[2];
+    for (int k = 0; k < 2; ++k) {
+      const std::string nm = pr.as_array()[k].as_string().str;
+      ab[k] = -1;
+      for (int i = 0; i < ec.nmat; ++i)
+        if (s.materials[i] == nm) ab[k] = i;
+      if (ab[k] < 0) c.fail("pair", "unknown material '" + nm + "'");
+    }
+    const ContactParams p = parse_contact(c, D);
+    if (set[ab[0] * ec.nmat + ab[1]]) c.fail("pair", "this pair is defined twice");
+    ec.table[ab[0] * ec.nmat + ab[1]] = p;
+    ec.table[ab[1] * ec.nmat + ab[0]] = p;
+    set[ab[0] * ec.nmat + ab[1]] = set[ab[1] * ec.nmat + ab[0]] = 1;
+    c.finish();
+  }
+
+  for (auto& w : top.tables("wall")) {
+    WallSpec ws;
+    const std::string type = w.string("type", D == 2 ? std::vector<std::string>{"plane", "segment"} : std::vector<std::string>{"plane"});
+    ws.material = material_index(w, "material", s.materials);
+    ws.velocity = w.vec_or("velocity", D, {0, 0, 0}, "m/s");
+    if (type == "plane") {
+      ws.type = WallSpec::Type::plane;
+      ws.point = w.vec("point", D, "m");
+      auto n = w.vec("normal", D, "-");
+      double len = 0;
+      for (int d = 0; d < D; ++d) len += n[d] * n[d];
+      len = std::sqrt(len);
+      if (len == 0) w.fail("normal", "must not be zero");
+      for (int d = 0; d < D; ++d) ws.normal[d] = n[d] / len;
+    } else {
+      ws.type = WallSpec::Type::segment;
+      ws.point = w.vec("p0", D, "m");
+      ws.point2 = w.vec("p1", D, "m");
+      if (ws.point == ws.point2) w.fail("p1", "a segment needs two different end points");
+    }
+    w.finish();
+    ec.walls.push_back(ws);
+    if (ec.walls.size() > static_cast<std::size_t>(kMaxWalls)) w.fail("type", fmt::format("at most {} walls", kMaxWalls));
+  }
+
+  auto blocks = top.tables("particles");
+  if (blocks.empty()) throw SceneError(fmt::format("{}: key 'particles' is missing: a scene needs at least one [[particles]] block", path));
+  for (auto& b : blocks) {
+    GenerationSpec g;
+    g.material = material_index(b, "material", s.materials);
+    g.lo = b.vec("region_lo", D, "m");
+    g.hi = b.vec("region_hi", D, "m");
+    for (int d = 0; d < D; ++d) {
+      if (!(g.hi[d] > g.lo[d])) b.fail("region_hi", fmt::format("component {} must exceed region_lo", d));
+      if (g.lo[d] < ec.domain_lo[d] || g.hi[d] > ec.domain_hi[d])
+        b.fail("region_hi", fmt::format("the region [{:g}, {:g}] m (axis {}) lies outside the domain [{:g}, {:g}] m", g.lo[d], g.hi[d], d,
+                                        ec.domain_lo[d], ec.domain_hi[d]));
+    }
+    double mean_vol = 0.0;  // mean particle volume (area x thickness in 2D), m^3
+    auto vol_moment = [&](double a, double c) {  // mean of r^D over U[a, c]
+      return c > a ? (std::pow(c, D + 1) - std::pow(a, D + 1)) / ((D + 1) * (c - a)) : std::pow(a, D);
+    };
+    const double shape = D == 2 ? M_PI * ec.thickness : 4.0 * M_PI / 3.0;
+    if (b.has("size_classes")) {
+      if (b.has("radius_min") || b.has("radius_max")) b.fail("size_classes", "give either size_classes or radius_min/radius_max");
+      const auto& t = b.get("size_classes");
+      if (!t.is_array() || t.as_array().empty() || t.as_array().size() > static_cast<std::size_t>(kMaxSizeClasses))
+        b.fail("size_classes", fmt::format("must be 1 to {} rows [r_lo (m), r_hi (m), fraction]", kMaxSizeClasses));
+      const std::string basis = b.string_or("fraction_basis", "mass", {"mass", "number"});
+      std::vector<double> frac;
+      g.nclasses = static_cast<int>(t.as_array().size());
+      for (int c = 0; c < g.nclasses; ++c) {
+        const auto& row = t.as_array()[c];
+        double r3[3] = {0, 0, 0};
+        bool ok = row.is_array() && row.as_array().size() == 3;
+        for (int k = 0; ok && k < 3; ++k) {
+          const auto& e = row.as_array()[k];
+          ok = e.is_floating() || e.is_integer();
+          if (ok) r3[k] = e.is_floating() ? e.as_floating() : static_cast<double>(e.as_integer());
+        }
+        if (!ok || !(r3[0] > 0) || r3[1] < r3[0] || !(r3[2] >= 0))
+          b.fail("size_classes", fmt::format("row {} must be [r_lo > 0, r_hi >= r_lo, fraction >= 0] (m, m, -)", c));
+        g.class_lo[c] = r3[0];
+        g.class_hi[c] = r3[1];
+        // mass fractions become number fractions through each class's mean particle volume
+        frac.push_back(basis == "mass" ? r3[2] / vol_moment(r3[0], r3[1]) : r3[2]);
+      }
+      double tot = 0;
+      for (double f : frac) tot += f;
+      if (!(tot > 0)) b.fail("size_classes", "fractions must not all be zero");
+      double cum = 0;
+      for (int c = 0; c < g.nclasses; ++c) {
+        cum += frac[c] / tot;
+        g.cum[c] = cum;
+        mean_vol += frac[c] / tot * shape * vol_moment(g.class_lo[c], g.class_hi[c]);
+      }
+      g.cum[g.nclasses - 1] = 1.0;
+    } else {
+      g.nclasses = 1;
+      g.class_lo[0] = b.number("radius_min", 0.0, kInf, "m", true);
+      g.class_hi[0] = b.number("radius_max", g.class_lo[0], kInf, "m");
+      g.cum[0] = 1.0;
+      mean_vol = shape * vol_moment(g.class_lo[0], g.class_hi[0]);
+    }
+    g.gap = b.number_or("gap", 0.05, 0.0, 10.0, "-");
+    g.random_velocity = b.number_or("random_velocity", 0.0, 0.0, kInf, "m/s");
+    if (b.has("count") == b.has("fill")) b.fail("count", "give either count (particles) or fill (solid fraction of the region)");
+    if (b.has("count")) {
+      g.count = b.integer("count", 1, 2000000000LL);
+    } else {
+      const double f = b.number("fill", 0.0, 0.9, "-", true);
+      double region = D == 2 ? ec.thickness : 1.0;
+      for (int d = 0; d < D; ++d) region *= g.hi[d] - g.lo[d];
+      g.count = std::max(1LL, static_cast<long long>(std::llround(f * region / mean_vol)));
+    }
+    const long long cap = g.capacity(D);
+    if (g.count > cap)
+      b.fail(b.has("count") ? "count" : "fill",
+             fmt::format("{} particles do not fit the region without overlap: the placement lattice (spacing 2 r_max (1 + gap) = {:g} m) has "
+                         "{} sites; enlarge the region or lower the count",
+                         g.count, 2.0 * g.rmax() * (1.0 + g.gap), cap));
+    b.finish();
+    ec.blocks.push_back(g);
+  }
+
+  if (top.has("deposition")) {
+    Node dp = top.table("deposition");
+    DepositionSpec& d = s.deposition;
+    d.enabled = dp.boolean_or("enabled", true);
+    d.max_time = dp.number_or("max_time", d.max_time, 0.0, kInf, "s", true);
+    d.min_time = dp.number_or("min_time", d.min_time, 0.0, d.max_time, "s");
+    d.ke_per_particle = dp.number_or("ke_per_particle", d.ke_per_particle, 0.0, kInf, "J", true);
+    d.local_damping = dp.number_or("local_damping", d.local_damping, 0.0, 0.99, "-");
+    d.check_interval = dp.number_or("check_interval", d.check_interval, 0.0, kInf, "s", true);
+    dp.finish();
+  }
+
+  Node rn = top.table("run");
+  s.run_time = rn.number("time", 0.0, kInf, "s");
+  {
+    const auto& dt = rn.get("dt");
+    if (dt.is_string()) {
+      if (dt.as_string().str != "auto") rn.fail("dt", "must be \"auto\" or a time step in s, (0, inf)");
+      s.dt_auto = true;
+    } else {
+      s.dt_auto = false;
+      s.dt_fixed = rn.number("dt", 0.0, kInf, "s", true);
+    }
+  }
+  s.dt_safety = rn.number_or("safety", s.dt_safety, 0.0, 1.0, "-", true);
+  ec.local_damping = rn.number_or("local_damping", 0.0, 0.0, 0.99, "-");
+  ec.track_energy = rn.boolean_or("track_energy", true);
+  ec.kernel = rn.string_or("kernel", "auto");
+  ec.space = rn.string_or("space", "default");
+  s.check_interval = rn.number_or("check_interval", s.check_interval, 0.0, kInf, "s", true);
+  s.hertz_velocity = rn.number_or("hertz_velocity", s.hertz_velocity, 0.0, kInf, "m/s", true);
+  rn.finish();
+
+  double rmin_all = kInf;
+  for (const auto& g : ec.blocks) rmin_all = std::min(rmin_all, g.rmin());
+  if (top.has("neighbor")) {
+    Node nb = top.table("neighbor");
+    ec.skin = nb.number_or("skin", 0.2 * rmin_all, 0.0, kInf, "m", true);
+    ec.resort_every = static_cast<int>(nb.integer_or("resort_every", 20, 0, 1000000));
+    nb.finish();
+  } else {
+    ec.skin = 0.2 * rmin_all;
+  }
+
+  if (top.has("output")) {
+    Node out = top.table("output");
+    s.output_file = out.string_or("file", s.output_file);
+    s.series_interval = out.number_or("series_interval", s.series_interval, 0.0, kInf, "s", true);
+    s.snapshot_interval = out.number_or("snapshot_interval", 0.0, 0.0, kInf, "s");
+    s.progress_interval = out.number_or("progress_interval", s.progress_interval, 0.0, kInf, "s", true);
+    out.finish();
+  }
+  top.finish();
+  return s;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+}  // namespace rd

@@ -1,0 +1,54 @@
+// The scene model: a TOML scene file, validated completely before a run starts.
+//
+// Every key, its unit and its allowed range is listed in apps/scenes/README.md. Unknown keys, missing keys,
+// wrong types and out-of-range values raise SceneError naming the file, the line, the key, the value and
+// the allowed range.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "kernels/engine.hpp"
+
+namespace rd {
+
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct DepositionSpec {
+  bool enabled = false;
+  double max_time = 5.0;          // s: the run is refused to go on if the bed has not settled by then
+  double min_time = 0.0;          // s
+  double ke_per_particle = 1e-6;  // J: settled when the mean kinetic energy falls below
+  double local_damping = 0.0;     // alpha during deposition
+  double check_interval = 0.01;   // s
+};
+
+struct Scene {
+  std::string path, text, name;
+  EngineConfig engine;
+  std::vector<std::string> materials;
+  DepositionSpec deposition;
+  double run_time = 0.0;            // s, after deposition
+  bool dt_auto = true;
+  double dt_fixed = 0.0, dt_safety = 0.5;
+  double series_interval = 1e-3;    // s
+  double snapshot_interval = 0.0;   // s (0: first and last only)
+  double check_interval = 1e-3;     // s between stability checks
+  double progress_interval = 5.0;   // wall seconds between progress lines
+  double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
+  std::string output_file = "rollerdem.h5";
+};
+
+// Parses and validates; `path` names the file in error messages.
+Scene parse_scene(const std::string& text, const std::string& path);
+Scene load_scene(const std::string& path);
+
+// Damping ratio for a coefficient of restitution (seed 004 eq. 2): beta = -ln e / sqrt(pi^2 + ln^2 e).
+double damping_ratio_from_restitution(double e);
+// Restitution of a linear spring-dashpot pair with attraction allowed: e = exp(-pi beta / sqrt(1 - beta^2)).
+double restitution_from_damping_ratio(double beta);
+
+}  // namespace rd

@@ -1,0 +1,271 @@
+#include "core/simulation.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/io/h5_writer.hpp"
+#include "core/io/xdmf.hpp"
+#include "rollerdem_version.hpp"
+
+namespace rd {
+
+namespace {
+double wall_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+struct Simulation::Output {
+  std::unique_ptr<io::H5Writer> h5;
+  std::string h5_path, xdmf_path;
+  int nwall = 0, dim = 2;
+};
+
+Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
+  EngineConfig& ec = scene_.engine;
+  if (!opt_.kernel.empty()) ec.kernel = opt_.kernel;
+  if (!opt_.space.empty()) ec.space = opt_.space;
+  ts_ = estimate_timestep(ec, scene_.hertz_velocity);
+  const std::string numbers =
+      fmt::format("hard stability limit {:.4g} s (set by {}), recommended {:.4g} s (PFC per-body rule, typical coordination), seed 004 "
+                  "eq. 8 {:.4g} s",
+                  ts_.hard_limit, ts_.limiting, ts_.recommended, ts_.seed004);
+  if (scene_.dt_auto) {
+    ec.dt = scene_.dt_safety * std::min(ts_.recommended, ts_.hard_limit);
+  } else {
+    ec.dt = scene_.dt_fixed;
+    if (ec.dt > ts_.hard_limit)
+      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the {}; use run.dt <= {:.4g} s or \"auto\"", scene_.path, ec.dt,
+                                   numbers, ts_.hard_limit));
+  }
+  if (!opt_.quiet) {
+    fmt::print("time step: {:.4g} s ({}); {}\n", ec.dt, scene_.dt_auto ? fmt::format("auto, safety {:g}", scene_.dt_safety) : "fixed",
+               numbers);
+    if (ec.dt > ts_.recommended)
+      fmt::print("warning: run.dt = {:.4g} s is above the recommended {:.4g} s: stable, but contacts are resolved coarsely\n", ec.dt,
+                 ts_.recommended);
+  }
+  engine_ = make_engine(ec, needs_of(ec));
+  series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / ec.dt));
+  snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / ec.dt)) : 0;
+  check_every_ = std::max<long long>(1, std::llround(scene_.check_interval / ec.dt));
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::record(const char* phase) {
+  if (!out_) return;
+  const EnergyReport e = engine_->energies();
+  const std::vector<double> wf = engine_->wall_forces();
+  std::vector<double> row = {engine_->time(),
+                             static_cast<double>(engine_->steps_done()),
+                             std::string(phase) == "deposition" ? 0.0 : 1.0,
+                             e.kinetic_translation,
+                             e.kinetic_rotation,
+                             e.elastic,
+                             e.gravity_potential,
+                             e.diss_normal,
+                             e.diss_shear,
+                             e.diss_friction,
+                             e.diss_rolling,
+                             e.diss_local,
+                             e.wall_work};
+  out_->h5->append("energy", row);
+  if (out_->nwall > 0) {
+    std::vector<double> w = {engine_->time()};
+    for (int k = 0; k < out_->nwall; ++k)
+      for (int d = 0; d < out_->dim; ++d) w.push_back(wf[3 * k + d]);
+    out_->h5->append("walls", w);
+  }
+}
+
+void Simulation::check_stability() {
+  const Diagnosis dg = engine_->diagnose();
+  std::string why;
+  if (dg.non_finite > 0)
+    why = fmt::format("{} particles have non-finite position or velocity (e.g. particle id {})", dg.non_finite, dg.worst_id);
+  else if (dg.outside > 0)
+    why = fmt::format("{} particles left the domain (e.g. particle id {}); max speed {:.3g} m/s", dg.outside, dg.worst_id, dg.max_speed);
+  else if (scene_.engine.track_energy) {
+    // Energy cannot appear from nowhere: kinetic energy far above everything the system was given is a blow-up.
+    const EnergyReport e = engine_->energies();
+    const double given = e_input_ref_ - e.gravity_potential + e.wall_work;
+    if (e.kinetic() > 10.0 * std::max(given, 1e-300) && e.kinetic() > 1e-9)
+      why = fmt::format("energy blow-up: kinetic energy {:.4g} J exceeds 10x the energy put in ({:.4g} J); the time step {:.4g} s is "
+                        "probably too large for the stiffest contact (hard limit {:.4g} s)",
+                        e.kinetic(), given, scene_.engine.dt, ts_.hard_limit);
+  }
+  if (why.empty()) return;
+  if (out_) {
+    out_->h5->set_attr("/", "status", "unstable: " + why);
+    out_->h5->flush();
+  }
+  throw SimulationError(fmt::format("{}: run stopped at t = {:.6g} s (step {}): {}", scene_.path, engine_->time(), engine_->steps_done(), why));
+}
+
+void Simulation::progress(const char* phase, double t_end, bool force) {
+  if (opt_.quiet) return;
+  const double now = wall_now();
+  if (!force && now - last_progress_ < scene_.progress_interval) return;
+  const double rate = (engine_->steps_done() - progress_steps_) / std::max(now - last_progress_, 1e-9);
+  const double left = (t_end - engine_->time()) / scene_.engine.dt / std::max(rate, 1e-9);
+  const bool tty = isatty(fileno(stdout));
+  fmt::print("{}[{}] t = {:.4f} / {:.4f} s, step {}, {:.3g} steps/s, {:.3g} particle-steps/s, est. {:.0f} s left{}", tty ? "\r" : "", phase,
+             engine_->time(), t_end, engine_->steps_done(), rate, rate * engine_->num_particles(), std::max(left, 0.0), tty ? "   " : "\n");
+  std::fflush(stdout);
+  last_progress_ = now;
+  progress_steps_ = engine_->steps_done();
+}
+
+void Simulation::snapshot() {
+  if (!out_) return;
+  const HostSnapshot h = engine_->snapshot();
+  const auto n = static_cast<std::size_t>(h.n), d = static_cast<std::size_t>(h.dim);
+  std::vector<io::Field> f = {{"position", "m", h.x.data(), nullptr, nullptr, n, d},
+                              {"velocity", "m/s", h.v.data(), nullptr, nullptr, n, d},
+                              {"angular_velocity", "rad/s", h.w.data(), nullptr, nullptr, n, d == 2 ? 1u : 3u},
+                              {"radius", "m", h.radius.data(), nullptr, nullptr, n, 1},
+                              {"mass", "kg", h.mass.data(), nullptr, nullptr, n, 1},
+                              {"material", "1", nullptr, h.material.data(), nullptr, n, 1},
+                              {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
+  out_->h5->write_snapshot(engine_->time(), engine_->steps_done(), f);
+  out_->h5->flush();
+}
+
+void Simulation::advance(double duration, const char* phase, bool deposition) {
+  const double dt = scene_.engine.dt;
+  const long long target = engine_->steps_done() + std::llround(duration / dt);
+  const double t_end = engine_->time() + duration;
+  const long long dep_every = std::max<long long>(1, std::llround(scene_.deposition.check_interval / dt));
+  const double t0 = engine_->time();
+  while (engine_->steps_done() < target) {
+    const long long s = engine_->steps_done();
+    auto next = [&](long long every) { return every > 0 ? (s / every + 1) * every : target; };
+    long long stop = std::min<long long>({target, next(series_every_), next(check_every_), deposition ? next(dep_every) : target,
+                               snapshot_every_ > 0 ? next(snapshot_every_) : target});
+    if (opt_.force_rebuild_every > 0) stop = std::min(stop, next(opt_.force_rebuild_every));
+    engine_->run(stop - s);
+    const long long now = engine_->steps_done();
+    if (opt_.force_rebuild_every > 0 && now % opt_.force_rebuild_every == 0) engine_->force_rebuild(true);
+    if (now % series_every_ == 0) record(phase);
+    if (now % check_every_ == 0) check_stability();
+    if (snapshot_every_ > 0 && now % snapshot_every_ == 0) snapshot();
+    if (deposition && now % dep_every == 0 && engine_->time() - t0 >= scene_.deposition.min_time) {
+      const double ke = engine_->kinetic_energy() / std::max<long long>(1, engine_->num_particles());
+      if (ke < scene_.deposition.ke_per_particle) {
+        settled_ = true;
+        return;
+      }
+    }
+    progress(phase, t_end, false);
+  }
+}
+
+RunSummary Simulation::run() {
+  RunSummary sum;
+  wall_start_ = last_progress_ = wall_now();
+  engine_->generate();
+  engine_->set_record_wall_forces(true);
+  const EngineConfig& ec = engine_->config();
+  if (opt_.write_output) {
+    std::filesystem::create_directories(opt_.out_dir);
+    out_ = std::make_unique<Output>();
+    out_->h5_path = (std::filesystem::path(opt_.out_dir) / scene_.output_file).string();
+    out_->xdmf_path = std::filesystem::path(out_->h5_path).replace_extension(".xdmf").string();
+    out_->nwall = static_cast<int>(ec.walls.size());
+    out_->dim = ec.dim;
+    io::RunMeta meta;
+    meta.program_version = ROLLERDEM_VERSION;
+    meta.git_revision = ROLLERDEM_GIT_REVISION;
+    meta.backend = engine_->space_name();
+    meta.scene_path = scene_.path;
+    meta.scene_text = scene_.text;
+    meta.seed = ec.seed;
+    meta.dimension = ec.dim;
+    out_->h5 = std::make_unique<io::H5Writer>(out_->h5_path, meta);
+    auto& h5 = *out_->h5;
+    h5.set_attr("/meta", "kernel", engine_->kernel_name());
+    h5.set_attr("/meta", "dt", ec.dt);
+    h5.set_attr("/meta", "dt_hard_limit", ts_.hard_limit);
+    h5.set_attr("/meta", "dt_recommended", ts_.recommended);
+    h5.set_attr("/meta", "dt_seed004_eq8", ts_.seed004);
+    h5.set_attr("/meta", "dt_units", "s");
+    h5.set_attr("/meta", "n_particles", engine_->num_particles());
+    h5.declare_series("energy", {{"time", "s", "simulated time"},
+                                 {"step", "1", "time step number"},
+                                 {"phase", "1", "0 deposition, 1 run"},
+                                 {"kinetic_translation", "J", "sum of m v^2 / 2"},
+                                 {"kinetic_rotation", "J", "sum of I w^2 / 2"},
+                                 {"elastic", "J", "energy stored in normal, shear and rolling springs (pairs and walls)"},
+                                 {"gravity_potential", "J", "-sum m g.x"},
+                                 {"dissipated_normal_dashpot", "J", "cumulative"},
+                                 {"dissipated_shear_dashpot", "J", "cumulative"},
+                                 {"dissipated_friction", "J", "cumulative sliding loss"},
+                                 {"dissipated_rolling", "J", "cumulative rolling-spring loss"},
+                                 {"dissipated_local_damping", "J", "cumulative"},
+                                 {"wall_work", "J", "cumulative work of moving walls on the particles"}});
+    if (out_->nwall > 0) {
+      std::vector<io::Column> cols = {{"time", "s", "simulated time"}};
+      const char* ax = "xyz";
+      for (int k = 0; k < out_->nwall; ++k)
+        for (int d = 0; d < ec.dim; ++d)
+          cols.push_back({fmt::format("wall{}_f{}", k, ax[d]), "N", fmt::format("force of the particles on wall {}, {} component", k, ax[d])});
+      h5.declare_series("walls", cols);
+    }
+  }
+  {
+    const EnergyReport e0 = engine_->energies();
+    e_input_ref_ = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + e0.gravity_potential;
+  }
+  snapshot();
+  record("deposition");
+  if (scene_.deposition.enabled) {
+    engine_->set_local_damping(scene_.deposition.local_damping);
+    advance(scene_.deposition.max_time, "deposition", true);
+    if (!settled_) {
+      const double ke = engine_->kinetic_energy() / std::max<long long>(1, engine_->num_particles());
+      if (out_) {
+        out_->h5->set_attr("/", "status", "deposition did not settle");
+        out_->h5->flush();
+      }
+      throw SimulationError(fmt::format("{}: the bed did not settle within deposition.max_time = {:g} s: mean kinetic energy {:.3g} J per "
+                                        "particle, threshold deposition.ke_per_particle = {:.3g} J",
+                                        scene_.path, scene_.deposition.max_time, ke, scene_.deposition.ke_per_particle));
+    }
+    sum.deposition_time = engine_->time();
+    progress("deposition", engine_->time(), true);
+    if (!opt_.quiet) fmt::print("{}deposition settled at t = {:.4f} s\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time());
+    snapshot();
+  }
+  engine_->set_local_damping(ec.local_damping);
+  advance(scene_.run_time, "run", false);
+  progress("run", engine_->time(), true);
+  if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
+  sum.steps = engine_->steps_done();
+  sum.particles = engine_->num_particles();
+  sum.contacts = engine_->count_contacts();
+  sum.sim_time = engine_->time();
+  sum.state_hash = engine_->state_hash();
+  sum.energy = engine_->energies();
+  sum.wall_seconds = wall_now() - wall_start_;
+  if (out_) {
+    if (snapshot_every_ == 0 || engine_->steps_done() % snapshot_every_ != 0) snapshot();
+    record("run");
+    out_->h5->set_attr("/", "status", "complete");
+    out_->h5->set_attr("/meta", "wall_seconds", sum.wall_seconds);
+    out_->h5->close();
+    io::write_xdmf(out_->h5_path, out_->xdmf_path);
+    sum.h5_path = out_->h5_path;
+    sum.xdmf_path = out_->xdmf_path;
+  }
+  return sum;
+}
+
+}  // namespace rd

@@ -1,0 +1,68 @@
+// Orchestration of one run: time step choice, particle generation, deposition, the run phase, stability
+// checks, HDF5 output and progress. The step loop reads like the physics; everything per particle happens
+// inside the engine's kernels.
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "core/scene.hpp"
+#include "core/timestep.hpp"
+#include "kernels/engine.hpp"
+
+namespace rd {
+
+// A run that became unstable or did not settle: the message is the diagnosis; output so far is flushed.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RunOptions {
+  std::string out_dir = "out";
+  bool write_output = true;
+  bool quiet = false;
+  std::string kernel;  // overrides run.kernel when not empty
+  std::string space;   // overrides run.space when not empty
+  int force_rebuild_every = 0;  // tests: extra list rebuild (with re-sort) every N steps
+};
+
+struct RunSummary {
+  long long steps = 0, particles = 0, contacts = 0;
+  double sim_time = 0, wall_seconds = 0, deposition_time = 0;
+  std::uint64_t state_hash = 0;
+  std::string h5_path, xdmf_path;
+  EnergyReport energy;
+};
+
+class Simulation {
+ public:
+  // Chooses and checks the time step (SceneError if above the hard limit) and creates the engine.
+  Simulation(Scene scene, RunOptions opt);
+  ~Simulation();
+  RunSummary run();
+  IEngine& engine() { return *engine_; }
+  const TimestepReport& timestep() const { return ts_; }
+  double dt() const { return scene_.engine.dt; }
+
+ private:
+  struct Output;
+  void advance(double duration, const char* phase, bool deposition);
+  void record(const char* phase);
+  void snapshot();
+  void check_stability();
+  void progress(const char* phase, double t_end, bool force);
+
+  Scene scene_;
+  RunOptions opt_;
+  TimestepReport ts_;
+  std::unique_ptr<IEngine> engine_;
+  std::unique_ptr<Output> out_;
+  long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
+  double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
+  double wall_start_ = 0.0, last_progress_ = 0.0;
+  long long progress_steps_ = 0;
+  bool settled_ = false;
+};
+
+}  // namespace rd

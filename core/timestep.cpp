@@ -1,0 +1,105 @@
+#include "core/timestep.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "kernels/contact/linear.hpp"
+
+namespace rd {
+
+namespace {
+
+struct Body {
+  double r, m, I;
+  int mat;
+  std::string what;
+};
+
+Body make_body(const EngineConfig& cfg, double r, int mat, const std::string& what) {
+  const double rho = cfg.density[mat];
+  Body b{r, 0, 0, mat, what};
+  if (cfg.dim == 2) {
+    b.m = rho * M_PI * r * r * cfg.thickness;
+    b.I = 0.5 * b.m * r * r;
+  } else {
+    b.m = rho * 4.0 / 3.0 * M_PI * r * r * r;
+    b.I = 0.4 * b.m * r * r;
+  }
+  return b;
+}
+
+// Stiffnesses (normal, shear) of one contact; Hertz at the overlap of an impact at speed v.
+void stiffness(const EngineConfig& cfg, const ContactParams& p, double ri, double rj, double mc, double v, double& kn, double& ks) {
+  if (p.model == NormalModel::hertz_mindlin) {
+    const double reff = rj > 0 ? ri * rj / (ri + rj) : ri;
+    const double dmax = std::pow(15.0 * mc * v * v / (16.0 * p.e_eff * std::sqrt(reff)), 0.4);
+    kn = 2.0 * p.e_eff * std::sqrt(reff * dmax);
+    ks = 8.0 * p.g_eff * std::sqrt(reff * dmax);
+    return;
+  }
+  double A, L;
+  if (cfg.dim == 2) contact::modulus_geometry<2>(ri, rj, cfg.thickness, A, L);
+  else contact::modulus_geometry<3>(ri, rj, cfg.thickness, A, L);
+  contact::linear_stiffness(p, A, L, kn, ks);
+}
+
+double damping_ratio(const ContactParams& p, bool normal, double k, double mc) {
+  if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * mc / (2.0 * std::sqrt(k * mc));
+  const double b = normal ? p.beta_n : p.beta_s;
+  return p.model == NormalModel::hertz_mindlin ? b * std::sqrt(5.0 / 6.0) : b;
+}
+
+}  // namespace
+
+TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz) {
+  TimestepReport rep;
+  rep.hard_limit = rep.recommended = rep.seed004 = std::numeric_limits<double>::infinity();
+  const bool rot = !cfg.rotation_locked;
+  const int Z = cfg.dim == 2 ? 4 : 6;
+  std::vector<Body> bodies;
+  for (std::size_t b = 0; b < cfg.blocks.size(); ++b) {
+    const auto& g = cfg.blocks[b];
+    bodies.push_back(make_body(cfg, g.rmin(), g.material, fmt::format("particles[{}] r_min", b)));
+    bodies.push_back(make_body(cfg, g.rmax(), g.material, fmt::format("particles[{}] r_max", b)));
+  }
+  auto consider = [&](const Body& a, const Body* c, int wall_mat, const std::string& label) {
+    const int mb = c ? c->mat : wall_mat;
+    const ContactParams& p = cfg.table[a.mat * cfg.nmat + mb];
+    const double mc = c ? a.m * c->m / (a.m + c->m) : a.m;
+    double kn, ks;
+    stiffness(cfg, p, a.r, c ? c->r : 0.0, mc, v_hertz, kn, ks);
+    const double bn = damping_ratio(p, true, kn, mc);
+    auto limit = [](double omega, double beta) { return 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta); };
+    double dt = limit(std::sqrt(kn / mc), bn);
+    std::string mode = "normal";
+    if (ks > 0) {
+      double inv = 1.0 / a.m + (c ? 1.0 / c->m : 0.0);
+      if (rot) inv += a.r * a.r / a.I + (c ? c->r * c->r / c->I : 0.0);
+      const double bs = damping_ratio(p, false, ks, 1.0 / inv);
+      const double dts = limit(std::sqrt(ks * inv), bs);
+      if (dts < dt) {
+        dt = dts;
+        mode = rot ? "tangential-rotational" : "tangential";
+      }
+    }
+    if (dt < rep.hard_limit) {
+      rep.hard_limit = dt;
+      rep.limiting = fmt::format("{} against {} ({} mode)", a.what, label, mode);
+    }
+    // PFC per-body rule with Z such contacts
+    double rec = std::sqrt(a.m / (Z * kn));
+    if (rot && ks > 0) rec = std::min(rec, std::sqrt(a.I / (Z * ks * a.r * a.r)));
+    rep.recommended = std::min(rep.recommended, rec);
+    rep.seed004 = std::min(rep.seed004, 0.9 * 0.2 * M_PI * std::sqrt(a.m / kn));
+  };
+  for (const auto& a : bodies) {
+    for (const auto& c : bodies) consider(a, &c, -1, c.what);
+    for (std::size_t w = 0; w < cfg.walls.size(); ++w) consider(a, nullptr, cfg.walls[w].material, fmt::format("wall[{}]", w));
+  }
+  return rep;
+}
+
+}  // namespace rd

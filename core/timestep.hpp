@@ -1,0 +1,24 @@
+// Time step estimates (shared notes "contact-models.md", section Time step):
+//  (a) hard_limit: central-difference stability of the stiffest single-contact mode, 2/omega scaled by
+//      sqrt(1 + beta^2) - beta, over the normal mode and the coupled tangential-rotational mode
+//      (sqrt(3) faster than the normal one for discs, sqrt(3.5) for spheres when k_s = k_n);
+//  (b) recommended: PFC's per-body rule sqrt(m / sum k) with a typical coordination (4 in 2D, 6 in 3D),
+//      translation and rotation;
+//  (c) seed 004 eq. 8: TSSFAC 0.2 pi sqrt(m / k_n), TSSFAC = 0.9.
+// Evaluated for the smallest and largest particle of every generation block against every block and wall.
+#pragma once
+#include <string>
+
+#include "kernels/engine.hpp"
+
+namespace rd {
+
+struct TimestepReport {
+  double hard_limit = 0, recommended = 0, seed004 = 0;
+  std::string limiting;  // which pair and mode sets the hard limit
+};
+
+// Radii ranges come from cfg.blocks; hertz_velocity is the impact speed used for Hertz's stiffness.
+TimestepReport estimate_timestep(const EngineConfig& cfg, double hertz_velocity);
+
+}  // namespace rd

@@ -1,0 +1,93 @@
+// One contact (particle-particle or particle-wall) evaluated with the laws of this folder, switched by the
+// kernel's compile-time features. "Owner" i is the particle whose force is returned; the partner j (particle
+// or wall) gets -f_i. n points from i to j.
+#pragma once
+#include "kernels/contact/hertz_mindlin.hpp"
+#include "kernels/contact/linear.hpp"
+#include "kernels/contact/rolling_resistance.hpp"
+#include "kernels/features.hpp"
+
+namespace rd::contact {
+
+template <int D> struct Geometry {
+  static constexpr int R = rot_dim(D);
+  Vec<D> n;        // unit normal, owner -> partner
+  double overlap;  // m, > 0 in contact
+  double r_i, r_j; // radii (r_j = 0 for a wall)
+  double m_c;      // effective mass, kg (the particle's mass against a wall)
+  Vec<D> vrel;     // velocity of the partner's contact point relative to the owner's, m/s
+  Vec<R> wrel;     // angular velocity of partner minus owner, rad/s
+};
+
+template <int D> struct History {
+  static constexpr int R = rot_dim(D);
+  Vec<D> shear;    // stored shear force on the owner, N
+  Vec<R> rolling;  // stored rolling moment on the owner, N m
+};
+
+template <int D> struct Result {
+  static constexpr int R = rot_dim(D);
+  Vec<D> f_i;        // force on the owner, N
+  Vec<R> t_i, t_j;   // torques on owner and partner, N m
+  History<D> hist;   // updated history
+  double energy;     // stored elastic energy (normal + shear + rolling), J
+  double loss_normal, loss_shear, loss_slip, loss_rolling;  // J dissipated this step
+  double f_normal;   // total normal force, N
+};
+
+template <int D, class F>
+KOKKOS_INLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt) {
+  constexpr int R = rot_dim(D);
+  Result<D> out;
+  const double r_bar = g.r_j > 0.0 ? g.r_i * g.r_j / (g.r_i + g.r_j) : g.r_i;
+  const double vn = dot(g.vrel, g.n);
+  const double overlap_rate = -vn;
+  NormalResult nr;
+  double kn = 0.0, ks = 0.0;
+  if (p.model == NormalModel::hertz_mindlin) {
+    nr = hertz_normal(p, r_bar, g.m_c, g.overlap, overlap_rate, ks);
+    kn = nr.k_tangent;
+  } else {
+    double A, L;
+    modulus_geometry<D>(g.r_i, g.r_j, thickness, A, L);
+    linear_stiffness(p, A, L, kn, ks);
+    nr = linear_normal(p, kn, g.m_c, g.overlap, overlap_rate);
+  }
+  out.f_normal = nr.f_total;
+  out.loss_normal = (nr.f_total - nr.f_elastic) * overlap_rate * dt;
+  const Vec<D> vt = g.vrel - vn * g.n;
+  const double limit = p.mu * (p.friction_on_total_normal ? compat::fabs(nr.f_total) : nr.f_elastic);
+  ShearResult<D> sr;
+  if constexpr (F::history) {
+    sr = shear_spring<D>(p, h.shear, g.n, vt, ks, g.m_c, limit, dt);
+  } else {
+    sr = shear_viscous<D>(p, vt, ks, g.m_c, limit, dt);
+  }
+  out.hist.shear = sr.spring;
+  out.loss_shear = sr.dashpot_loss;
+  out.loss_slip = sr.slip_loss;
+  out.energy = nr.energy + sr.energy;
+  out.f_i = (-nr.f_total) * g.n + sr.total;
+  out.t_i = Vec<R>::zero();
+  out.t_j = Vec<R>::zero();
+  out.hist.rolling = Vec<R>::zero();
+  out.loss_rolling = 0.0;
+  if constexpr (F::rotation) {
+    // Branch vectors to the contact point at the middle of the overlap; only the shear part gives torque.
+    const Vec<R> ns = cross(g.n, sr.total);
+    out.t_i = (g.r_i - 0.5 * g.overlap) * ns;
+    if (g.r_j > 0.0) out.t_j = (g.r_j - 0.5 * g.overlap) * ns;
+    if constexpr (F::rolling) {
+      const RollingResult<R> rr =
+          rolling_spring<D, R>(h.rolling, g.n, bending_part(g.wrel, g.n), ks, r_bar, p.mu_r, nr.f_elastic, dt);
+      out.hist.rolling = rr.moment;
+      out.t_i += rr.moment;
+      out.t_j -= rr.moment;
+      out.loss_rolling = rr.slip_loss;
+      out.energy += rr.energy;
+    }
+  }
+  return out;
+}
+
+}  // namespace rd::contact

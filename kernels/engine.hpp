@@ -1,0 +1,148 @@
+// Host-facing interface of the particle engine. core/ talks to an IEngine only; the implementation
+// Engine<D, Space, Features> (kernels/engine_impl.hpp) is instantiated once per (dimension, execution space,
+// menu entry) in backends/ and picked at run time by make_engine().
+//
+// Nothing here exposes Kokkos types, so core/ and apps/ do not need to be compiled by a device compiler.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kernels/contact/params.hpp"
+#include "kernels/features.hpp"
+
+namespace rd {
+
+constexpr int kMaxSizeClasses = 16;
+constexpr int kMaxWalls = 16;
+
+struct WallSpec {
+  enum class Type : int { plane = 0, segment = 1 };
+  Type type = Type::plane;
+  std::array<double, 3> point{};     // plane: a point on it; segment: first end (m)
+  std::array<double, 3> normal{};    // plane: unit normal pointing to the particles' side
+  std::array<double, 3> point2{};    // segment: second end (m)
+  std::array<double, 3> velocity{};  // prescribed velocity (m/s); position(t) = point + velocity t
+  int material = 0;
+};
+
+// One block of generated particles: random radii on a jittered lattice inside [lo, hi], never overlapping.
+struct GenerationSpec {
+  int material = 0;
+  std::array<double, 3> lo{}, hi{};
+  long long count = 0;
+  // size classes by number: radius uniform in [class_lo[c], class_hi[c]] with cumulative number fraction cum[c]
+  int nclasses = 1;
+  std::array<double, kMaxSizeClasses> class_lo{}, class_hi{}, cum{};
+  double gap = 0.05;               // lattice spacing = 2 r_max (1 + gap)
+  double random_velocity = 0.0;    // amplitude of a uniform random initial velocity per component (m/s)
+  double rmax() const;
+  double rmin() const;
+  long long capacity(int dim) const;  // lattice sites available in the region
+};
+
+struct EngineConfig {
+  int dim = 2;
+  double thickness = 1.0;  // 2D out-of-plane thickness (m)
+  std::array<double, 3> gravity{};
+  std::array<double, 3> domain_lo{}, domain_hi{};
+  double dt = 1e-5;
+  double skin = 1e-3;          // Verlet skin (m)
+  int resort_every = 20;       // spatial re-sort every N list rebuilds (0 = never)
+  double local_damping = 0.0;  // PFC local damping alpha, particles only
+  bool track_energy = true;
+  bool rotation_locked = false;  // every particle's rotation locked (seed 004)
+  int nmat = 1;
+  std::vector<ContactParams> table;  // nmat x nmat, symmetric
+  std::vector<double> density;       // kg/m^3 per material
+  std::vector<WallSpec> walls;
+  std::vector<GenerationSpec> blocks;
+  std::uint64_t seed = 1;
+  std::string kernel = "auto";  // a menu entry name, or "auto"
+  std::string space = "default";
+};
+
+// Explicit particles (tests, restarts): host arrays, row-major.
+struct ParticleInput {
+  std::vector<double> x, v, w;  // n*D, n*D, n*R
+  std::vector<double> radius;
+  std::vector<int> material;
+  std::vector<unsigned> flags;  // bit 0 fixed (translation prescribed), bit 1 rotation locked
+};
+constexpr unsigned kFlagFixed = 1u, kFlagNoRotation = 2u;
+
+struct EnergyReport {
+  double kinetic_translation = 0, kinetic_rotation = 0;  // J
+  double elastic = 0;            // stored in contact springs (normal, shear, rolling), J
+  double gravity_potential = 0;  // -sum m g.x, J
+  double diss_normal = 0, diss_shear = 0, diss_friction = 0, diss_rolling = 0, diss_local = 0;  // cumulative, J
+  double wall_work = 0;          // cumulative work of moving walls on the particles, J
+  double kinetic() const { return kinetic_translation + kinetic_rotation; }
+  double dissipated() const { return diss_normal + diss_shear + diss_friction + diss_rolling + diss_local; }
+};
+
+struct HostSnapshot {  // ordered by particle id
+  int n = 0, dim = 2;
+  std::vector<long long> id;
+  std::vector<double> x, v, w, radius, mass;
+  std::vector<int> material;
+};
+
+struct Diagnosis {
+  bool ok = true;
+  long long non_finite = 0, outside = 0;
+  double max_speed = 0.0;
+  long long worst_id = -1;  // a particle outside the domain or non-finite
+};
+
+struct PhaseTimes { double neighbor = 0, pair = 0, gather = 0, integrate = 0; };
+
+struct NeighborStats {
+  long long pairs = 0, rebuilds = 0;
+  double cell_size = 0, large_threshold = 0;
+  long long large_particles = 0;
+};
+
+class IEngine {
+ public:
+  virtual ~IEngine() = default;
+  virtual void generate() = 0;                            // particles from config().blocks
+  virtual void set_particles(const ParticleInput& in) = 0;
+  virtual void run(long long steps) = 0;
+  virtual double time() const = 0;
+  virtual long long steps_done() const = 0;
+  virtual long long num_particles() const = 0;
+  virtual EnergyReport energies() = 0;
+  virtual double kinetic_energy() = 0;
+  virtual long long count_contacts() = 0;
+  virtual std::vector<double> wall_forces() = 0;  // force of the particles on each wall (nwalls x 3), last step
+  virtual void set_record_wall_forces(bool on) = 0;
+  virtual HostSnapshot snapshot() = 0;
+  virtual std::uint64_t state_hash() = 0;         // order-independent hash of x, v, w bits
+  virtual Diagnosis diagnose() = 0;
+  virtual void set_gravity(const std::array<double, 3>& g) = 0;
+  virtual void set_local_damping(double alpha) = 0;
+  virtual void set_wall_velocity(int wall, const std::array<double, 3>& v) = 0;
+  virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // tests: set every particle's velocity
+  virtual std::array<double, 3> wall_position(int wall) const = 0;
+  virtual void force_rebuild(bool resort) = 0;
+  virtual long long neighbor_mismatch() = 0;  // pairs a brute force finds that the list lacks, plus size difference
+  virtual long long missing_contacts() = 0;   // overlapping pairs absent from the list (should always be 0)
+  virtual NeighborStats neighbor_stats() const = 0;
+  virtual PhaseTimes phase_times() const = 0;
+  virtual void set_profiling(bool on) = 0;     // fence and time each phase
+  virtual std::string kernel_name() const = 0;
+  virtual std::string space_name() const = 0;
+  virtual const EngineConfig& config() const = 0;
+};
+
+// Chooses the smallest menu entry that fits `needs` (or cfg.kernel when it names one) and the execution space
+// (cfg.space: "default", "serial", "openmp", "cuda", "hip"). Throws std::runtime_error on unknown names.
+std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds& needs);
+std::vector<std::string> kernel_menu();
+std::vector<std::string> available_spaces();
+FeatureNeeds needs_of(const EngineConfig& cfg);  // from the contact table and particle flags
+
+}  // namespace rd

@@ -1,0 +1,52 @@
+// Small builders for tests: an EngineConfig with one material and given contact parameters, and engines on
+// a chosen execution space.
+#pragma once
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "kernels/engine.hpp"
+
+namespace rd::test {
+
+inline EngineConfig config(int dim, const ContactParams& p, double density = 2500.0) {
+  EngineConfig c;
+  c.dim = dim;
+  c.thickness = 1.0;
+  c.gravity = {0, 0, 0};
+  c.domain_lo = {-1, -1, -1};
+  c.domain_hi = {1, 1, 1};
+  c.dt = 1e-6;
+  c.skin = 1e-3;
+  c.nmat = 1;
+  c.table = {p};
+  c.density = {density};
+  c.track_energy = true;
+  return c;
+}
+
+inline ContactParams linear(double kn, double ks, double beta = 0.0, double mu = 0.0) {
+  ContactParams p;
+  p.kn = kn;
+  p.ks = ks;
+  p.beta_n = p.beta_s = beta;
+  p.mu = mu;
+  return p;
+}
+
+inline std::unique_ptr<IEngine> engine(const EngineConfig& c, const std::string& kernel = "auto") {
+  EngineConfig cc = c;
+  cc.kernel = kernel;
+  return make_engine(cc, needs_of(cc));
+}
+
+inline WallSpec plane(std::array<double, 3> point, std::array<double, 3> normal, int material = 0) {
+  WallSpec w;
+  w.type = WallSpec::Type::plane;
+  w.point = point;
+  w.normal = normal;
+  w.material = material;
+  return w;
+}
+
+}  // namespace rd::test

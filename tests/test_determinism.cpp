@@ -1,0 +1,108 @@
+// Determinism: bitwise identical trajectories for 1, 2 and 4 OpenMP threads (separate processes: the
+// thread count is fixed at Kokkos start-up), with extra list rebuilds and re-sorts, between the Serial and
+// OpenMP backends, and between a specialised kernel and the general one.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <string>
+
+#include "core/scene.hpp"
+#include "helpers.hpp"
+
+using namespace rd;
+
+namespace {
+
+std::string run_hash(const std::string& extra) {
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/determinism.toml --no-output --quiet --print-hash " + extra + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = pclose(p);
+  INFO(cmd << "\n" << out);
+  REQUIRE(rc == 0);
+  const auto k = out.find("state hash: ");
+  REQUIRE(k != std::string::npos);
+  return out.substr(k + 12, 16);
+}
+
+double max_difference(const HostSnapshot& a, const HostSnapshot& b) {
+  double d = 0;
+  for (std::size_t k = 0; k < a.x.size(); ++k) d = std::max(d, std::fabs(a.x[k] - b.x[k]));
+  for (std::size_t k = 0; k < a.v.size(); ++k) d = std::max(d, std::fabs(a.v[k] - b.v[k]));
+  for (std::size_t k = 0; k < a.w.size(); ++k) d = std::max(d, std::fabs(a.w[k] - b.w[k]));
+  return d;
+}
+
+EngineConfig scene_config() { return load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/determinism.toml").engine; }
+
+}  // namespace
+
+TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forced rebuilds", "[determinism]") {
+  const std::string h1 = run_hash("--threads 1");
+  CHECK(run_hash("--threads 2") == h1);
+  CHECK(run_hash("--threads 4") == h1);
+  CHECK(run_hash("--threads 2 --rebuild-every 7") == h1);
+  CHECK(run_hash("--threads 1 --space serial") == h1);
+}
+
+TEST_CASE("Serial and OpenMP backends give the same trajectory over 1000 steps", "[determinism]") {
+  EngineConfig c = scene_config();
+  c.dt = 2e-5;
+  c.space = "serial";
+  auto a = test::engine(c);
+  c.space = "openmp";
+  auto b = test::engine(c);
+  a->generate();
+  b->generate();
+  a->run(1000);
+  b->run(1000);
+  CHECK(a->space_name() == "serial");
+  CHECK(b->space_name() == "openmp");
+  CHECK(max_difference(a->snapshot(), b->snapshot()) == 0.0);
+  CHECK(a->state_hash() == b->state_hash());
+  CHECK(a->count_contacts() > 20);
+}
+
+TEST_CASE("a forced re-sort and list rebuild leave the trajectory unchanged", "[determinism]") {
+  EngineConfig c = scene_config();
+  c.dt = 2e-5;
+  c.resort_every = 0;
+  auto a = test::engine(c);
+  auto b = test::engine(c);
+  a->generate();
+  b->generate();
+  for (int k = 0; k < 20; ++k) {
+    a->run(50);
+    b->run(50);
+    b->force_rebuild(true);
+  }
+  CHECK(b->neighbor_stats().rebuilds > a->neighbor_stats().rebuilds);
+  CHECK(a->state_hash() == b->state_hash());
+}
+
+TEST_CASE("specialised kernels match the general kernel", "[determinism][menu]") {
+  struct Case {
+    bool locked;
+    double mu_r;
+    std::string expect;
+  };
+  for (const Case& k : {Case{false, 0.1, "rolling"}, Case{false, 0.0, "rot_hist"}, Case{true, 0.0, "locked_hist"}}) {
+    EngineConfig c = scene_config();
+    c.dt = 2e-5;
+    c.rotation_locked = k.locked;
+    c.table[0].mu_r = k.mu_r;
+    auto s = test::engine(c);
+    auto g = test::engine(c, "general");
+    CHECK(s->kernel_name() == k.expect);
+    CHECK(g->kernel_name() == "general");
+    s->generate();
+    g->generate();
+    s->run(1500);
+    g->run(1500);
+    const double d = max_difference(s->snapshot(), g->snapshot());
+    INFO(k.expect << ": largest difference " << d);
+    CHECK(d <= 1e-12);
+  }
+}
