@@ -73,6 +73,7 @@ target_link_libraries(rollerdem_core PUBLIC rollerdem_kernels ${HDF5_C_LIBRARIES
 rollerdem_warnings(rollerdem_core)
 
 add_subdirectory(apps)
+add_subdirectory(perf)
 if(ROLLERDEM_TESTS)
   enable_testing()
   add_subdirectory(tests)

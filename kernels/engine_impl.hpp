@@ -392,9 +392,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void set_velocity_all(const std::array<double, 3>& vel) override {
     auto v = v_;
+    const double u[3] = {vel[0], vel[1], vel[2]};  // std::array is host-only in device code
     Kokkos::parallel_for(
         "rd::set_velocity", Policy(0, n_), KOKKOS_LAMBDA(const long long i) {
-          for (int d = 0; d < D; ++d) v(i, d) = vel[d];
+          for (int d = 0; d < D; ++d) v(i, d) = u[d];
         });
   }
   void force_rebuild(bool resort) override { rebuild(resort); }
@@ -840,6 +841,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     Kokkos::parallel_reduce(
         "rd::integrate_first_half", Policy(0, n_),
         KOKKOS_LAMBDA(const long long i, double& m2) {
+          // nvcc: an extended lambda may not first-capture a variable inside if constexpr
+          (void)w;
+          (void)t;
+          (void)inertia;
           const unsigned fl = flags(i);
           const double hm = (fl & kFlagFixed) ? 0.0 : 0.5 * dt / mass(i);
           double d2 = 0.0;
@@ -868,6 +873,9 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     const double dt = cfg_.dt;
     Kokkos::parallel_for(
         "rd::integrate_second_half", Policy(0, n_), KOKKOS_LAMBDA(const long long i) {
+          (void)w;  // see integrate_first_half
+          (void)t;
+          (void)inertia;
           const unsigned fl = flags(i);
           if (!(fl & kFlagFixed)) {
             const double hm = 0.5 * dt / mass(i);
@@ -912,6 +920,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     const bool energy = cfg_.track_energy;
     Kokkos::parallel_for(
         "rd::pair_forces", Policy(0, npairs_), KOKKOS_LAMBDA(const long long k) {
+          (void)w;  // see integrate_first_half
           const int i = own(k), j = par(k);
           Vec<D> dx;
           for (int d = 0; d < D; ++d) dx[d] = x(j, d) - x(i, d);
@@ -986,6 +995,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     const bool energy = cfg_.track_energy, record = record_walls_;
     Kokkos::parallel_for(
         "rd::gather", Policy(0, n_), KOKKOS_LAMBDA(const long long p) {
+          (void)w;  // see integrate_first_half
           Vec<D> fs = Vec<D>::zero();
           Vec<R> ts = Vec<R>::zero();
           double loss[6] = {0, 0, 0, 0, 0, 0};

@@ -5,7 +5,7 @@
 
 namespace rd {
 
-constexpr int rot_dim(int D) { return D == 2 ? 1 : 3; }
+KOKKOS_INLINE_FUNCTION constexpr int rot_dim(int D) { return D == 2 ? 1 : 3; }
 
 template <int N> struct Vec {
   double v[N];
