@@ -2,11 +2,14 @@
 //   rollerdem run SCENE [--out DIR] [--threads N] [--kernel NAME] [--space NAME] [--no-output] [--quiet]
 //   rollerdem check SCENE      validate a scene and print its time step estimates
 //   rollerdem info             kernel menu and execution spaces of this build
+//   rollerdem verify two-dof   DEM drum (+ frame) on a viscoelastic soil against the Yoo-Selig 2-DOF solution
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <fstream>
 
+#include "core/machine.hpp"
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
@@ -36,7 +39,69 @@ int main(int argc, char** argv) {
   check->add_option("scene", scene_path, "scene file (TOML)")->required()->check(CLI::ExistingFile);
   auto* info = app.add_subcommand("info", "kernel menu and execution spaces of this build");
 
+  auto* verify = app.add_subcommand("verify", "verification against reference solutions");
+  auto* two_dof = verify->add_subcommand("two-dof", "DEM drum + frame on a viscoelastic soil vs the lumped 2-DOF model (seed 000 eq. 4-6)");
+  verify->require_subcommand(1);
+  rd::TwoDofParams tp;  // defaults: seed 000 Table 1 (Sakai SV510D)
+  double t_end = 42.0, vdt = 1e-5, window = 2.0;
+  std::string csv;
+  two_dof->add_option("--m-d", tp.m_d, "drum mass (kg)")->capture_default_str();
+  two_dof->add_option("--m-f", tp.m_f, "frame mass (kg)")->capture_default_str();
+  two_dof->add_option("--k-df", tp.k_df, "drum-frame stiffness (N/m)")->capture_default_str();
+  two_dof->add_option("--c-df", tp.c_df, "drum-frame damping (kg/s)")->capture_default_str();
+  two_dof->add_option("--k-ds", tp.k_ds, "drum-soil stiffness (N/m)")->capture_default_str();
+  two_dof->add_option("--c-ds", tp.c_ds, "drum-soil damping (kg/s)")->capture_default_str();
+  two_dof->add_option("--force", tp.f_max, "excitation force amplitude (N)")->capture_default_str();
+  two_dof->add_option("--freq", tp.freq, "excitation frequency (Hz)")->capture_default_str();
+  two_dof->add_option("--t-end", t_end, "simulated time (s); the steady-state window is the last --window seconds")->capture_default_str();
+  two_dof->add_option("--window", window, "window length (s)")->capture_default_str();
+  two_dof->add_option("--dt", vdt, "time step of the DEM model and the RK4 reference (s)")->capture_default_str();
+  two_dof->add_option("--csv", csv, "write the time series (reference, drum + frame, drum alone) to this CSV file");
+
   CLI11_PARSE(app, argc, argv);
+  if (two_dof->parsed()) {
+    if (!(tp.m_d > 0 && tp.m_f > 0 && tp.k_df > 0 && tp.k_ds > 0 && tp.c_df >= 0 && tp.c_ds >= 0 && tp.freq >= 0 && vdt > 0 &&
+          t_end > 2 * window && window > 0)) {
+      fmt::print(stderr, "error: verify two-dof: masses and stiffnesses must be > 0, dampings and frequency >= 0, dt > 0, t-end > 2 window\n");
+      return 2;
+    }
+    const int every = std::max(1, static_cast<int>(std::lround(1e-4 / vdt)));
+    rd::TwoDofParams alone = tp;
+    alone.frame_inertia = false;
+    const auto ref = rd::two_dof_reference(tp, t_end, vdt, every);
+    const auto dem = rd::two_dof_dem(tp, t_end, vdt, every).samples;
+    const auto dal = rd::two_dof_dem(alone, t_end, vdt, every).samples;
+    fmt::print("2-DOF verification: m_d {:g} kg, m_f {:g} kg, k_df {:g} N/m, c_df {:g} kg/s (beta_n {:.4f}), k_ds {:g} N/m, c_ds {:g} kg/s, "
+               "F {:g} N at {:g} Hz, dt {:g} s\n",
+               tp.m_d, tp.m_f, tp.k_df, tp.c_df, rd::drum_frame_damping_ratio(tp), tp.k_ds, tp.c_ds, tp.f_max, tp.freq, vdt);
+    fmt::print("error = max |DEM - reference| / reference peak-to-peak in the window\n");
+    fmt::print("{:<24} {:>12} {:>12} {:>12}\n", "model, window", "drum x_d", "frame x_f", "force F_c");
+    const double ts = t_end - window;
+    for (const auto& [name, series] : {std::pair{"drum + frame", &dem}, std::pair{"drum alone", &dal}}) {
+      const auto a = rd::two_dof_error(ref, *series, 0.0, window);
+      const auto b = rd::two_dof_error(ref, *series, ts, t_end);
+      const bool frame = series == &dem;  // the drum-alone model has no frame
+      auto pct = [&](double v) { return frame ? fmt::format("{:.4f}%", 100 * v) : std::string("n/a"); };
+      fmt::print("{:<24} {:>11.4f}% {:>12} {:>11.4f}%\n", fmt::format("{}, 0-{:g} s", name, window), 100 * a.drum, pct(a.frame), 100 * a.force);
+      fmt::print("{:<24} {:>11.4f}% {:>12} {:>11.4f}%\n", fmt::format("{}, {:g}-{:g} s", name, ts, t_end), 100 * b.drum, pct(b.frame),
+                 100 * b.force);
+    }
+    for (int which : {0, 2}) {
+      const auto h = rd::compare_harmonic(ref, dal, tp.freq, ts, t_end, which);
+      fmt::print("drum alone, steady state, {}: amplitude {:.3f} x reference, phase {:+.3f} rad ({:+.1f} deg)\n",
+                 which == 0 ? "drum displacement" : "contact force", h.amplitude_ratio, h.phase, h.phase * 180 / M_PI);
+    }
+    if (!csv.empty()) {
+      std::ofstream o(csv);
+      o << "# seed 000 convention: downward positive; units s, m, N\n";
+      o << "t,xd_ref,xf_ref,fc_ref,xd_dem,xf_dem,fc_dem,xd_alone,fc_alone\n";
+      for (std::size_t k = 0; k < ref.size(); ++k)
+        o << fmt::format("{:.6f},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n", ref[k].t, ref[k].x_d, ref[k].x_f, ref[k].f_c,
+                         dem[k].x_d, dem[k].x_f, dem[k].f_c, dal[k].x_d, dal[k].f_c);
+      fmt::print("time series written to {}\n", csv);
+    }
+    return 0;
+  }
   opt.write_output = !no_output;
   rd::KokkosSession kokkos(threads);
   try {
