@@ -390,6 +390,60 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     ec.blocks.push_back(g);
   }
 
+  if (top.has("roller")) {
+    Node r = top.table("roller");
+    RollerSpec rs;
+    const double diameter = r.number("diameter", 0.0, kInf, "m", true);
+    rs.radius = 0.5 * diameter;
+    if (D == 3) rs.half_width = 0.5 * r.number("width", 0.0, kInf, "m", true);
+    rs.lane_y = D == 3 ? r.number_or("lane_y", 0.5 * (ec.domain_lo[1] + ec.domain_hi[1]), ec.domain_lo[1], ec.domain_hi[1], "m") : 0.0;
+    rs.mass = r.number("mass", 0.0, kInf, "kg", true);
+    rs.frame_mass = r.number_or("frame_mass", 0.0, 0.0, kInf, "kg");
+    rs.frame_inertia = r.boolean_or("frame_inertia", true);
+    if (rs.frame_mass > 0.0 && rs.frame_inertia) {
+      rs.k_df = r.number("coupling_stiffness", 0.0, kInf, "N/m", true);
+      if (r.has("coupling_damping") && r.has("coupling_damping_ratio"))
+        r.fail("coupling_damping", "give coupling_damping (kg/s) or coupling_damping_ratio, not both");
+      if (r.has("coupling_damping_ratio"))
+        rs.c_df = 2.0 * r.number("coupling_damping_ratio", 0.0, 10.0, "-") * std::sqrt(rs.k_df * rs.mass * rs.frame_mass / (rs.mass + rs.frame_mass));
+      else
+        rs.c_df = r.number_or("coupling_damping", 0.0, 0.0, kInf, "kg/s");
+    }
+    if (r.has("force_amplitude") && r.has("eccentric_moment")) r.fail("force_amplitude", "give force_amplitude (N) or eccentric_moment (kg m), not both");
+    rs.force_amplitude = r.number_or("force_amplitude", 0.0, 0.0, kInf, "N");
+    rs.eccentric_moment = r.number_or("eccentric_moment", 0.0, 0.0, kInf, "kg m");
+    rs.frequency = r.number_or("frequency", 0.0, 0.0, 1e4, "Hz");
+    rs.ramp_time = r.number_or("ramp_time", 0.0, 0.0, kInf, "s");
+    rs.rotation_free = r.string_or("rotation", "free", {"free", "prescribed"}) == "free";
+    rs.x_start = r.number("x_start", ec.domain_lo[0], ec.domain_hi[0], "m");
+    rs.x_end = r.number("x_end", -kInf, kInf, "m");
+    if (rs.x_end - rs.radius < ec.domain_lo[0] || rs.x_end + rs.radius > ec.domain_hi[0] || rs.x_start - rs.radius < ec.domain_lo[0] ||
+        rs.x_start + rs.radius > ec.domain_hi[0])
+      r.fail("x_end", fmt::format("the schedule [{:g}, {:g}] m with the drum's radius {:g} m must stay inside the domain [{:g}, {:g}] m", rs.x_start,
+                                  rs.x_end, rs.radius, ec.domain_lo[0], ec.domain_hi[0]));
+    rs.velocity = r.number_or("velocity", 1.0, 0.0, kInf, "m/s", true);
+    rs.passes = static_cast<int>(r.integer_or("passes", 1, 1, 100000));
+    rs.roundtrip = r.boolean_or("roundtrip", true);
+    rs.settle_time = r.number_or("settle_time", 0.0, 0.0, kInf, "s");
+    rs.operating_time = r.number_or("operating_time", 0.0, 0.0, kInf, "s");
+    rs.vibrate_while_settling = r.boolean_or("vibrate_while_settling", false);
+    rs.overlap_tolerance = r.number_or("overlap_tolerance", 1e-3, 0.0, kInf, "m");
+    rs.start_height = r.has("start_height") ? r.number("start_height", ec.domain_lo[D - 1], ec.domain_hi[D - 1], "m") : -1.0;
+    WallSpec drum;
+    drum.type = WallSpec::Type::drum;
+    drum.material = material_index(r, "material", s.materials);
+    drum.radius = rs.radius;
+    drum.half_width = rs.half_width;
+    drum.point[0] = rs.x_start;
+    if (D == 3) drum.point[1] = rs.lane_y;
+    drum.point[D - 1] = ec.domain_hi[D - 1] + 10.0 * rs.radius;  // out of reach until the roller is placed
+    r.finish();
+    if (ec.walls.size() >= static_cast<std::size_t>(kMaxWalls)) r.fail("diameter", fmt::format("at most {} walls including the drum", kMaxWalls));
+    rs.wall = static_cast<int>(ec.walls.size());
+    ec.walls.push_back(drum);
+    s.roller = rs;
+  }
+
   if (top.has("deposition")) {
     Node dp = top.table("deposition");
     DepositionSpec& d = s.deposition;

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "core/roller.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
@@ -40,6 +43,7 @@ struct Scene {
   double progress_interval = 5.0;   // wall seconds between progress lines
   double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
   std::string output_file = "rollerdem.h5";
+  std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
 };
 
 // Parses and validates; `path` names the file in error messages.

@@ -52,6 +52,17 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
       fmt::print("warning: run.dt = {:.4g} s is above the recommended {:.4g} s: stable, but contacts are resolved coarsely\n", ec.dt,
                  ts_.recommended);
   }
+  if (scene_.roller && scene_.roller->frame_mass > 0 && scene_.roller->frame_inertia) {
+    // the drum-frame coupling is one more spring-dashpot: its own stability limit
+    const RollerSpec& r = *scene_.roller;
+    const double inv = 1.0 / r.mass + 1.0 / r.frame_mass;
+    const double omega = std::sqrt(r.k_df * inv);
+    const double beta = r.c_df * inv / (2.0 * omega);
+    const double limit = 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta);
+    if (ec.dt > limit)
+      throw SceneError(fmt::format("{}: key 'roller.coupling_stiffness' = {:g} N/m: the drum-frame spring needs dt <= {:.4g} s, the run uses {:.4g} s",
+                                   scene_.path, r.k_df, limit, ec.dt));
+  }
   engine_ = make_engine(ec, needs_of(ec));
   series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / ec.dt));
   snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / ec.dt)) : 0;
@@ -78,6 +89,12 @@ void Simulation::record(const char* phase) {
                              e.diss_local,
                              e.wall_work};
   out_->h5->append("energy", row);
+  if (roller_) {
+    const RollerRecord& r = roller_->record();
+    out_->h5->append("machine", {r.t, r.x, r.z, r.vz, r.az, r.z_frame, r.v_frame, r.omega, r.f_contact_x, r.f_contact_z, r.torque, r.excitation,
+                                 r.work_excitation, r.work_drive, r.work_gravity, r.kinetic, r.coupling_energy, r.coupling_dissipated,
+                                 r.sinkage, static_cast<double>(r.pass)});
+  }
   if (out_->nwall > 0) {
     std::vector<double> w = {engine_->time()};
     for (int k = 0; k < out_->nwall; ++k)
@@ -124,6 +141,20 @@ void Simulation::progress(const char* phase, double t_end, bool force) {
   progress_steps_ = engine_->steps_done();
 }
 
+void Simulation::steps(long long n) {
+  if (!roller_) {
+    engine_->run(n);
+    return;
+  }
+  for (long long k = 0; k < n; ++k) {
+    engine_->step_begin();
+    roller_->pre_force(*engine_);
+    engine_->step_forces();
+    roller_->post_force(*engine_);
+    engine_->step_end();
+  }
+}
+
 void Simulation::snapshot() {
   if (!out_) return;
   const HostSnapshot h = engine_->snapshot();
@@ -151,7 +182,7 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
     long long stop = std::min<long long>({target, next(series_every_), next(check_every_), deposition ? next(dep_every) : target,
                                snapshot_every_ > 0 ? next(snapshot_every_) : target});
     if (opt_.force_rebuild_every > 0) stop = std::min(stop, next(opt_.force_rebuild_every));
-    engine_->run(stop - s);
+    steps(stop - s);
     const long long now = engine_->steps_done();
     if (opt_.force_rebuild_every > 0 && now % opt_.force_rebuild_every == 0) engine_->force_rebuild(true);
     if (now % series_every_ == 0) record(phase);
@@ -245,7 +276,39 @@ RunSummary Simulation::run() {
     snapshot();
   }
   engine_->set_local_damping(ec.local_damping);
-  advance(scene_.run_time, "run", false);
+  double run_time = scene_.run_time;
+  if (scene_.roller) {
+    const double g = std::fabs(ec.gravity[ec.dim - 1]);
+    roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, g);
+    try {
+      roller_->place(*engine_, scene_.path);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(e.what());
+    }
+    run_time = std::max(run_time, scene_.roller->schedule_end());
+    if (out_)
+      out_->h5->declare_series("machine", {{"time", "s", "simulated time"},
+                                           {"x", "m", "drum centre, along the lane"},
+                                           {"z", "m", "drum centre height"},
+                                           {"vz", "m/s", "drum vertical velocity"},
+                                           {"az", "m/s^2", "drum vertical acceleration"},
+                                           {"z_frame", "m", "frame height (2-DOF model)"},
+                                           {"v_frame", "m/s", "frame vertical velocity"},
+                                           {"omega", "rad/s", "drum angular velocity"},
+                                           {"contact_force_x", "N", "force of the particles on the drum, along the lane"},
+                                           {"contact_force_z", "N", "force of the particles on the drum, vertical"},
+                                           {"contact_torque", "N m", "torque of the particles on the drum about its axis"},
+                                           {"excitation", "N", "vertical excitation force F(t)"},
+                                           {"work_excitation", "J", "cumulative"},
+                                           {"work_drive", "J", "cumulative work of the horizontal drive (and of a prescribed rotation)"},
+                                           {"work_gravity", "J", "cumulative work of gravity on drum and frame"},
+                                           {"kinetic", "J", "machine kinetic energy (vertical and rotation)"},
+                                           {"coupling_energy", "J", "drum-frame spring"},
+                                           {"coupling_dissipated", "J", "cumulative, drum-frame dashpot"},
+                                           {"sinkage", "m", "drop of the drum centre since it was placed"},
+                                           {"pass", "1", "index of the current pass (leg)"}});
+  }
+  advance(run_time, "run", false);
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
   sum.steps = engine_->steps_done();

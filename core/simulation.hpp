@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/roller.hpp"
 #include "core/scene.hpp"
 #include "core/timestep.hpp"
 #include "kernels/engine.hpp"
@@ -42,6 +43,7 @@ class Simulation {
   ~Simulation();
   RunSummary run();
   IEngine& engine() { return *engine_; }
+  const Roller* roller() const { return roller_.get(); }
   const TimestepReport& timestep() const { return ts_; }
   double dt() const { return scene_.engine.dt; }
 
@@ -50,6 +52,7 @@ class Simulation {
   void advance(double duration, const char* phase, bool deposition);
   void record(const char* phase);
   void snapshot();
+  void steps(long long n);  // particle steps, with the roller in lockstep when there is one
   void check_stability();
   void progress(const char* phase, double t_end, bool force);
 
@@ -58,6 +61,7 @@ class Simulation {
   TimestepReport ts_;
   std::unique_ptr<IEngine> engine_;
   std::unique_ptr<Output> out_;
+  std::unique_ptr<Roller> roller_;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
   double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
   double wall_start_ = 0.0, last_progress_ = 0.0;

@@ -19,12 +19,16 @@ constexpr int kMaxSizeClasses = 16;
 constexpr int kMaxWalls = 16;
 
 struct WallSpec {
-  enum class Type : int { plane = 0, segment = 1 };
+  // drum: a disc (2D) or a cylinder with its axis along y (3D, lateral surface of half-width half_width),
+  // centre at `point`, driven from the host each step (set_wall_state) by a roller machine.
+  enum class Type : int { plane = 0, segment = 1, drum = 2 };
   Type type = Type::plane;
   std::array<double, 3> point{};     // plane: a point on it; segment: first end (m)
   std::array<double, 3> normal{};    // plane: unit normal pointing to the particles' side
   std::array<double, 3> point2{};    // segment: second end (m)
   std::array<double, 3> velocity{};  // prescribed velocity (m/s); position(t) = point + velocity t
+  std::array<double, 3> omega{};     // drum: angular velocity (rad/s), z in 2D, y in 3D
+  double radius = 0.0, half_width = 0.0;  // drum (m)
   int material = 0;
 };
 
@@ -110,7 +114,23 @@ class IEngine {
   virtual ~IEngine() = default;
   virtual void generate() = 0;                            // particles from config().blocks
   virtual void set_particles(const ParticleInput& in) = 0;
-  virtual void run(long long steps) = 0;
+  virtual void run(long long steps) = 0;  // steps x (step_begin, step_forces, step_end)
+  // One velocity-Verlet step in three parts, so that a machine can be integrated in lockstep:
+  // step_begin: first half-kick, drift, list rebuild if needed, time += dt; step_forces: all forces at the
+  // new positions; step_end: second half-kick.
+  virtual void step_begin() = 0;
+  virtual void step_forces() = 0;
+  virtual void step_end() = 0;
+  // A machine-driven wall: its position, velocity and angular velocity now (the position then advances
+  // with the velocity until the next call).
+  virtual void set_wall_state(int wall, const std::array<double, 3>& pos, const std::array<double, 3>& vel,
+                              const std::array<double, 3>& omega) = 0;
+  // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
+  // evaluation; needs set_record_wall_forces(true).
+  virtual std::array<double, 6> wall_load(int wall) = 0;
+  // Lowest height (last axis) of a drum centre at horizontal position x (3D: lateral centre y, half-width)
+  // that touches no particle; -inf when no particle lies under it.
+  virtual double drum_rest_height(double x, double y, double radius, double half_width) = 0;
   virtual double time() const = 0;
   virtual long long steps_done() const = 0;
   virtual long long num_particles() const = 0;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -27,8 +28,9 @@ namespace rd {
 struct WallDev {
   int type;
   int material;
-  double p[3], n[3], p2[3], vel[3];
-  double t_ref;  // time at which p, p2 were the positions
+  double p[3], n[3], p2[3], vel[3], omega[3];
+  double radius, half_width;  // drum
+  double t_ref;               // time at which p, p2 were the positions
 };
 
 struct GenDev {
@@ -86,7 +88,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         d.n[c] = s.normal[c];
         d.p2[c] = s.point2[c];
         d.vel[c] = s.velocity[c];
+        d.omega[c] = s.omega[c];
       }
+      d.radius = s.radius;
+      d.half_width = s.half_width;
       d.t_ref = 0.0;
     }
     Kokkos::deep_copy(walls_, walls_h_);
@@ -169,13 +174,63 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       forces_valid_ = true;
     }
     for (long long s = 0; s < steps; ++s) {
-      const double max_disp2 = timed(times_.integrate, [&] { return integrate_first_half(); });
-      time_ += cfg_.dt;
-      ++step_;
-      if (max_disp2 > 0.25 * cfg_.skin * cfg_.skin) timed(times_.neighbor, [&] { return rebuild(want_resort()), 0.0; });
-      compute_forces(cfg_.dt);
-      timed(times_.integrate, [&] { return integrate_second_half(), 0.0; });
+      step_begin();
+      step_forces();
+      step_end();
     }
+  }
+  void step_begin() override {
+    if (!forces_valid_) run(0);
+    const double max_disp2 = timed(times_.integrate, [&] { return integrate_first_half(); });
+    time_ += cfg_.dt;
+    ++step_;
+    if (max_disp2 > 0.25 * cfg_.skin * cfg_.skin) timed(times_.neighbor, [&] { return rebuild(want_resort()), 0.0; });
+  }
+  void step_forces() override { compute_forces(cfg_.dt); }
+  void step_end() override {
+    timed(times_.integrate, [&] { return integrate_second_half(), 0.0; });
+  }
+
+  void set_wall_state(int w, const std::array<double, 3>& pos, const std::array<double, 3>& vel, const std::array<double, 3>& om) override {
+    WallDev& d = walls_h_(w);
+    for (int c = 0; c < 3; ++c) {
+      d.p[c] = pos[c];
+      d.vel[c] = vel[c];
+      d.omega[c] = om[c];
+    }
+    d.t_ref = time_;
+    Kokkos::deep_copy(walls_, walls_h_);
+  }
+
+  std::array<double, 6> wall_load(int w) override {
+    std::array<double, 6> out{};
+    if (!record_walls_ || w < 0 || w >= nwall_) return out;
+    auto wf = wall_f_;
+    auto wt = wall_t_;
+    auto s = bsum_.template sum<6>("rd::wall_load", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
+      for (int d = 0; d < D; ++d) acc[d] += wf(i, w, d);
+      for (int d = 0; d < R; ++d) acc[3 + (R == 1 ? 2 : d)] += wt(i, w, d);
+    });
+    for (int k = 0; k < 6; ++k) out[k] = s[k];
+    return out;
+  }
+
+  double drum_rest_height(double x0, double y0, double radius, double half_width) override {
+    auto x = x_;
+    auto rad = radius_;
+    double h = -std::numeric_limits<double>::infinity();
+    Kokkos::parallel_reduce(
+        "rd::drum_rest_height", Policy(0, n_),
+        KOKKOS_LAMBDA(const long long i, double& m) {
+          const double reach = radius + rad(i);
+          const double dx = x(i, 0) - x0;
+          if (D == 3 && compat::fabs(x(i, 1) - y0) > half_width) return;
+          if (compat::fabs(dx) >= reach) return;
+          const double z = x(i, D - 1) + compat::sqrt(reach * reach - dx * dx);
+          if (z > m) m = z;
+        },
+        Kokkos::Max<double>(h));
+    return h;
   }
 
   // ---- queries ---------------------------------------------------------------------------------------
@@ -500,6 +555,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     wall_hs_ = VWD("rd::wall_shear", n, nw);
     wall_hr_ = VWR("rd::wall_rolling", n, nw);
     wall_f_ = VWD("rd::wall_force", n, nw);
+    wall_t_ = VWR("rd::wall_torque", n, nw);
     row_ptr_ = V1<int>("rd::row_ptr", n + 1);
     old_row_ptr_ = V1<int>("rd::old_row_ptr", n + 1);
     inc_ptr_ = V1<int>("rd::inc_ptr", n + 1);
@@ -690,6 +746,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     permute_view(wall_hs_);
     permute_view(wall_hr_);
     permute_view(wall_f_);
+    permute_view(wall_t_);
     bin();
   }
 
@@ -987,6 +1044,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto whs = wall_hs_;
     auto whr = wall_hr_;
     auto wf = wall_f_;
+    auto wt = wall_t_;
     auto walls = walls_;
     auto table = table_;
     const int nmat = nmat_, nw = nwall_;
@@ -1024,6 +1082,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             for (int d = 0; d < D; ++d) vw[d] = W.vel[d];
             double dist;
             Vec<D> n;  // particle -> wall
+            Vec<D> cen = Vec<D>::zero();  // drum centre
             if (W.type == 0) {
               Vec<D> nw_, pw;
               for (int d = 0; d < D; ++d) {
@@ -1033,6 +1092,19 @@ template <int D, class Space, class F> class Engine final : public IEngine {
               dist = dot(xp - pw, nw_);
               n = -nw_;
               c = xp + dist * n;
+            } else if (W.type == 2) {
+              // drum: nearest point on the disc / the cylinder's lateral surface (axis along y)
+              for (int d = 0; d < D; ++d) cen[d] = W.p[d] + W.vel[d] * tau;
+              Vec<D> dc = cen - xp;
+              if (D == 3) dc[1] = 0.0;
+              const double dd = norm(dc);
+              const bool beside = D == 3 && compat::fabs(xp[1] - cen[1]) > W.half_width;
+              dist = beside ? 1e300 : dd - W.radius;
+              n = dd > 0.0 ? (1.0 / dd) * dc : Vec<D>::zero();
+              c = xp + dist * n;
+              Vec<R> om;
+              for (int d = 0; d < R; ++d) om[d] = W.omega[D == 2 ? 2 : d];
+              vw += cross(om, c - cen);  // surface velocity of a rotating drum
             } else {
               Vec<D> a, b;
               for (int d = 0; d < D; ++d) {
@@ -1048,8 +1120,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
               n = dist > 0.0 ? (1.0 / dist) * dc : Vec<D>::zero();
             }
             const double overlap = r - dist;
-            if (record)
+            if (record) {
               for (int d = 0; d < D; ++d) wf(p, iw, d) = 0.0;
+              for (int d = 0; d < R; ++d) wt(p, iw, d) = 0.0;
+            }
             if (!(overlap > 0.0)) {
               for (int d = 0; d < D; ++d) whs(p, iw, d) = 0.0;
               for (int d = 0; d < R; ++d) whr(p, iw, d) = 0.0;
@@ -1076,8 +1150,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             for (int d = 0; d < R; ++d) whr(p, iw, d) = res.hist.rolling[d];
             fs += res.f_i;
             ts += res.t_i;
-            if (record)
+            if (record) {
               for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
+              if (W.type == 2) {  // torque on the drum about its centre
+                const Vec<R> tq = cross(xp + (r - 0.5 * overlap) * n - cen, -res.f_i) + res.t_j;
+                for (int d = 0; d < R; ++d) wt(p, iw, d) = tq[d];
+              }
+            }
             if (energy) {
               loss[0] += res.loss_normal;
               loss[1] += res.loss_shear;
@@ -1179,7 +1258,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   VAcc acc_;
   V1<double> wall_e_;
   VWD wall_hs_, wall_f_;
-  VWR wall_hr_;
+  VWR wall_hr_, wall_t_;
 
   Grid<D> grid_{};
   int ncells_ = 0;

@@ -1,0 +1,82 @@
+// A vibratory drum roller on a particle bed: the drum is a machine-driven wall of the engine (contact with
+// particles through the same kernels as everything else); its vertical motion, rotation and the frame are
+// integrated here by velocity Verlet in lockstep with the particles (IEngine::step_begin / step_forces /
+// step_end). Horizontal motion follows the schedule.
+//
+// Vertical axis is the last one (y in 2D, z in 3D); the lane runs along x; in 3D the drum axis is along y.
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "kernels/engine.hpp"
+
+namespace rd {
+
+struct RollerSpec {
+  int wall = -1;                  // index of the drum in EngineConfig::walls (set by the scene parser)
+  double radius = 0.76;           // m
+  double half_width = 0.0;        // m, 3D
+  double lane_y = 0.0;            // m, 3D: drum centre across the lane
+  double mass = 7600;             // kg (2D: of the modelled slice)
+  double frame_mass = 0.0;        // kg
+  bool frame_inertia = true;      // false: the frame's weight is a static load on the drum (earlier studies)
+  double k_df = 0.0, c_df = 0.0;  // N/m, kg/s: drum-frame coupling (seed 000 Table 8 style)
+  double force_amplitude = 0.0;   // N (seed 000 eq. 8), or:
+  double eccentric_moment = 0.0;  // kg m: F_e = M_e (2 pi f)^2 (seeds 001/003 eq. 10-12)
+  double frequency = 0.0;         // Hz; 0 = static rolling
+  double ramp_time = 0.0;         // s: excitation amplitude ramped linearly from 0
+  bool rotation_free = true;      // else prescribed w = v / (D/2) (seed 000 eq. 9)
+  // schedule: settle at x_start, then `passes` legs between x_start and x_end (alternating when roundtrip),
+  // at `velocity`; operating_time > 0 stops the motion after that time instead (legs repeat as needed)
+  double x_start = 0.0, x_end = 1.0, velocity = 1.0;
+  int passes = 1;
+  bool roundtrip = true;
+  double settle_time = 0.0;
+  double operating_time = 0.0;
+  bool vibrate_while_settling = false;
+  double overlap_tolerance = 1e-3;  // m: largest initial drum-particle overlap accepted
+  double start_height = -1.0;       // m: drum centre height; < 0: rest it on the bed
+
+  double excitation_amplitude() const;  // N
+  double schedule_end() const;          // s after the start of the roller phase
+};
+
+struct RollerRecord {
+  double t = 0, x = 0, z = 0, vz = 0, az = 0, z_frame = 0, v_frame = 0, omega = 0;
+  double f_contact_x = 0, f_contact_z = 0, torque = 0, excitation = 0;
+  double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
+  double kinetic = 0, coupling_energy = 0, coupling_dissipated = 0;
+  double sinkage = 0;  // m: drop of the drum centre since placement
+  int pass = 0;
+};
+
+class Roller {
+ public:
+  Roller(const RollerSpec& spec, int dim, double gravity);
+  // Places the drum on the bed (or checks start_height against the bed) and its frame at equilibrium.
+  // Throws std::runtime_error naming the key when the initial overlap exceeds the tolerance.
+  void place(IEngine& e, const std::string& scene_path);
+  // Between IEngine::step_begin and step_forces: advance the machine to the engine's new time.
+  void pre_force(IEngine& e);
+  // After step_forces: read the drum's load and finish the machine's step.
+  void post_force(IEngine& e);
+  bool finished(double t) const { return t >= t0_ + spec_.schedule_end(); }
+  const RollerRecord& record() const { return rec_; }
+  const RollerSpec& spec() const { return spec_; }
+
+ private:
+  double excitation(double t) const;
+  void horizontal(double t, double& x, double& vx, int& pass) const;
+  void forces(double t, const std::array<double, 6>& load);
+
+  RollerSpec spec_;
+  int dim_;
+  double g_, dt_ = 0, t0_ = 0;
+  double z_ = 0, vz_ = 0, fz_ = 0, zf_ = 0, vf_ = 0, ff_ = 0, omega_ = 0, torque_ = 0, inertia_ = 0;
+  double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0;
+  double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0;
+  RollerRecord rec_;
+};
+
+}  // namespace rd

@@ -1,0 +1,187 @@
+// A vibratory drum on a particle bed: it comes to rest carrying its weight, the energy balance of machine
+// and bed closes, and bad roller input is refused naming the key.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "core/roller.hpp"
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
+
+using namespace rd;
+
+namespace {
+
+std::string scene(const std::string& roller_extra, const std::string& run_dt = "\"auto\"") {
+  return R"(
+[scene]
+dimension = 2
+seed = 11
+[domain]
+lo = [0.0, 0.0]
+hi = [0.8, 0.8]
+[[material]]
+name = "sand"
+density = 2650.0
+[[material]]
+name = "steel"
+density = 7800.0
+[[contact]]
+pair = ["sand", "sand"]
+model = "rolling"
+kn = 2e6
+ks = 2e6
+mu = 0.5
+mu_r = 0.1
+beta_n = 0.3
+[[contact]]
+pair = ["sand", "steel"]
+model = "linear"
+kn = 2e6
+ks = 2e6
+mu = 0.5
+beta_n = 0.3
+[[wall]]
+type = "plane"
+point = [0.0, 0.0]
+normal = [0.0, 1.0]
+material = "steel"
+[[wall]]
+type = "plane"
+point = [0.0, 0.0]
+normal = [1.0, 0.0]
+material = "steel"
+[[wall]]
+type = "plane"
+point = [0.8, 0.0]
+normal = [-1.0, 0.0]
+material = "steel"
+[[particles]]
+material = "sand"
+region_lo = [0.0, 0.0]
+region_hi = [0.8, 0.4]
+radius_min = 0.006
+radius_max = 0.01
+count = 600
+[deposition]
+max_time = 3.0
+min_time = 0.2
+ke_per_particle = 1e-7
+local_damping = 0.7
+[run]
+time = 0.0
+dt = )" + run_dt + R"(
+[roller]
+diameter = 0.2
+mass = 40.0
+material = "steel"
+)" + roller_extra;
+}
+
+// Deposits the bed, then runs the roller in lockstep with the particles for `duration` seconds.
+struct Run {
+  std::unique_ptr<Simulation> sim;
+  std::unique_ptr<Roller> roller;
+  EnergyReport before, after;
+};
+
+Run roll(const std::string& text, double duration, double alpha = 0.0) {
+  Run r;
+  Scene s = parse_scene(text, "roller.toml");
+  s.roller.reset();  // this test drives the roller itself
+  RunOptions o;
+  o.write_output = false;
+  o.quiet = true;
+  r.sim = std::make_unique<Simulation>(s, o);
+  r.sim->run();  // deposition (the drum wall waits out of reach)
+  IEngine& e = r.sim->engine();
+  e.set_local_damping(alpha);
+  e.set_record_wall_forces(true);
+  const Scene full = parse_scene(text, "roller.toml");
+  r.roller = std::make_unique<Roller>(*full.roller, 2, 9.81);
+  r.roller->place(e, "roller.toml");  // touching the bed, no overlap: zero load
+  r.before = e.energies();
+  const long long n = std::llround(duration / e.config().dt);
+  for (long long k = 0; k < n; ++k) {
+    e.step_begin();
+    r.roller->pre_force(e);
+    e.step_forces();
+    r.roller->post_force(e);
+    e.step_end();
+  }
+  r.after = e.energies();
+  return r;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    Scene s = parse_scene(text, "roller.toml");
+    RunOptions o;
+    o.write_output = false;
+    o.quiet = true;
+    Simulation sim(s, o);
+    sim.run();
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a static drum comes to rest on the bed carrying the drum and frame weight", "[roller]") {
+  // frame weight as a static load (frame_inertia = false): the contact force must carry (m_d + m_f) g
+  // (local damping on the particles only: at rest it carries nothing)
+  Run r = roll(scene("x_start = 0.4\nx_end = 0.4\nframe_mass = 20.0\nframe_inertia = false\nsettle_time = 1.5\n"), 1.5, 0.5);
+  const RollerRecord& m = r.roller->record();
+  INFO("contact force " << m.f_contact_z << " N, sinkage " << m.sinkage << " m, vz " << m.vz);
+  CHECK(m.f_contact_z == Approx(60.0 * 9.81).epsilon(0.01));
+  CHECK(m.sinkage > 0.0);
+  CHECK(std::fabs(m.vz) < 1e-3);
+}
+
+TEST_CASE("vibrating drum + frame rolling over the bed: machine and bed energy balance closes", "[roller][energy]") {
+  const std::string extra =
+      "x_start = 0.25\nx_end = 0.55\nvelocity = 1.0\npasses = 2\nframe_mass = 20.0\ncoupling_stiffness = 2e5\ncoupling_damping_ratio = 0.1\n"
+      "force_amplitude = 300.0\nfrequency = 25.0\nramp_time = 0.02\n";
+  // dt = 2e-5 s: 2.3 % of the smallest pair's contact duration (the auto step, 8 %, leaves a 2.5 % error)
+  Run r = roll(scene(extra, "2e-5"), 0.6);
+  const RollerRecord& m = r.roller->record();
+  const double g = 9.81, m_f = 20.0, k_df = 2e5;
+  const double coupling0 = 0.5 * k_df * std::pow(m_f * g / k_df, 2);
+  const double input = m.work_excitation + m.work_drive + m.work_gravity + (r.before.gravity_potential - r.after.gravity_potential);
+  const double machine = m.kinetic + (m.coupling_energy - coupling0) + m.coupling_dissipated;
+  const double bed = (r.after.kinetic() - r.before.kinetic()) + (r.after.elastic - r.before.elastic) + (r.after.dissipated() - r.before.dissipated());
+  INFO("excitation " << m.work_excitation << " J, drive " << m.work_drive << " J, machine gravity " << m.work_gravity << " J, bed gravity "
+                     << r.before.gravity_potential - r.after.gravity_potential << " J; machine " << machine << " J, bed " << bed
+                     << " J; passes " << m.pass << ", x " << m.x << "; drum work on the bed (engine) " << r.after.wall_work - r.before.wall_work
+                     << " J, particles' work on the machine " << machine - (m.work_excitation + m.work_drive + m.work_gravity) << " J");
+  CHECK(std::fabs(m.work_excitation) > 0.0);
+  CHECK(m.work_drive != 0.0);
+  CHECK(machine + bed == Approx(input).epsilon(0.01));
+  CHECK(m.x == Approx(0.25).margin(1e-9));  // back at the start after a roundtrip
+  CHECK(m.pass == 2);
+}
+
+TEST_CASE("bad roller input is refused naming the key", "[roller][scene]") {
+  const std::string ok = "x_start = 0.3\nx_end = 0.5\n";
+  struct Case {
+    std::string text, key, also;
+  };
+  std::string neg_mass = scene(ok);
+  neg_mass.replace(neg_mass.find("mass = 40.0"), 11, "mass = -40.0");
+  const std::vector<Case> cases = {
+      {scene(ok + "start_height = 0.05\n"), "roller.start_height", "overlap"},
+      {scene("x_start = 0.3\nx_end = 0.75\n"), "roller.x_end", "inside the domain"},
+      {neg_mass, "roller.mass", "(0, inf) kg"},
+      {scene(ok + "frequency = -5.0\n"), "roller.frequency", "[0, 10000] Hz"},
+      {scene(ok + "frame_mass = 20.0\ncoupling_stiffness = 1e13\n"), "roller.coupling_stiffness", "dt <="},
+      {scene(ok + "speed = 2.0\n"), "roller.speed", "unknown key"},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = error_of(c.text);
+    INFO(msg);
+    CHECK(msg.find("roller.toml") != std::string::npos);
+    CHECK(msg.find(c.key) != std::string::npos);
+    CHECK(msg.find(c.also) != std::string::npos);
+  }
+}
