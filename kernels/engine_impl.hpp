@@ -455,10 +455,18 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void force_rebuild(bool resort) override { rebuild(resort); }
 
+  // Pairs a brute force finds that the list lacks, plus the difference in count, with the list's own
+  // ownership rule and cutoff r_i + r_j + skin, at the positions of the last build.
   long long neighbor_mismatch() override {
-    // Brute force over all pairs, with the list's own ownership rule and cutoff r_i + r_j + skin, at the
-    // positions of the last build.
-    auto x = xref_;
+    const auto c = brute_force(xref_, grid_.skin);
+    return c[0] + std::llabs(c[1] - npairs_);
+  }
+  // Overlapping pairs (cutoff r_i + r_j, current positions) that the list lacks.
+  long long missing_contacts() override { return brute_force(x_, 0.0)[0]; }
+
+  // O(N^2) check of the pair list: {pairs within r_i + r_j + extra that the list lacks, pairs found}.
+  std::array<long long, 2> brute_force(const VD& positions, double extra) {
+    auto x = positions;
     auto rad = radius_;
     auto id = id_;
     auto rp = row_ptr_;
@@ -473,7 +481,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             if (j == i || !g.owns(rad(i), id(i), rad(j), id(j))) continue;
             double d2 = 0.0;
             for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
-            const double c = rad(i) + rad(j) + g.skin;
+            const double c = rad(i) + rad(j) + extra;
             if (d2 >= c * c) continue;
             ++tot;
             if (find_in_row(pid, rp(i), rp(i + 1), id(j)) < 0) ++miss;
@@ -483,31 +491,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         });
     auto hc = Kokkos::create_mirror_view(counts);
     Kokkos::deep_copy(hc, counts);
-    return hc(0) + std::llabs(hc(1) - npairs_);
-  }
-
-  long long missing_contacts() override {
-    auto x = x_;
-    auto rad = radius_;
-    auto id = id_;
-    auto rp = row_ptr_;
-    auto pid = partner_id_;
-    const Grid<D> g = grid_;
-    const long long n = n_;
-    long long missing = 0;
-    Kokkos::parallel_reduce(
-        "rd::missing_contacts", Policy(0, n_),
-        KOKKOS_LAMBDA(const long long i, long long& miss) {
-          for (long long j = 0; j < n; ++j) {
-            if (j == i || !g.owns(rad(i), id(i), rad(j), id(j))) continue;
-            double d2 = 0.0;
-            for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
-            const double c = rad(i) + rad(j);
-            if (d2 < c * c && find_in_row(pid, rp(i), rp(i + 1), id(j)) < 0) ++miss;
-          }
-        },
-        missing);
-    return missing;
+    return {hc(0), hc(1)};
   }
 
  public:
