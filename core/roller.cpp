@@ -12,9 +12,28 @@ double RollerSpec::excitation_amplitude() const {
   return force_amplitude;
 }
 
+namespace {
+// End of the legs (static rolling or vibrating), relative to the start of the roller phase.
+double legs_end(const RollerSpec& r) {
+  if (r.operating_time > 0.0) return r.settle_time + r.operating_time;
+  return r.settle_time + r.passes * std::fabs(r.x_end - r.x_start) / r.velocity;
+}
+// Where the drum is when the legs end.
+double x_after_legs(const RollerSpec& r) {
+  const double len = std::fabs(r.x_end - r.x_start);
+  if (len == 0.0) return r.x_start;
+  const double travelled = (legs_end(r) - r.settle_time) * r.velocity;
+  const int leg = static_cast<int>(std::floor(travelled / len + 1e-12));
+  const double in_leg = travelled - leg * len;
+  const bool back = r.roundtrip && (leg % 2 == 1);
+  const double from = back ? r.x_end : r.x_start, to = back ? r.x_start : r.x_end;
+  return from + (to - from) * (in_leg / len);
+}
+}  // namespace
+
 double RollerSpec::schedule_end() const {
-  if (operating_time > 0.0) return settle_time + operating_time;
-  return settle_time + passes * std::fabs(x_end - x_start) / velocity;
+  if (vibration_time <= 0.0) return legs_end(*this);
+  return legs_end(*this) + std::fabs(vibration_x - x_after_legs(*this)) / velocity + vibration_time;
 }
 
 Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec), dim_(dim), g_(gravity) {
@@ -23,34 +42,36 @@ Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec), d
 
 double Roller::excitation(double t) const {
   const double tau = t - t0_;
-  const bool on = spec_.vibrate_while_settling || tau >= spec_.settle_time;
-  if (!on || spec_.frequency <= 0.0) return 0.0;
-  const double t_on = spec_.vibrate_while_settling ? tau : tau - spec_.settle_time;
+  if (!schedule(tau).vibrating || spec_.frequency <= 0.0) return 0.0;
+  double t_on = spec_.vibrate_while_settling ? tau : tau - spec_.settle_time;
+  if (spec_.vibration_time > 0.0) t_on = tau - (spec_.schedule_end() - spec_.vibration_time);
   const double ramp = spec_.ramp_time > 0.0 ? std::min(1.0, t_on / spec_.ramp_time) : 1.0;
   return ramp * spec_.excitation_amplitude() * std::sin(2.0 * M_PI * spec_.frequency * t_on);
 }
 
-void Roller::horizontal(double t, double& x, double& vx, int& pass) const {
-  const double tau = t - t0_ - spec_.settle_time;
-  const double len = std::fabs(spec_.x_end - spec_.x_start);
-  const double dir0 = spec_.x_end >= spec_.x_start ? 1.0 : -1.0;
-  const double leg_time = len / spec_.velocity;
-  const double end = spec_.schedule_end() - spec_.settle_time;
-  pass = 0;
-  if (tau <= 0.0 || !(leg_time > 0.0)) {
-    x = spec_.x_start;
-    vx = 0.0;
-    return;
+Roller::SchedulePoint Roller::schedule(double tau) const {
+  const RollerSpec& r = spec_;
+  SchedulePoint p{r.x_start, 0.0, 0, r.vibrate_while_settling && r.vibration_time <= 0.0};
+  const double len = std::fabs(r.x_end - r.x_start);
+  const double t_legs = legs_end(r);
+  if (tau <= r.settle_time) return p;
+  if (tau < t_legs && len > 0.0) {
+    const double travelled = (tau - r.settle_time) * r.velocity;
+    const int leg = static_cast<int>(std::floor(travelled / len));
+    const double in_leg = travelled - leg * len;
+    const bool back = r.roundtrip && (leg % 2 == 1);
+    const double from = back ? r.x_end : r.x_start, to = back ? r.x_start : r.x_end;
+    const double dir = to >= from ? 1.0 : -1.0;
+    return {from + dir * in_leg, dir * r.velocity, leg, r.vibration_time <= 0.0};
   }
-  const double tt = std::min(tau, end);
-  const int leg = static_cast<int>(std::floor(tt / leg_time));
-  const double in_leg = tt - leg * leg_time;
-  const bool back = spec_.roundtrip && (leg % 2 == 1);
-  const double from = back ? spec_.x_end : spec_.x_start;
-  const double dir = back ? -dir0 : dir0;
-  x = from + dir * spec_.velocity * in_leg;
-  vx = tau < end ? dir * spec_.velocity : 0.0;
-  pass = std::min(leg, static_cast<int>(std::floor(end / leg_time + 1e-9)));
+  const double xl = x_after_legs(r);
+  const int legs = len > 0.0 ? static_cast<int>(std::floor((t_legs - r.settle_time) * r.velocity / len + 1e-9)) : 0;
+  if (r.vibration_time <= 0.0) return {xl, 0.0, legs, false};
+  // single point: roll statically to vibration_x, then vibrate in place
+  const double t_move = std::fabs(r.vibration_x - xl) / r.velocity;
+  const double dir = r.vibration_x >= xl ? 1.0 : -1.0;
+  if (tau < t_legs + t_move) return {xl + dir * r.velocity * (tau - t_legs), dir * r.velocity, legs, false};
+  return {r.vibration_x, 0.0, legs, tau < r.schedule_end()};
 }
 
 void Roller::place(IEngine& e, const std::string& scene_path) {
@@ -129,9 +150,10 @@ void Roller::pre_force(IEngine& e) {
     vf_ += 0.5 * dt_ * ff_ / spec_.frame_mass;
     zf_ += dt_ * vf_;
   }
-  int pass;
-  horizontal(t, x_, vx_, pass);
-  rec_.pass = pass;
+  const SchedulePoint sp = schedule(t - t0_);
+  x_ = sp.x;
+  vx_ = sp.vx;
+  rec_.pass = sp.pass;
   if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
   else omega_ = (dim_ == 2 ? -1.0 : 1.0) * vx_ / spec_.radius;  // rolling without slip along +x
   // work of the previous forces over this step's displacement (first half of the trapezoid)

@@ -35,6 +35,9 @@ struct RollerSpec {
   double settle_time = 0.0;
   double operating_time = 0.0;
   bool vibrate_while_settling = false;
+  // single-point vibration (seed 002): when vibration_time > 0 the legs are static rolling (no excitation),
+  // then the drum rolls statically to vibration_x and vibrates there for vibration_time
+  double vibration_x = 0.0, vibration_time = 0.0;
   double overlap_tolerance = 1e-3;  // m: largest initial drum-particle overlap accepted
   double start_height = -1.0;       // m: drum centre height; < 0: rest it on the bed
 
@@ -62,12 +65,19 @@ class Roller {
   // After step_forces: read the drum's load and finish the machine's step.
   void post_force(IEngine& e);
   bool finished(double t) const { return t >= t0_ + spec_.schedule_end(); }
+  // Position and velocity along the lane, leg index, and whether the excitation is on, at time tau after
+  // the roller was placed.
+  struct SchedulePoint {
+    double x, vx;
+    int pass;
+    bool vibrating;
+  };
+  SchedulePoint schedule(double tau) const;
   const RollerRecord& record() const { return rec_; }
   const RollerSpec& spec() const { return spec_; }
 
  private:
   double excitation(double t) const;
-  void horizontal(double t, double& x, double& vx, int& pass) const;
   void forces(double t, const std::array<double, 6>& load);
 
   RollerSpec spec_;

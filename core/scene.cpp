@@ -427,6 +427,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     rs.settle_time = r.number_or("settle_time", 0.0, 0.0, kInf, "s");
     rs.operating_time = r.number_or("operating_time", 0.0, 0.0, kInf, "s");
     rs.vibrate_while_settling = r.boolean_or("vibrate_while_settling", false);
+    rs.vibration_time = r.number_or("vibration_time", 0.0, 0.0, kInf, "s");
+    rs.vibration_x = r.number_or("vibration_x", rs.x_start, ec.domain_lo[0] + rs.radius, ec.domain_hi[0] - rs.radius, "m");
     rs.overlap_tolerance = r.number_or("overlap_tolerance", 1e-3, 0.0, kInf, "m");
     rs.start_height = r.has("start_height") ? r.number("start_height", ec.domain_lo[D - 1], ec.domain_hi[D - 1], "m") : -1.0;
     WallSpec drum;

@@ -25,6 +25,22 @@ long long GenerationSpec::capacity(int dim) const {
   return cap;
 }
 
+// Whether table entry k = a * nmat + b can be read: particle-particle or particle-wall.
+bool entry_used(const EngineConfig& cfg, int k) {
+  std::vector<char> particle(cfg.nmat, 0), wall(cfg.nmat, 0);
+  for (const auto& g : cfg.blocks) particle[g.material] = 1;
+  for (const auto& w : cfg.walls) wall[w.material] = 1;
+  if (cfg.blocks.empty()) std::fill(particle.begin(), particle.end(), 1);  // explicit particles: any material
+  const int a = k / cfg.nmat, b = k % cfg.nmat;
+  return (particle[a] && (particle[b] || wall[b])) || (particle[b] && (particle[a] || wall[a]));
+}
+
+int representative_entry(const EngineConfig& cfg) {
+  for (int k = 0; k < static_cast<int>(cfg.table.size()); ++k)
+    if (entry_used(cfg, k)) return k;
+  return 0;
+}
+
 FeatureNeeds needs_of(const EngineConfig& cfg) {
   FeatureNeeds n;
   n.rotation = !cfg.rotation_locked;
@@ -35,9 +51,12 @@ FeatureNeeds needs_of(const EngineConfig& cfg) {
     const bool has_shear_spring = p.model == NormalModel::hertz_mindlin ? p.g_eff > 0.0 : (p.stiffness_from_modulus || p.ks > 0.0);
     if (has_shear_spring && p.mu > 0.0) n.history = true;
   }
+  // Only pairs that can meet count: particle-particle and particle-wall (a wall-wall entry is never read).
+  const int first = representative_entry(cfg);
   n.pair_table = false;
-  for (std::size_t k = 1; k < cfg.table.size(); ++k) {
-    const ContactParams& a = cfg.table[0];
+  for (std::size_t k = 0; k < cfg.table.size() && first >= 0; ++k) {
+    if (!entry_used(cfg, static_cast<int>(k))) continue;
+    const ContactParams& a = cfg.table[first];
     const ContactParams& b = cfg.table[k];
     // Identical entries need no table; compare field by field (the struct has padding).
     const bool same = a.model == b.model && a.stiffness_from_modulus == b.stiffness_from_modulus && a.kn == b.kn && a.ks == b.ks &&

@@ -164,5 +164,7 @@ std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds
 std::vector<std::string> kernel_menu();
 std::vector<std::string> available_spaces();
 FeatureNeeds needs_of(const EngineConfig& cfg);  // from the contact table and particle flags
+// The table entry a kernel without a pair table uses for every contact: the first one that can be read.
+int representative_entry(const EngineConfig& cfg);
 
 }  // namespace rd

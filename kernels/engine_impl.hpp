@@ -69,6 +69,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     table_ = V1<ContactParams>("rd::table", cfg.table.size());
     auto th = Kokkos::create_mirror_view(table_);
     for (std::size_t k = 0; k < cfg.table.size(); ++k) th(k) = cfg.table[k];
+    if constexpr (!F::pair_table) th(0) = cfg.table[representative_entry(cfg)];  // the one entry this kernel reads
     Kokkos::deep_copy(table_, th);
     density_ = V1<double>("rd::density", cfg.density.size());
     auto dh = Kokkos::create_mirror_view(density_);

@@ -185,3 +185,42 @@ TEST_CASE("bad roller input is refused naming the key", "[roller][scene]") {
     CHECK(msg.find(c.also) != std::string::npos);
   }
 }
+
+TEST_CASE("single-point vibration schedule: static rolling, roll to the point, vibrate there", "[roller]") {
+  RollerSpec r;
+  r.x_start = 0.0;
+  r.x_end = 1.0;
+  r.velocity = 1.0;
+  r.passes = 1;
+  r.settle_time = 0.1;
+  r.vibration_x = 0.5;
+  r.vibration_time = 0.3;
+  r.frequency = 29.0;
+  CHECK(r.schedule_end() == Approx(0.1 + 1.0 + 0.5 + 0.3));
+  Roller roller(r, 2, 9.81);
+  const auto a = roller.schedule(0.05), b = roller.schedule(0.6), c = roller.schedule(1.3), d = roller.schedule(1.7),
+             e = roller.schedule(1.95);
+  CHECK(a.x == 0.0);
+  CHECK(!a.vibrating);
+  CHECK(b.x == Approx(0.5));
+  CHECK(b.vx == 1.0);
+  CHECK(!b.vibrating);  // static rolling
+  CHECK(c.x == Approx(0.8));
+  CHECK(c.vx == -1.0);
+  CHECK(!c.vibrating);
+  CHECK(d.x == 0.5);
+  CHECK(d.vx == 0.0);
+  CHECK(d.vibrating);
+  CHECK(!e.vibrating);  // done
+  // plain roundtrip: vibrating while moving, back at the start after two legs
+  RollerSpec t = r;
+  t.vibration_time = 0.0;
+  t.passes = 2;
+  Roller rt(t, 2, 9.81);
+  CHECK(rt.schedule(0.5).vibrating);
+  CHECK(rt.schedule(1.6).x == Approx(0.5));
+  CHECK(rt.schedule(1.6).pass == 1);
+  CHECK(rt.schedule(2.5).x == Approx(0.0));
+  CHECK(rt.schedule(2.5).pass == 2);
+  CHECK(!rt.schedule(2.5).vibrating);
+}
