@@ -152,7 +152,22 @@ void Simulation::steps(long long n) {
     engine_->step_forces();
     roller_->post_force(*engine_);
     engine_->step_end();
+    if (roller_->record().pass != pass_start_.pass) pass_summary();
   }
+}
+
+// One row of /series/passes when a pass (leg) ends: its works, the energy the bed dissipated, power.
+void Simulation::pass_summary() {
+  const RollerRecord& r = roller_->record();
+  const double diss = engine_->energies().dissipated();
+  const double dt = r.t - pass_start_.t;
+  const double w_exc = r.work_excitation - pass_start_.w_exc, w_drive = r.work_drive - pass_start_.w_drive;
+  if (out_)
+    out_->h5->append("passes", {static_cast<double>(pass_start_.pass), pass_start_.t, r.t, w_exc, w_drive, r.work_gravity - pass_start_.w_grav,
+                                diss - pass_start_.dissipated, r.sinkage, dt > 0 ? w_exc / dt : 0.0, dt > 0 ? w_drive / dt : 0.0,
+                                dt > 0 ? (w_exc + w_drive) / dt : 0.0});
+  ++passes_done_;
+  pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
 }
 
 void Simulation::snapshot() {
@@ -286,6 +301,19 @@ RunSummary Simulation::run() {
       throw SceneError(e.what());
     }
     run_time = std::max(run_time, scene_.roller->schedule_end());
+    pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
+    if (out_)
+      out_->h5->declare_series("passes", {{"pass", "1", "index of the pass (leg) that ended"},
+                                          {"t_start", "s", ""},
+                                          {"t_end", "s", ""},
+                                          {"work_excitation", "J", "during the pass"},
+                                          {"work_drive", "J", "during the pass"},
+                                          {"work_gravity", "J", "on the machine, during the pass"},
+                                          {"bed_dissipated", "J", "energy dissipated in the bed during the pass"},
+                                          {"sinkage", "m", "drum sinkage at the end of the pass"},
+                                          {"power_excitation", "W", "work / time"},
+                                          {"power_drive", "W", "work / time"},
+                                          {"power", "W", "(excitation + drive work) / time: seeds 001/003's energy consumption"}});
     if (out_)
       out_->h5->declare_series("machine", {{"time", "s", "simulated time"},
                                            {"x", "m", "drum centre, along the lane"},
@@ -309,6 +337,7 @@ RunSummary Simulation::run() {
                                            {"pass", "1", "index of the current pass (leg)"}});
   }
   advance(run_time, "run", false);
+  if (roller_ && roller_->spec().vibration_time > 0.0) pass_summary();  // the single-point vibration after the last leg
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
   sum.steps = engine_->steps_done();

@@ -62,6 +62,18 @@ class Simulation {
   std::unique_ptr<IEngine> engine_;
   std::unique_ptr<Output> out_;
   std::unique_ptr<Roller> roller_;
+  // per-pass summary of the roller: state at the start of the current pass
+  struct PassStart {
+    int pass = 0;
+    double t = 0, w_exc = 0, w_drive = 0, w_grav = 0, dissipated = 0;
+  } pass_start_;
+  void pass_summary();
+  int passes_done_ = 0;
+
+ public:
+  int passes_done() const { return passes_done_; }
+
+ private:
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
   double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
   double wall_start_ = 0.0, last_progress_ = 0.0;

@@ -2,6 +2,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <hdf5.h>
+#include <vector>
 
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
@@ -31,9 +33,27 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   const Scene s = load_scene(scene_path("seed001_roundtrip_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.write_output = false;
+  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed001_ci").string();
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
+  // per-pass summary in the HDF5 file: one row per leg, positive power
+  CHECK(sim.passes_done() == 2);
+  {
+    const hid_t f = H5Fopen(sum.h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    const hid_t d = H5Dopen2(f, "/series/passes/power", H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    const hid_t sp = H5Dget_space(d);
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(sp, &n, nullptr);
+    std::vector<double> power(n);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, power.data());
+    H5Sclose(sp);
+    H5Dclose(d);
+    H5Fclose(f);
+    CHECK(n == 2);
+    for (double p : power) CHECK(p > 0.0);
+  }
   const RollerRecord& m = sim.roller()->record();
   // the bed's energy at t = 0: the same generation, before any step (generation is deterministic)
   EngineConfig c = s.engine;
