@@ -143,7 +143,13 @@ void Simulation::progress(const char* phase, double t_end, bool force) {
 
 void Simulation::steps(long long n) {
   if (!roller_) {
-    engine_->run(n);
+    // Wall forces are only read at the end of a chunk (series rows): record them on its last step only.
+    if (n > 1) {
+      engine_->set_record_wall_forces(false);
+      engine_->run(n - 1);
+    }
+    engine_->set_record_wall_forces(true);
+    engine_->run(1);
     return;
   }
   for (long long k = 0; k < n; ++k) {
