@@ -58,7 +58,7 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
     const double inv = 1.0 / r.mass + 1.0 / r.frame_mass;
     const double omega = std::sqrt(r.k_df * inv);
     const double beta = r.c_df * inv / (2.0 * omega);
-    const double limit = 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta);
+    const double limit = stability_limit(omega, beta);
     if (ec.dt > limit)
       throw SceneError(fmt::format("{}: key 'roller.coupling_stiffness' = {:g} N/m: the drum-frame spring needs dt <= {:.4g} s, the run uses {:.4g} s",
                                    scene_.path, r.k_df, limit, ec.dt));

@@ -54,6 +54,8 @@ double damping_ratio(const ContactParams& p, bool normal, double k, double mc) {
 
 }  // namespace
 
+double stability_limit(double omega, double beta) { return 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta); }
+
 TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz) {
   TimestepReport rep;
   rep.hard_limit = rep.recommended = rep.seed004 = std::numeric_limits<double>::infinity();
@@ -72,7 +74,7 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz) {
     double kn, ks;
     stiffness(cfg, p, a.r, c ? c->r : 0.0, mc, v_hertz, kn, ks);
     const double bn = damping_ratio(p, true, kn, mc);
-    auto limit = [](double omega, double beta) { return 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta); };
+    const auto limit = stability_limit;
     double dt = limit(std::sqrt(kn / mc), bn);
     std::string mode = "normal";
     if (ks > 0) {

@@ -18,6 +18,9 @@ struct TimestepReport {
   std::string limiting;  // which pair and mode sets the hard limit
 };
 
+// Central-difference stability limit of one spring-dashpot mode: 2 / omega x (sqrt(1 + beta^2) - beta).
+double stability_limit(double omega, double beta);
+
 // Radii ranges come from cfg.blocks; hertz_velocity is the impact speed used for Hertz's stiffness.
 TimestepReport estimate_timestep(const EngineConfig& cfg, double hertz_velocity);
 
