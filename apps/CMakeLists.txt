@@ -1,3 +1,4 @@
 add_executable(rollerdem rollerdem.cpp)
 target_link_libraries(rollerdem PRIVATE rollerdem_core CLI11::CLI11)
 rollerdem_warnings(rollerdem)
+target_compile_definitions(rollerdem PRIVATE ROLLERDEM_SCENES_DIR="${PROJECT_SOURCE_DIR}/apps/scenes")

@@ -3,9 +3,11 @@
 //   rollerdem check SCENE      validate a scene and print its time step estimates
 //   rollerdem info             kernel menu and execution spaces of this build
 //   rollerdem verify two-dof   DEM drum (+ frame) on a viscoelastic soil against the Yoo-Selig 2-DOF solution
+//   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -14,6 +16,62 @@
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
 #include "rollerdem_version.hpp"
+
+namespace {
+
+// Seed 004 Table 3 (3.64 kg module, 299 mm/s, after 40 passes): displacement (mm) at depth (mm).
+struct Table3Row {
+  double depth, experiment, lsdyna;
+};
+constexpr Table3Row kTable3[] = {{0, 15.83, 15.51}, {50, 3.06, 2.59}, {100, 0.59, 0.56}, {150, 0.29, 0.32}, {200, 0.15, 0.11}};
+
+int reproduce_seed004(const std::string& path, int passes, double max_hours, rd::RunOptions opt) {
+  rd::Scene scene = rd::load_scene(path);
+  if (!scene.roller || !scene.settlement) {
+    fmt::print(stderr, "error: {}: the seed 004 scene needs [roller] and [settlement]\n", path);
+    return 2;
+  }
+  if (passes < 1) {
+    fmt::print(stderr, "error: --passes must be >= 1\n");
+    return 2;
+  }
+  scene.roller->passes = passes;
+  opt.max_wall_seconds = max_hours * 3600.0;
+  opt.out_dir += "/seed004";
+  rd::Simulation sim(scene, opt);
+  fmt::print("seed 004 reproduction: {} passes of the {:g} kg module at {:g} m/s, dt {:.4g} s, output in {}\n", passes, scene.roller->mass,
+             scene.roller->velocity, sim.dt(), opt.out_dir);
+  const rd::RunSummary s = sim.run();
+  const double per_pass = s.passes > 0 ? (s.wall_seconds - s.deposition_wall_seconds) / s.passes : 0.0;
+  fmt::print("\nwall time {:.0f} s on this machine ({:.0f} s preparing the bed, {:.0f} s per pass); {} of {} passes done{}\n", s.wall_seconds,
+             s.deposition_wall_seconds, per_pass, s.passes, passes, s.complete ? "" : " (stopped at --max-hours)");
+  if (s.passes > 0)
+    fmt::print("projected wall time for 40 passes: {:.1f} h (seed 004: about 25 days on two Xeon Gold 6248 in LS-DYNA)\n",
+               (s.deposition_wall_seconds + 40 * per_pass) / 3600.0);
+  // Fig. 6: surface settlement every 10 passes (and the last)
+  fmt::print("\nsettlement (mm) by pass, rollerdem:\n{:>6}", "pass");
+  for (double d : s.settlement_depths) fmt::print(" {:>9}", fmt::format("{:g} mm", 1e3 * d));
+  fmt::print("\n");
+  for (const auto& row : s.settlement_by_pass) {
+    const int p = static_cast<int>(row[0]);
+    if (p % 10 != 0 && p != s.passes && p != 1) continue;
+    fmt::print("{:>6}", p);
+    for (std::size_t k = 1; k < row.size(); ++k) fmt::print(" {:>9.3f}", 1e3 * row[k]);
+    fmt::print("\n");
+  }
+  fmt::print("\nTable 3, displacement (mm) after 40 passes (experiment, LS-DYNA) and rollerdem after {} passes:\n", s.passes);
+  fmt::print("{:>10} {:>11} {:>9} {:>10}\n", "depth mm", "experiment", "LS-DYNA", "rollerdem");
+  for (const auto& r : kTable3) {
+    std::string ours = "n/a";
+    for (std::size_t k = 0; k < s.settlement_depths.size(); ++k)
+      if (std::fabs(1e3 * s.settlement_depths[k] - r.depth) < 1e-6) ours = fmt::format("{:.3f}", 1e3 * s.settlement[k]);
+    fmt::print("{:>10g} {:>11.2f} {:>9.2f} {:>10}\n", r.depth, r.experiment, r.lsdyna, ours);
+  }
+  if (!s.h5_path.empty()) fmt::print("\noutput: {} (series /series/settlement per pass, /series/machine)\n", s.h5_path);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rollerdem " ROLLERDEM_VERSION ": discrete element simulation of granular layers compacted by rollers"};
@@ -57,6 +115,19 @@ int main(int argc, char** argv) {
   two_dof->add_option("--window", window, "window length (s)")->capture_default_str();
   two_dof->add_option("--dt", vdt, "time step of the DEM model and the RK4 reference (s)")->capture_default_str();
   two_dof->add_option("--csv", csv, "write the time series (reference, drum + frame, drum alone) to this CSV file");
+
+  auto* reproduce = app.add_subcommand("reproduce", "run a published case and print its table beside the paper's");
+  auto* seed004 = reproduce->add_subcommand("seed004", "impact roller chamber, 3.64 kg module, 40 passes at 299 mm/s (seed 004 Table 3, Fig. 6)");
+  reproduce->require_subcommand(1);
+  int rep_passes = 40;
+  double max_hours = 0.0;
+  std::string rep_scene = std::string(ROLLERDEM_SCENES_DIR) + "/seed004_impact_roller.toml";
+  opt.out_dir = "out";
+  seed004->add_option("--passes", rep_passes, "passes to run (the paper's table is after 40)")->capture_default_str();
+  seed004->add_option("--max-hours", max_hours, "stop after this wall time; the passes done so far are reported (0: no limit)");
+  seed004->add_option("--scene", rep_scene, "scene file")->capture_default_str()->check(CLI::ExistingFile);
+  seed004->add_option("--out", opt.out_dir, "output folder")->capture_default_str();
+  seed004->add_option("--threads", threads, "OpenMP threads");
 
   CLI11_PARSE(app, argc, argv);
   if (two_dof->parsed()) {
@@ -113,6 +184,7 @@ int main(int argc, char** argv) {
       fmt::print("\n");
       return 0;
     }
+    if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
     rd::Scene scene = rd::load_scene(scene_path);
     if (check->parsed()) {
       opt.quiet = false;

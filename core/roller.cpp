@@ -1,7 +1,10 @@
 #include "core/roller.hpp"
 
+#include "kernels/shape.hpp"
+
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -31,13 +34,94 @@ double x_after_legs(const RollerSpec& r) {
 }
 }  // namespace
 
+std::vector<double> RollerSpec::core_vertices() const {
+  if (shape == Shape::drum) return {0.0, 0.0};
+  const double inr = 0.5 * size - radius;  // core inradius
+  const double circ = inr / std::cos(M_PI / sides);
+  std::vector<double> v;
+  for (int k = 0; k < sides; ++k) {
+    const double phi = -0.5 * M_PI + M_PI / sides + 2.0 * M_PI * k / sides;  // a face down at angle 0
+    v.push_back(circ * std::cos(phi));
+    v.push_back(circ * std::sin(phi));
+  }
+  return v;
+}
+
+double RollerSpec::reach() const {
+  if (shape == Shape::drum) return radius;
+  return (0.5 * size - radius) / std::cos(M_PI / sides) + radius;
+}
+
+double RollerSpec::shape_inertia() const {
+  if (inertia > 0.0) return inertia;
+  if (shape == Shape::drum) return 0.5 * mass * radius * radius;  // solid disc / cylinder
+  // uniform rounded polygon: second moment of area by midpoint quadrature on a fine grid (once, at set-up)
+  const std::vector<double> v = core_vertices();
+  const double L = reach();
+  const int n = 800;
+  const double h = 2.0 * L / n;
+  double area = 0.0, moment = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double u = -L + (i + 0.5) * h, w = -L + (j + 0.5) * h;
+      double d, nu, nw;
+      convex_distance(v.data(), sides, u, w, d, nu, nw);
+      if (d - radius > 0.0) continue;
+      area += h * h;
+      moment += h * h * (u * u + w * w);
+    }
+  return mass * moment / area;
+}
+
 double RollerSpec::schedule_end() const {
   if (vibration_time <= 0.0) return legs_end(*this);
   return legs_end(*this) + std::fabs(vibration_x - x_after_legs(*this)) / velocity + vibration_time;
 }
 
 Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec), dim_(dim), g_(gravity) {
-  inertia_ = 0.5 * spec_.mass * spec_.radius * spec_.radius;  // solid disc / cylinder
+  inertia_ = spec_.shape_inertia();
+  core_ = spec_.core_vertices();
+}
+
+// Corner circles of the body (radius spec_.radius about each core vertex) against the supports: a linear
+// spring-dashpot normal force and Coulomb friction regularised by a dashpot whose relaxation time is four steps
+// of the body's rotational mass at its reach (stick without a tangential spring, stable at any step).
+void Roller::support_forces() {
+  fsx_ = fsz_ = tsup_ = 0.0;
+  rec_.support_energy = 0.0;
+  if (spec_.supports.empty()) return;
+  const double sg = dim_ == 2 ? 1.0 : -1.0;
+  const double ca = std::cos(angle_), sa = std::sin(angle_);
+  const double m_rot = inertia_ / (spec_.reach() * spec_.reach());
+  const double c_t = m_rot / (4.0 * dt_);
+  const int nv = static_cast<int>(core_.size() / 2);
+  for (int k = 0; k < nv; ++k) {
+    const double u = core_[2 * k], w = core_[2 * k + 1];
+    const double a = ca * u - sg * sa * w, b = sg * sa * u + ca * w - spec_.radius;  // lowest point of the corner
+    const double px = x_ + a, pz = z_ + b;
+    for (const SupportSpec& sp : spec_.supports) {
+      const double pen = sp.height - pz;
+      if (pen <= 0.0 || px < sp.x_min || px > sp.x_max) continue;
+      const double va = vx_ - sg * omega_ * b, vb = vz_ + sg * omega_ * a;
+      const double c_n = 2.0 * sp.damping_ratio * std::sqrt(sp.stiffness * spec_.mass);
+      const double fn = std::max(0.0, sp.stiffness * pen - c_n * vb);
+      const double ft = std::clamp(-c_t * va, -sp.friction * fn, sp.friction * fn);
+      fsx_ += ft;
+      fsz_ += fn;
+      tsup_ += sg * (a * fn - b * ft);
+      rec_.support_energy += 0.5 * sp.stiffness * pen * pen;
+      rec_.support_dissipated += (c_n * vb * vb * (fn > 0.0 ? 1.0 : 0.0) + std::fabs(ft * va)) * dt_;
+    }
+  }
+}
+
+void Roller::push_state(IEngine& e) {
+  std::array<double, 3> pos{x_, 0, 0}, vel{vx_, 0, 0}, om{0, 0, 0};
+  if (dim_ == 3) pos[1] = spec_.lane_y;
+  pos[dim_ - 1] = z_;
+  vel[dim_ - 1] = vz_;
+  om[dim_ == 2 ? 2 : 1] = omega_;
+  e.set_wall_state(spec_.wall, pos, vel, om, angle_);
 }
 
 double Roller::excitation(double t) const {
@@ -77,37 +161,71 @@ Roller::SchedulePoint Roller::schedule(double tau) const {
 void Roller::place(IEngine& e, const std::string& scene_path) {
   dt_ = e.config().dt;
   t0_ = e.time();
-  const double rest = e.drum_rest_height(spec_.x_start, spec_.lane_y, spec_.radius, spec_.half_width);
-  if (spec_.start_height >= 0.0) {
-    if (std::isfinite(rest) && spec_.start_height < rest - spec_.overlap_tolerance)
-      throw std::runtime_error(fmt::format(
-          "{}: key 'roller.start_height' = {:g} m: the drum would overlap the bed by {:.4g} m, more than roller.overlap_tolerance = {:g} m "
-          "(lowest height without overlap: {:.6g} m)",
-          scene_path, spec_.start_height, rest - spec_.start_height, spec_.overlap_tolerance, rest));
-    z_ = spec_.start_height;
-  } else {
-    if (!std::isfinite(rest))
-      throw std::runtime_error(fmt::format("{}: key 'roller.x_start' = {:g} m: no particle lies under the drum to rest it on", scene_path,
-                                           spec_.x_start));
-    z_ = rest;
-  }
-  z_place_ = z_;
+  const int dim = dim_;
+  e.set_reference();
+  for (SupportSpec& sp : spec_.supports)
+    if (sp.height_from_surface) {
+      Box all;
+      all.lo = e.config().domain_lo;
+      all.hi = e.config().domain_hi;
+      sp.height = e.box_stats({all})[0].top;
+    }
   x_ = spec_.x_start;
   vx_ = vz_ = omega_ = 0.0;
+  angle_ = spec_.start_angle;
+  if (spec_.shape == RollerSpec::Shape::polygon) {
+    const SupportSpec* under = nullptr;
+    for (const SupportSpec& sp : spec_.supports)
+      if (x_ >= sp.x_min && x_ <= sp.x_max) under = &sp;
+    if (spec_.start_height >= 0.0) {
+      z_ = spec_.start_height;
+    } else if (under) {
+      const double sg = dim == 2 ? 1.0 : -1.0;
+      double low = 1e300;
+      for (std::size_t k = 0; k < core_.size() / 2; ++k)
+        low = std::min(low, sg * std::sin(angle_) * core_[2 * k] + std::cos(angle_) * core_[2 * k + 1]);
+      z_ = under->height - low + spec_.radius;
+    } else {
+      throw std::runtime_error(fmt::format("{}: key 'roller.start_height': a polygon roller needs roller.start_height or a [[roller.support]] "
+                                           "under roller.x_start = {:g} m",
+                                           scene_path, spec_.x_start));
+    }
+    push_state(e);
+    const double ov = e.wall_max_overlap(spec_.wall);
+    if (ov > spec_.overlap_tolerance)
+      throw std::runtime_error(fmt::format("{}: key 'roller.{}' = {:g} m: the module would overlap the bed by {:.4g} m, more than "
+                                           "roller.overlap_tolerance = {:g} m",
+                                           scene_path, spec_.start_height >= 0.0 ? "start_height" : "x_start",
+                                           spec_.start_height >= 0.0 ? spec_.start_height : spec_.x_start, ov, spec_.overlap_tolerance));
+  } else {
+    const double rest = e.drum_rest_height(spec_.x_start, spec_.lane_y, spec_.radius, spec_.half_width);
+    if (spec_.start_height >= 0.0) {
+      if (std::isfinite(rest) && spec_.start_height < rest - spec_.overlap_tolerance)
+        throw std::runtime_error(fmt::format(
+            "{}: key 'roller.start_height' = {:g} m: the drum would overlap the bed by {:.4g} m, more than roller.overlap_tolerance = {:g} m "
+            "(lowest height without overlap: {:.6g} m)",
+            scene_path, spec_.start_height, rest - spec_.start_height, spec_.overlap_tolerance, rest));
+      z_ = spec_.start_height;
+    } else {
+      if (!std::isfinite(rest))
+        throw std::runtime_error(fmt::format("{}: key 'roller.x_start' = {:g} m: no particle lies under the drum to rest it on", scene_path,
+                                             spec_.x_start));
+      z_ = rest;
+    }
+  }
+  z_place_ = z_;
   // frame above the drum with the coupling spring at its static compression
   s0_ = spec_.radius;
   const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;
   zf_ = frame ? z_ + s0_ - spec_.frame_mass * g_ / spec_.k_df : 0.0;
   vf_ = 0.0;
-  std::array<double, 3> pos{x_, 0, 0}, vel{0, 0, 0}, om{0, 0, 0};
-  if (dim_ == 3) pos[1] = spec_.lane_y;
-  pos[dim_ - 1] = z_;
-  e.set_wall_state(spec_.wall, pos, vel, om);
+  push_state(e);
   rec_ = RollerRecord{};
   forces(e.time(), {0, 0, 0, 0, 0, 0});
   rec_.z = z_;
   rec_.z_frame = zf_;
   rec_.x = x_;
+  rec_.angle = angle_;
   rec_.t = e.time();
 }
 
@@ -134,6 +252,11 @@ void Roller::forces(double t, const std::array<double, 6>& load) {
   }
   // torque about the drum axis: z component in 2D (index 5), y in 3D (index 4)
   torque_ = dim_ == 2 ? load[5] : load[4];
+  support_forces();
+  fz_ += fsz_;
+  torque_ += tsup_;
+  rec_.f_support_x = fsx_;
+  rec_.f_support_z = fsz_;
   rec_.f_contact_x = fpx_;
   rec_.f_contact_z = fpz;
   rec_.torque = torque_;
@@ -156,25 +279,23 @@ void Roller::pre_force(IEngine& e) {
   rec_.pass = sp.pass;
   if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
   else omega_ = (dim_ == 2 ? -1.0 : 1.0) * vx_ / spec_.radius;  // rolling without slip along +x
-  // work of the previous forces over this step's displacement (first half of the trapezoid)
-  const double dz = z_ - z_old, dx = x_ - x_old;
+  angle_ += dt_ * omega_;
+  // work of the previous forces over this step's displacement (first half of the trapezoid); a jump back to
+  // x_start between one-way passes is a reposition, not drive work
+  const double dz = z_ - z_old;
+  const double dx = std::fabs(x_ - x_old) > 2.0 * spec_.velocity * dt_ ? 0.0 : x_ - x_old;
   rec_.work_excitation += 0.5 * exc_ * dz;
-  rec_.work_drive += -0.5 * fpx_ * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
+  rec_.work_drive += -0.5 * (fpx_ + fsx_) * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
   rec_.work_gravity += -spec_.mass * g_ * dz - (frame ? spec_.frame_mass * g_ * (zf_ - zf_old) : spec_.frame_mass * g_ * dz);
   last_dz_ = dz;
   last_dx_ = dx;
-  std::array<double, 3> pos{x_, 0, 0}, vel{vx_, 0, 0}, om{0, 0, 0};
-  if (dim_ == 3) pos[1] = spec_.lane_y;
-  pos[dim_ - 1] = z_;
-  vel[dim_ - 1] = vz_;
-  om[dim_ == 2 ? 2 : 1] = omega_;
-  e.set_wall_state(spec_.wall, pos, vel, om);
+  push_state(e);
 }
 
 void Roller::post_force(IEngine& e) {
   forces(e.time(), e.wall_load(spec_.wall));
   rec_.work_excitation += 0.5 * exc_ * last_dz_;
-  rec_.work_drive += -0.5 * fpx_ * last_dx_ + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
+  rec_.work_drive += -0.5 * (fpx_ + fsx_) * last_dx_ + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
   const double vz_half = vz_;
   vz_ += 0.5 * dt_ * fz_ / spec_.mass;
   const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;
@@ -188,6 +309,7 @@ void Roller::post_force(IEngine& e) {
   rec_.z_frame = zf_;
   rec_.v_frame = vf_;
   rec_.omega = omega_;
+  rec_.angle = angle_;
   rec_.sinkage = z_place_ - z_;
   rec_.kinetic = 0.5 * spec_.mass * vz_ * vz_ + (frame ? 0.5 * spec_.frame_mass * vf_ * vf_ : 0.0) +
                  (spec_.rotation_free ? 0.5 * inertia_ * omega_ * omega_ : 0.0);

@@ -3,6 +3,10 @@
 // integrated here by velocity Verlet in lockstep with the particles (IEngine::step_begin / step_forces /
 // step_end). Horizontal motion follows the schedule.
 //
+// The same machine carries seed 004's impact roller: a rounded polygon module towed at a prescribed
+// horizontal speed, free to lift and to turn about its corners, which rolls on rigid supports (the timber
+// frames at both ends of the chamber) before and after the bed.
+//
 // Vertical axis is the last one (y in 2D, z in 3D); the lane runs along x; in 3D the drum axis is along y.
 #pragma once
 #include <array>
@@ -13,9 +17,26 @@
 
 namespace rd {
 
+// A rigid horizontal support for the machine itself (not for particles): the top of a frame at `height` over
+// [x_min, x_max], touched by the module's corners through a spring-dashpot with regularised Coulomb friction.
+struct SupportSpec {
+  double x_min = 0.0, x_max = 0.0, height = 0.0;  // m
+  bool height_from_surface = false;               // height = the bed's highest particle top at placement
+  double stiffness = 1e6;                         // N/m
+  double damping_ratio = 0.1;                     // -
+  double friction = 0.3;                          // -
+};
+
 struct RollerSpec {
+  enum class Shape { drum, polygon };
+  Shape shape = Shape::drum;
   int wall = -1;                  // index of the drum in EngineConfig::walls (set by the scene parser)
-  double radius = 0.76;           // m
+  double radius = 0.76;           // m: drum radius; polygon: corner rounding radius
+  int sides = 4;                  // polygon: number of sides (regular)
+  double size = 0.0;              // polygon: flat-to-flat width (m)
+  double inertia = 0.0;           // kg m^2 about the axis; 0: uniform body of the shape
+  double start_angle = 0.0;       // rad (0: a polygon rests on a face)
+  std::vector<SupportSpec> supports;
   double half_width = 0.0;        // m, 3D
   double lane_y = 0.0;            // m, 3D: drum centre across the lane
   double mass = 7600;             // kg (2D: of the modelled slice)
@@ -43,6 +64,11 @@ struct RollerSpec {
 
   double excitation_amplitude() const;  // N
   double schedule_end() const;          // s after the start of the roller phase
+  // polygon: the core vertices (u, w) in the body frame, counter-clockwise, a face down at angle 0; the shape is
+  // the core grown by `radius`. Drum: one vertex at the centre.
+  std::vector<double> core_vertices() const;
+  double reach() const;  // largest distance of the surface from the centre (m)
+  double shape_inertia() const;  // kg m^2: `inertia`, or that of a uniform body of the shape
 };
 
 struct RollerRecord {
@@ -51,6 +77,9 @@ struct RollerRecord {
   double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
   double kinetic = 0, coupling_energy = 0, coupling_dissipated = 0;
   double sinkage = 0;  // m: drop of the drum centre since placement
+  double angle = 0;    // rad, about the axis
+  double f_support_x = 0, f_support_z = 0;                // N: force of the supports on the machine
+  double support_energy = 0, support_dissipated = 0;      // J: spring energy now, cumulative dissipation
   int pass = 0;
 };
 
@@ -84,7 +113,12 @@ class Roller {
   int dim_;
   double g_, dt_ = 0, t0_ = 0;
   double z_ = 0, vz_ = 0, fz_ = 0, zf_ = 0, vf_ = 0, ff_ = 0, omega_ = 0, torque_ = 0, inertia_ = 0;
-  double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0;
+  void support_forces();
+  void push_state(IEngine& e);
+
+  double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0, angle_ = 0;
+  double fsx_ = 0, fsz_ = 0, tsup_ = 0;  // support force and torque at the last evaluation
+  std::vector<double> core_;
   double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0;
   RollerRecord rec_;
 };

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <array>
 #include <optional>
 
 #include "core/roller.hpp"
@@ -29,6 +30,14 @@ struct DepositionSpec {
   double check_interval = 0.01;   // s
 };
 
+// [settlement]: mean displacement of horizontal layers of particles, selected by their position when the
+// roller is placed (seed 004 Table 3 and Fig. 6; seed 000's settlement), recorded at the end of every pass.
+struct SettlementSpec {
+  std::array<double, 2> x{}, y{};  // m: the region along the lane (and across it, 3D)
+  std::vector<double> depths;      // m below the bed's top in the region; 0 is the surface layer
+  double thickness = 0.0;          // m: layer thickness (the surface layer spans [top - thickness, top])
+};
+
 struct Scene {
   std::string path, text, name;
   EngineConfig engine;
@@ -43,6 +52,7 @@ struct Scene {
   double progress_interval = 5.0;   // wall seconds between progress lines
   double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
   std::string output_file = "rollerdem.h5";
+  std::optional<SettlementSpec> settlement;
   std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
 };
 

@@ -63,6 +63,21 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
       throw SceneError(fmt::format("{}: key 'roller.coupling_stiffness' = {:g} N/m: the drum-frame spring needs dt <= {:.4g} s, the run uses {:.4g} s",
                                    scene_.path, r.k_df, limit, ec.dt));
   }
+  if (scene_.roller) {
+    // a corner on a support: a spring-dashpot against the body's mass, reduced by its rotation about the centre
+    const RollerSpec& r = *scene_.roller;
+    const double l = r.reach(), inertia = r.shape_inertia();
+    const double m_eff = 1.0 / (1.0 / r.mass + l * l / inertia);
+    for (std::size_t k = 0; k < r.supports.size(); ++k) {
+      const SupportSpec& sp = r.supports[k];
+      const double omega = std::sqrt(sp.stiffness / m_eff);
+      const double beta = sp.damping_ratio * std::sqrt(r.mass / m_eff);
+      const double limit = stability_limit(omega, beta);
+      if (ec.dt > limit)
+        throw SceneError(fmt::format("{}: key 'roller.support[{}].stiffness' = {:g} N/m: the support contact needs dt <= {:.4g} s, the run uses {:.4g} s",
+                                     scene_.path, k, sp.stiffness, limit, ec.dt));
+    }
+  }
   engine_ = make_engine(ec, needs_of(ec));
   series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / ec.dt));
   snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / ec.dt)) : 0;
@@ -93,7 +108,8 @@ void Simulation::record(const char* phase) {
     const RollerRecord& r = roller_->record();
     out_->h5->append("machine", {r.t, r.x, r.z, r.vz, r.az, r.z_frame, r.v_frame, r.omega, r.f_contact_x, r.f_contact_z, r.torque, r.excitation,
                                  r.work_excitation, r.work_drive, r.work_gravity, r.kinetic, r.coupling_energy, r.coupling_dissipated,
-                                 r.sinkage, static_cast<double>(r.pass)});
+                                 r.sinkage, static_cast<double>(r.pass), r.angle, r.f_support_x, r.f_support_z, r.support_energy,
+                                 r.support_dissipated});
   }
   if (out_->nwall > 0) {
     std::vector<double> w = {engine_->time()};
@@ -174,6 +190,69 @@ void Simulation::pass_summary() {
                                 dt > 0 ? (w_exc + w_drive) / dt : 0.0});
   ++passes_done_;
   pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
+  if (!layers_.empty()) {
+    std::vector<double> row = {static_cast<double>(passes_done_), r.t};
+    for (double v : settlement_now()) row.push_back(v);
+    if (out_) {
+      out_->h5->append("settlement", row);
+      out_->h5->flush();
+    }
+    settlement_rows_.push_back(row);
+    if (!opt_.quiet) {
+      std::string line = fmt::format("pass {} done at t = {:.4f} s: settlement", passes_done_, r.t);
+      for (std::size_t k = 0; k < scene_.settlement->depths.size(); ++k)
+        line += fmt::format(" {:.2f} mm at {:g} mm", 1e3 * row[2 + k], 1e3 * scene_.settlement->depths[k]);
+      fmt::print("{}{}\n", isatty(fileno(stdout)) ? "\n" : "", line);
+    }
+  }
+}
+
+// Layers of [settlement] at the roller's placement: the top is the highest particle top in the region.
+void Simulation::place_settlement_layers() {
+  const SettlementSpec& sp = *scene_.settlement;
+  const EngineConfig& ec = engine_->config();
+  const int V = ec.dim - 1;
+  Box region;
+  region.lo = ec.domain_lo;
+  region.hi = ec.domain_hi;
+  region.lo[0] = sp.x[0];
+  region.hi[0] = sp.x[1];
+  if (ec.dim == 3) {
+    region.lo[1] = sp.y[0];
+    region.hi[1] = sp.y[1];
+  }
+  engine_->set_reference();
+  const BoxStats all = engine_->box_stats({region})[0];
+  if (all.count == 0)
+    throw SceneError(fmt::format("{}: key 'settlement.x': no particle lies in the settlement region when the roller is placed", scene_.path));
+  layers_.clear();
+  for (double d : sp.depths) {
+    Box b = region;
+    b.hi[V] = d == 0.0 ? all.top : all.top - d + 0.5 * sp.thickness;
+    b.lo[V] = d == 0.0 ? all.top - sp.thickness : all.top - d - 0.5 * sp.thickness;
+    layers_.push_back(b);
+  }
+  if (out_) {
+    std::vector<io::Column> cols = {{"passes", "1", "passes completed"}, {"time", "s", "simulated time"}};
+    for (double d : sp.depths)
+      cols.push_back({fmt::format("settlement_{:g}mm", 1e3 * d), "m",
+                      fmt::format("mean downward displacement of the particles {:g} m below the top (layer {:g} m thick) since placement", d,
+                                  sp.thickness)});
+    out_->h5->declare_series("settlement", cols);
+    out_->h5->set_attr("/series/settlement", "top", all.top);
+    out_->h5->set_attr("/series/settlement", "top_units", "m");
+  }
+  std::vector<double> row = {0.0, engine_->time()};
+  for (double v : settlement_now()) row.push_back(v);
+  if (out_) out_->h5->append("settlement", row);
+  settlement_rows_.push_back(row);
+}
+
+std::vector<double> Simulation::settlement_now() {
+  const int V = engine_->config().dim - 1;
+  std::vector<double> out;
+  for (const BoxStats& b : engine_->box_stats(layers_)) out.push_back(-b.displacement[V]);
+  return out;
 }
 
 void Simulation::snapshot() {
@@ -217,6 +296,10 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
       }
     }
     progress(phase, t_end, false);
+    if (!deposition && opt_.max_wall_seconds > 0.0 && wall_now() - wall_start_ > opt_.max_wall_seconds) {
+      stopped_ = true;
+      return;
+    }
   }
 }
 
@@ -292,6 +375,7 @@ RunSummary Simulation::run() {
                                         scene_.path, scene_.deposition.max_time, ke, scene_.deposition.ke_per_particle));
     }
     sum.deposition_time = engine_->time();
+    sum.deposition_wall_seconds = wall_now() - wall_start_;
     progress("deposition", engine_->time(), true);
     if (!opt_.quiet) fmt::print("{}deposition settled at t = {:.4f} s\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time());
     snapshot();
@@ -307,6 +391,7 @@ RunSummary Simulation::run() {
       throw SceneError(e.what());
     }
     run_time = std::max(run_time, scene_.roller->schedule_end());
+    if (scene_.settlement) place_settlement_layers();
     pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
     if (out_)
       out_->h5->declare_series("passes", {{"pass", "1", "index of the pass (leg) that ended"},
@@ -340,10 +425,15 @@ RunSummary Simulation::run() {
                                            {"coupling_energy", "J", "drum-frame spring"},
                                            {"coupling_dissipated", "J", "cumulative, drum-frame dashpot"},
                                            {"sinkage", "m", "drop of the drum centre since it was placed"},
-                                           {"pass", "1", "index of the current pass (leg)"}});
+                                           {"pass", "1", "index of the current pass (leg)"},
+                                           {"angle", "rad", "rotation of the drum or module about its axis"},
+                                           {"support_force_x", "N", "force of the rigid supports (frames) on the machine, along the lane"},
+                                           {"support_force_z", "N", "force of the rigid supports on the machine, vertical"},
+                                           {"support_energy", "J", "spring energy of the support contacts"},
+                                           {"support_dissipated", "J", "cumulative, support dashpots and friction"}});
   }
   advance(run_time, "run", false);
-  if (roller_ && roller_->spec().vibration_time > 0.0) pass_summary();  // the single-point vibration after the last leg
+  if (roller_ && roller_->spec().vibration_time > 0.0 && !stopped_) pass_summary();  // the single-point vibration after the last leg
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
   sum.steps = engine_->steps_done();
@@ -353,10 +443,23 @@ RunSummary Simulation::run() {
   sum.state_hash = engine_->state_hash();
   sum.energy = engine_->energies();
   sum.wall_seconds = wall_now() - wall_start_;
+  sum.complete = !stopped_;
+  sum.passes = passes_done_;
+  if (scene_.settlement) {
+    sum.settlement_depths = scene_.settlement->depths;
+    sum.settlement = settlement_now();
+    for (const auto& row : settlement_rows_) {  // drop the time column
+      std::vector<double> r = {row[0]};
+      r.insert(r.end(), row.begin() + 2, row.end());
+      sum.settlement_by_pass.push_back(r);
+    }
+  }
   if (out_) {
     if (snapshot_every_ == 0 || engine_->steps_done() % snapshot_every_ != 0) snapshot();
     record("run");
-    out_->h5->set_attr("/", "status", "complete");
+    out_->h5->set_attr("/", "status", stopped_ ? fmt::format("stopped at the wall-clock limit of {:g} s after {} passes", opt_.max_wall_seconds,
+                                                             passes_done_)
+                                               : std::string("complete"));
     out_->h5->set_attr("/meta", "wall_seconds", sum.wall_seconds);
     out_->h5->close();
     io::write_xdmf(out_->h5_path, out_->xdmf_path);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/roller.hpp"
 #include "core/scene.hpp"
@@ -26,14 +27,22 @@ struct RunOptions {
   std::string kernel;  // overrides run.kernel when not empty
   std::string space;   // overrides run.space when not empty
   int force_rebuild_every = 0;  // tests: extra list rebuild (with re-sort) every N steps
+  double max_wall_seconds = 0.0;  // > 0: stop the run phase after this wall time; the file stays complete so far
 };
 
 struct RunSummary {
   long long steps = 0, particles = 0, contacts = 0;
   double sim_time = 0, wall_seconds = 0, deposition_time = 0;
+  double deposition_wall_seconds = 0;  // wall time until the roller was placed
   std::uint64_t state_hash = 0;
   std::string h5_path, xdmf_path;
   EnergyReport energy;
+  bool complete = true;            // false: stopped at RunOptions::max_wall_seconds
+  int passes = 0;                  // passes (legs) completed
+  // [settlement]: depth (m) and mean settlement (m, downward positive) of each layer at the end, and after
+  // every pass (rows: pass, then one value per depth)
+  std::vector<double> settlement_depths, settlement;
+  std::vector<std::vector<double>> settlement_by_pass;
 };
 
 class Simulation {
@@ -68,7 +77,12 @@ class Simulation {
     double t = 0, w_exc = 0, w_drive = 0, w_grav = 0, dissipated = 0;
   } pass_start_;
   void pass_summary();
+  void place_settlement_layers();
+  std::vector<double> settlement_now();
   int passes_done_ = 0;
+  std::vector<Box> layers_;
+  std::vector<std::vector<double>> settlement_rows_;
+  bool stopped_ = false;
 
  public:
   int passes_done() const { return passes_done_; }

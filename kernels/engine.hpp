@@ -17,19 +17,37 @@ namespace rd {
 
 constexpr int kMaxSizeClasses = 16;
 constexpr int kMaxWalls = 16;
+constexpr int kMaxBodyVertices = 8;
+constexpr int kMaxBoxes = 16;
 
 struct WallSpec {
-  // drum: a disc (2D) or a cylinder with its axis along y (3D, lateral surface of half-width half_width),
-  // centre at `point`, driven from the host each step (set_wall_state) by a roller machine.
-  enum class Type : int { plane = 0, segment = 1, drum = 2 };
+  // Rigid bodies driven from the host each step (set_wall_state) by a roller machine, centre at `point`:
+  // drum: a disc (2D) or a cylinder with its axis along y (3D, flat end caps at +-half_width);
+  // polygon: a convex polygon (vertices in the body frame, counter-clockwise in the (x, vertical) plane)
+  // with corners rounded by `radius` (the shape is the polygon grown by `radius`), extruded along y over
+  // +-half_width in 3D; turned by `angle` about the axis (z in 2D, y in 3D).
+  enum class Type : int { plane = 0, segment = 1, drum = 2, polygon = 3 };
   Type type = Type::plane;
   std::array<double, 3> point{};     // plane: a point on it; segment: first end (m)
   std::array<double, 3> normal{};    // plane: unit normal pointing to the particles' side
   std::array<double, 3> point2{};    // segment: second end (m)
   std::array<double, 3> velocity{};  // prescribed velocity (m/s); position(t) = point + velocity t
   std::array<double, 3> omega{};     // drum: angular velocity (rad/s), z in 2D, y in 3D
-  double radius = 0.0, half_width = 0.0;  // drum (m)
+  double radius = 0.0, half_width = 0.0;  // drum radius / polygon rounding radius, 3D half-width (m)
+  int nvert = 0;                            // polygon
+  std::array<double, 2 * kMaxBodyVertices> vert{};  // polygon vertices (u, w) in the body frame (m)
+  double angle = 0.0;                       // rad, about the axis
   int material = 0;
+};
+
+// An axis-aligned box (m) for measurements; in 2D the third components are ignored.
+struct Box {
+  std::array<double, 3> lo{}, hi{};
+};
+struct BoxStats {
+  long long count = 0;                   // particles whose reference position lies in the box
+  std::array<double, 3> displacement{};  // their mean displacement since set_reference() (m)
+  double top = 0.0;                      // highest particle top (centre + radius, last axis) among them now (m)
 };
 
 // One block of generated particles: random radii on a jittered lattice inside [lo, hi], never overlapping.
@@ -123,8 +141,14 @@ class IEngine {
   virtual void step_end() = 0;
   // A machine-driven wall: its position, velocity and angular velocity now (the position then advances
   // with the velocity until the next call).
+  // The angle (drum, polygon: rad about the axis) then advances with the axis component of omega.
   virtual void set_wall_state(int wall, const std::array<double, 3>& pos, const std::array<double, 3>& vel,
-                              const std::array<double, 3>& omega) = 0;
+                              const std::array<double, 3>& omega, double angle = 0.0) = 0;
+  // Largest overlap of any particle with the wall at its present state (m; <= 0: no contact).
+  virtual double wall_max_overlap(int wall) = 0;
+  // Measurement reference: the present positions; box_stats() selects particles by these.
+  virtual void set_reference() = 0;
+  virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) = 0;  // at most kMaxBoxes
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
   // evaluation; needs set_record_wall_forces(true).
   virtual std::array<double, 6> wall_load(int wall) = 0;

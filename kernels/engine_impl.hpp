@@ -22,16 +22,9 @@
 #include "kernels/engine.hpp"
 #include "kernels/neighbor.hpp"
 #include "kernels/reduce.hpp"
+#include "kernels/walls.hpp"
 
 namespace rd {
-
-struct WallDev {
-  int type;
-  int material;
-  double p[3], n[3], p2[3], vel[3], omega[3];
-  double radius, half_width;  // drum
-  double t_ref;               // time at which p, p2 were the positions
-};
 
 struct GenDev {
   int material, nclasses;
@@ -79,22 +72,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     if (nwall_ > kMaxWalls) throw std::runtime_error("engine: at most 16 walls");
     walls_ = V1<WallDev>("rd::walls", nwall_ > 0 ? nwall_ : 1);
     walls_h_ = Kokkos::create_mirror_view(walls_);
-    for (int w = 0; w < nwall_; ++w) {
-      const WallSpec& s = cfg.walls[w];
-      WallDev& d = walls_h_(w);
-      d.type = static_cast<int>(s.type);
-      d.material = s.material;
-      for (int c = 0; c < 3; ++c) {
-        d.p[c] = s.point[c];
-        d.n[c] = s.normal[c];
-        d.p2[c] = s.point2[c];
-        d.vel[c] = s.velocity[c];
-        d.omega[c] = s.omega[c];
-      }
-      d.radius = s.radius;
-      d.half_width = s.half_width;
-      d.t_ref = 0.0;
-    }
+    for (int w = 0; w < nwall_; ++w) walls_h_(w) = make_wall_dev(cfg.walls[w], D);
     Kokkos::deep_copy(walls_, walls_h_);
     for (int c = 0; c < 3; ++c) gravity_[c] = cfg.gravity[c];
     alpha_ = cfg.local_damping;
@@ -192,15 +170,84 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     timed(times_.integrate, [&] { return integrate_second_half(), 0.0; });
   }
 
-  void set_wall_state(int w, const std::array<double, 3>& pos, const std::array<double, 3>& vel, const std::array<double, 3>& om) override {
+  void set_wall_state(int w, const std::array<double, 3>& pos, const std::array<double, 3>& vel, const std::array<double, 3>& om,
+                      double angle) override {
     WallDev& d = walls_h_(w);
     for (int c = 0; c < 3; ++c) {
       d.p[c] = pos[c];
       d.vel[c] = vel[c];
       d.omega[c] = om[c];
     }
+    d.angle = angle;
+    d.cos_a = std::cos(angle);
+    d.sin_a = std::sin(angle);
     d.t_ref = time_;
     Kokkos::deep_copy(walls_, walls_h_);
+  }
+
+  double wall_max_overlap(int iw) override {
+    auto x = x_;
+    auto rad = radius_;
+    const WallDev W = walls_h_(iw);
+    const double tau = time_ - W.t_ref;
+    double m = -std::numeric_limits<double>::infinity();
+    Kokkos::parallel_reduce(
+        "rd::wall_max_overlap", Policy(0, n_),
+        KOKKOS_LAMBDA(const long long i, double& acc) {
+          const WallHit<D> hit = wall_hit<D>(W, load<D>(x, i), tau);
+          const double o = rad(i) - hit.dist;
+          if (o > acc) acc = o;
+        },
+        Kokkos::Max<double>(m));
+    return m;
+  }
+
+  void set_reference() override {
+    if (x0_.extent(0) != static_cast<std::size_t>(n_)) x0_ = VD("rd::x0", n_);
+    Kokkos::deep_copy(x0_, x_);
+  }
+
+  std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) override {
+    const int nb = static_cast<int>(boxes.size());
+    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
+    if (x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
+    struct Boxes {
+      double lo[kMaxBoxes][3], hi[kMaxBoxes][3];
+    } bx{};
+    for (int b = 0; b < nb; ++b)
+      for (int d = 0; d < 3; ++d) {
+        bx.lo[b][d] = boxes[b].lo[d];
+        bx.hi[b][d] = boxes[b].hi[d];
+      }
+    auto x = x_, x0 = x0_;
+    auto rad = radius_;
+    auto inside = [=] KOKKOS_FUNCTION(int b, long long i) {
+      for (int d = 0; d < D; ++d)
+        if (x0(i, d) < bx.lo[b][d] || x0(i, d) >= bx.hi[b][d]) return false;
+      return true;
+    };
+    constexpr int K = kMaxBoxes * (1 + D);
+    const auto s = bsum_.template sum<K>("rd::box_stats", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
+      for (int b = 0; b < nb; ++b) {
+        if (!inside(b, i)) continue;
+        acc[b * (1 + D)] += 1.0;
+        for (int d = 0; d < D; ++d) acc[b * (1 + D) + 1 + d] += x(i, d) - x0(i, d);
+      }
+    });
+    const auto top = bsum_.template max<kMaxBoxes>("rd::box_top", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
+      for (int b = 0; b < nb; ++b) {
+        const double t = x(i, D - 1) + rad(i);
+        if (inside(b, i) && t > acc[b]) acc[b] = t;
+      }
+    });
+    std::vector<BoxStats> out(nb);
+    for (int b = 0; b < nb; ++b) {
+      const double c = s[b * (1 + D)];
+      out[b].count = static_cast<long long>(c);
+      for (int d = 0; d < D; ++d) out[b].displacement[d] = c > 0 ? s[b * (1 + D) + 1 + d] / c : 0.0;
+      out[b].top = top[b];
+    }
+    return out;
   }
 
   std::array<double, 6> wall_load(int w) override {
@@ -541,11 +588,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     wall_hr_ = VWR("rd::wall_rolling", n, nw);
     wall_f_ = VWD("rd::wall_force", n, nw);
     wall_t_ = VWR("rd::wall_torque", n, nw);
+    wall_mask_ = V1<unsigned>("rd::wall_mask", n);
     row_ptr_ = V1<int>("rd::row_ptr", n + 1);
     old_row_ptr_ = V1<int>("rd::old_row_ptr", n + 1);
     inc_ptr_ = V1<int>("rd::inc_ptr", n + 1);
     cell_of_ = V1<int>("rd::cell_of", n);
     perm_ = V1<int>("rd::perm", n);
+    x0_ = VD();
     npairs_ = 0;
     old_npairs_ = 0;
     forces_valid_ = false;
@@ -732,6 +781,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     permute_view(wall_hr_);
     permute_view(wall_f_);
     permute_view(wall_t_);
+    permute_view(wall_mask_);
+    if (x0_.extent(0) == static_cast<std::size_t>(n_)) permute_view(x0_);
     bin();
   }
 
@@ -1030,6 +1081,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto whr = wall_hr_;
     auto wf = wall_f_;
     auto wt = wall_t_;
+    auto wmask = wall_mask_;
     auto walls = walls_;
     auto table = table_;
     const int nmat = nmat_, nw = nwall_;
@@ -1059,61 +1111,35 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           const Vec<D> xp = load<D>(x, p), vp = load<D>(v, p);
           const double r = rad(p);
           double wall_energy = 0.0;
+          unsigned touching = wmask(p);  // walls this particle touched at the last evaluation
           for (int iw = 0; iw < nw; ++iw) {
-            const WallDev W = walls(iw);
+            const WallDev& W = walls(iw);
+            const unsigned bit = 1u << iw;
             const double tau = now - W.t_ref;
-            Vec<D> c;  // closest wall point
-            Vec<D> vw;
-            for (int d = 0; d < D; ++d) vw[d] = W.vel[d];
-            double dist;
-            Vec<D> n;  // particle -> wall
-            Vec<D> cen = Vec<D>::zero();  // drum centre
-            if (W.type == 0) {
-              Vec<D> nw_, pw;
-              for (int d = 0; d < D; ++d) {
-                nw_[d] = W.n[d];
-                pw[d] = W.p[d] + W.vel[d] * tau;
-              }
-              dist = dot(xp - pw, nw_);
-              n = -nw_;
-              c = xp + dist * n;
-            } else if (W.type == 2) {
-              // drum: nearest point on the disc / the cylinder's lateral surface (axis along y)
-              for (int d = 0; d < D; ++d) cen[d] = W.p[d] + W.vel[d] * tau;
-              Vec<D> dc = cen - xp;
-              if (D == 3) dc[1] = 0.0;
-              const double dd = norm(dc);
-              const bool beside = D == 3 && compat::fabs(xp[1] - cen[1]) > W.half_width;
-              dist = beside ? 1e300 : dd - W.radius;
-              n = dd > 0.0 ? (1.0 / dd) * dc : Vec<D>::zero();
-              c = xp + dist * n;
-              Vec<R> om;
-              for (int d = 0; d < R; ++d) om[d] = W.omega[D == 2 ? 2 : d];
-              vw += cross(om, c - cen);  // surface velocity of a rotating drum
-            } else {
-              Vec<D> a, b;
-              for (int d = 0; d < D; ++d) {
-                a[d] = W.p[d] + W.vel[d] * tau;
-                b[d] = W.p2[d] + W.vel[d] * tau;
-              }
-              const Vec<D> ab = b - a;
-              double s = dot(xp - a, ab) / norm2(ab);
-              s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
-              c = a + s * ab;
-              const Vec<D> dc = c - xp;
-              dist = norm(dc);
-              n = dist > 0.0 ? (1.0 / dist) * dc : Vec<D>::zero();
+            bool far = false;
+            if (W.type >= 2) {  // rigid body: bounding sphere first, most particles are nowhere near it
+              double d2 = 0.0;
+              for (int d = 0; d < D; ++d) d2 += (xp[d] - W.p[d] - W.vel[d] * tau) * (xp[d] - W.p[d] - W.vel[d] * tau);
+              far = d2 > (W.bound + r) * (W.bound + r);
             }
-            const double overlap = r - dist;
-            if (record) {
-              for (int d = 0; d < D; ++d) wf(p, iw, d) = 0.0;
-              for (int d = 0; d < R; ++d) wt(p, iw, d) = 0.0;
+            WallHit<D> hit;
+            double overlap = -1.0;
+            if (!far) {
+              hit = wall_hit<D>(W, xp, tau);
+              overlap = r - hit.dist;
             }
             if (!(overlap > 0.0)) {
-              for (int d = 0; d < D; ++d) whs(p, iw, d) = 0.0;
-              for (int d = 0; d < R; ++d) whr(p, iw, d) = 0.0;
+              if (touching & bit) {  // contact ended: clear its history and recorded load
+                for (int d = 0; d < D; ++d) whs(p, iw, d) = wf(p, iw, d) = 0.0;
+                for (int d = 0; d < R; ++d) whr(p, iw, d) = wt(p, iw, d) = 0.0;
+                touching &= ~bit;
+              }
               continue;
             }
+            touching |= bit;
+            const Vec<D> n = hit.n, vw = hit.vw, cen = hit.cen;
+            if (record)
+              for (int d = 0; d < R; ++d) wt(p, iw, d) = 0.0;
             contact::Geometry<D> g;
             g.n = n;
             g.overlap = overlap;
@@ -1137,7 +1163,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             ts += res.t_i;
             if (record) {
               for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
-              if (W.type == 2) {  // torque on the drum about its centre
+              if (W.type >= 2) {  // torque on the rigid body about its centre
                 const Vec<R> tq = cross(xp + (r - 0.5 * overlap) * n - cen, -res.f_i) + res.t_j;
                 for (int d = 0; d < R; ++d) wt(p, iw, d) = tq[d];
               }
@@ -1179,6 +1205,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             for (int c = 0; c < 6; ++c) acc(p, c) += loss[c];
             we(p) = wall_energy;
           }
+          wmask(p) = touching;
         });
   }
 
@@ -1243,6 +1270,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   VAcc acc_;
   V1<double> wall_e_;
   VWD wall_hs_, wall_f_;
+  V1<unsigned> wall_mask_;  // bit w: the particle touched wall w at the last force evaluation
+  VD x0_;  // measurement reference positions (set_reference)
   VWR wall_hr_, wall_t_;
 
   Grid<D> grid_{};

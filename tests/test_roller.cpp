@@ -112,6 +112,13 @@ Run roll(const std::string& text, double duration, double alpha = 0.0) {
   return r;
 }
 
+// The same scene with a square module (no support, no start height) in place of the drum.
+std::string polygon(const std::string& roller_extra) {
+  std::string t = scene(roller_extra);
+  t.replace(t.find("diameter = 0.2"), 14, "shape = \"polygon\"\nsize = 0.2");
+  return t;
+}
+
 std::string error_of(const std::string& text) {
   try {
     Scene s = parse_scene(text, "roller.toml");
@@ -176,6 +183,10 @@ TEST_CASE("bad roller input is refused naming the key", "[roller][scene]") {
       {scene(ok + "frequency = -5.0\n"), "roller.frequency", "[0, 10000] Hz"},
       {scene(ok + "frame_mass = 20.0\ncoupling_stiffness = 1e13\n"), "roller.coupling_stiffness", "dt <="},
       {scene(ok + "speed = 2.0\n"), "roller.speed", "unknown key"},
+      {polygon(ok), "roller.start_height", "needs roller.start_height or a [[roller.support]]"},
+      {polygon(ok + "[[roller.support]]\nx_min = 0.0\nx_max = 0.8\nheight = 0.5\nstiffness = 1e13\n"), "roller.support[0].stiffness", "dt <="},
+      {polygon(ok + "corner_radius = 0.1\n"), "roller.corner_radius", "out of range"},
+      {polygon(ok + "sides = 9\n"), "roller.sides", "[3, 8]"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(c.text);

@@ -73,3 +73,34 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   // auto time step at 8 % of the smallest contact's duration: closure to 3 % (tests/test_roller.cpp checks 1 % at a finer step)
   CHECK(stored == Approx(input).epsilon(0.03));
 }
+
+TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, displacement decreases with depth, energy closes",
+          "[scenes][roller][body]") {
+  const Scene s = load_scene(scene_path("seed004_impact_roller_ci.toml"));
+  RunOptions o;
+  o.quiet = true;
+  o.write_output = false;
+  Simulation sim(s, o);
+  const RunSummary sum = sim.run();
+  REQUIRE(sum.settlement.size() == 3);
+  const RollerRecord& m = sim.roller()->record();
+  INFO("settlement " << 1e3 * sum.settlement[0] << " / " << 1e3 * sum.settlement[1] << " / " << 1e3 * sum.settlement[2]
+                     << " mm at 0 / 25 / 50 mm; module rotation " << m.angle << " rad over " << m.pass << " passes");
+  CHECK(sum.passes == 2);
+  // seed 004 Table 3: the surface settles most and the displacement falls with depth
+  CHECK(sum.settlement[0] > 0.002);
+  CHECK(sum.settlement[0] > sum.settlement[1]);
+  CHECK(sum.settlement[1] > sum.settlement[2]);
+  // the module turned over its corners (more than two sides per pass) rather than sliding
+  CHECK(std::fabs(m.angle) > 2 * 2 * M_PI / 4);
+  // energy: drive + gravity on module and bed = kinetic + elastic + supports + dissipated (bed and supports)
+  EngineConfig c = s.engine;
+  c.dt = sim.dt();
+  auto fresh = make_engine(c, needs_of(c));
+  fresh->generate();
+  const EnergyReport e0 = fresh->energies(), e1 = sum.energy;
+  const double input = m.work_drive + m.work_gravity + (e0.gravity_potential - e1.gravity_potential);
+  const double stored = m.kinetic + m.support_energy + m.support_dissipated + e1.kinetic() + e1.elastic + e1.dissipated() - e0.kinetic();
+  INFO("input " << input << " J (drive " << m.work_drive << ", module gravity " << m.work_gravity << "), stored + dissipated " << stored);
+  CHECK(stored == Approx(input).epsilon(0.03));
+}

@@ -1,0 +1,60 @@
+// Rigid-body shape geometry shared by the device kernels (kernels/walls.hpp) and the host-side machine
+// (core/roller.cpp: inertia, supports). Free of Kokkos so that core/ need not include it: when Kokkos is
+// already included, the functions are marked for the device as well.
+#pragma once
+#include <cmath>
+
+#ifdef KOKKOS_INLINE_FUNCTION
+#define RD_HOST_DEVICE KOKKOS_INLINE_FUNCTION
+#else
+#define RD_HOST_DEVICE inline
+#endif
+
+namespace rd {
+
+// Signed distance from (pu, pw) to a convex polygon (counter-clockwise; 1 vertex: a point, 2: a segment), with
+// the outward unit normal at the nearest boundary point.
+RD_HOST_DEVICE void convex_distance(const double* vt, int nv, double pu, double pw, double& d, double& nu, double& nw) {
+  double best = 1e300, qu = vt[0], qw = vt[1], eu_n = 0.0, ew_n = 1.0;
+  bool inside = nv >= 3;
+  const int edges = nv >= 3 ? nv : (nv == 2 ? 1 : 0);
+  if (edges == 0) {
+    best = ::sqrt((pu - qu) * (pu - qu) + (pw - qw) * (pw - qw));
+  }
+  for (int k = 0; k < edges; ++k) {
+    const double au = vt[2 * k], aw = vt[2 * k + 1];
+    const int k1 = (k + 1) % nv;
+    const double bu = vt[2 * k1], bw = vt[2 * k1 + 1];
+    const double eu = bu - au, ew = bw - aw;
+    const double len2 = eu * eu + ew * ew;
+    double t = ((pu - au) * eu + (pw - aw) * ew) / len2;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    const double cu = au + t * eu, cw = aw + t * ew;
+    const double dd = ::sqrt((pu - cu) * (pu - cu) + (pw - cw) * (pw - cw));
+    if (eu * (pw - aw) - ew * (pu - au) < 0.0) inside = false;  // right of a counter-clockwise edge
+    if (dd < best) {
+      best = dd;
+      qu = cu;
+      qw = cw;
+      const double il = 1.0 / ::sqrt(len2);
+      eu_n = ew * il;  // outward normal of a counter-clockwise edge
+      ew_n = -eu * il;
+    }
+  }
+  if (inside) {
+    d = -best;
+    nu = eu_n;
+    nw = ew_n;
+  } else {
+    d = best;
+    if (best > 0.0) {
+      nu = (pu - qu) / best;
+      nw = (pw - qw) / best;
+    } else {
+      nu = eu_n;
+      nw = ew_n;
+    }
+  }
+}
+
+}  // namespace rd

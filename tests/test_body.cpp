@@ -1,0 +1,285 @@
+// Rigid bodies as walls (drum, rounded polygon module): the signed distance against a brute-force sampling of
+// the surface, 3D end caps, contact force and torque on a face and a corner, and the towed module rolling on a
+// support without slip (seed 004's impact roller), in 2D and 3D.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "core/roller.hpp"
+#include "kernels/engine.hpp"
+#include "kernels/walls.hpp"
+
+using namespace rd;
+
+namespace {
+
+RollerSpec module_spec(double size, double rc) {
+  RollerSpec r;
+  r.shape = RollerSpec::Shape::polygon;
+  r.sides = 4;
+  r.size = size;
+  r.radius = rc;
+  r.mass = 3.64;
+  return r;
+}
+
+WallSpec polygon_wall(const RollerSpec& r, double hw, double angle) {
+  WallSpec w;
+  w.type = WallSpec::Type::polygon;
+  const auto v = r.core_vertices();
+  w.nvert = r.sides;
+  for (std::size_t k = 0; k < v.size(); ++k) w.vert[k] = v[k];
+  w.radius = r.radius;
+  w.half_width = hw;
+  w.angle = angle;
+  return w;
+}
+
+// Points on the boundary of the rounded polygon (body frame), spaced about h apart.
+std::vector<std::array<double, 2>> boundary(const std::vector<double>& v, double rc, double h) {
+  std::vector<std::array<double, 2>> pts;
+  const int n = static_cast<int>(v.size() / 2);
+  for (int k = 0; k < n; ++k) {
+    const double au = v[2 * k], aw = v[2 * k + 1], bu = v[2 * ((k + 1) % n)], bw = v[2 * ((k + 1) % n) + 1];
+    const double len = std::hypot(bu - au, bw - aw);
+    const double nu = (bw - aw) / len, nw = -(bu - au) / len;
+    const int m = static_cast<int>(len / h) + 1;
+    for (int i = 0; i <= m; ++i) pts.push_back({au + (bu - au) * i / m + rc * nu, aw + (bw - aw) * i / m + rc * nw});
+    // arc at b from this edge's normal to the next edge's
+    const double cu = bu, cw = bw;
+    const double nu2 = (v[2 * ((k + 2) % n) + 1] - bw), nw2 = -(v[2 * ((k + 2) % n)] - bu);
+    const double a0 = std::atan2(nw, nu);
+    double a1 = std::atan2(nw2, nu2);
+    while (a1 < a0) a1 += 2 * M_PI;
+    const int ma = static_cast<int>(rc * (a1 - a0) / h) + 1;
+    for (int i = 0; i <= ma; ++i) {
+      const double a = a0 + (a1 - a0) * i / ma;
+      pts.push_back({cu + rc * std::cos(a), cw + rc * std::sin(a)});
+    }
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST_CASE("rounded polygon distance matches a brute-force sampling of the surface (2D, turned)", "[body]") {
+  const RollerSpec r = module_spec(0.115, 0.01);
+  const double angle = 0.37;
+  const WallDev W = make_wall_dev(polygon_wall(r, 0.0, angle), 2);
+  const auto pts = boundary(r.core_vertices(), r.radius, 2e-5);
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  double worst = 0.0;
+  int tested = 0;
+  for (int q = 0; q < 300; ++q) {
+    const double x = u(gen), y = u(gen);
+    // into the body frame: the inverse of a = c u - s w, b = s u + c w
+    const double bu = std::cos(angle) * x + std::sin(angle) * y, bw = -std::sin(angle) * x + std::cos(angle) * y;
+    double d, nu, nw;
+    convex_distance(W.vert, W.nvert, bu, bw, d, nu, nw);
+    if (d - r.radius <= 0.0) continue;  // inside: the sampling only gives distances outside
+    double best = 1e300;
+    for (const auto& p : pts) best = std::min(best, std::hypot(p[0] - bu, p[1] - bw));
+    const WallHit<2> h = wall_hit<2>(W, Vec<2>{{x, y}}, 0.0);
+    worst = std::max(worst, std::fabs(h.dist - best));
+    // the nearest point lies on the surface at the distance, along the normal
+    CHECK(std::hypot(h.c[0] - x, h.c[1] - y) == Approx(h.dist).epsilon(1e-9));
+    ++tested;
+  }
+  INFO("largest difference " << worst << " m over " << tested << " points");
+  CHECK(tested > 100);
+  CHECK(worst < 2e-5);
+}
+
+TEST_CASE("3D module and drum: flat end caps and rounded end edges against brute force", "[body]") {
+  const RollerSpec r = module_spec(0.115, 0.01);
+  const double hw = 0.05;
+  for (const bool drum : {false, true}) {
+    WallSpec ws = polygon_wall(r, hw, 0.2);
+    if (drum) {
+      ws.type = WallSpec::Type::drum;
+      ws.radius = 0.06;
+    }
+    const WallDev W = make_wall_dev(ws, 3);
+    const std::vector<double> core = drum ? std::vector<double>{0.0, 0.0} : r.core_vertices();
+    const double rc = drum ? 0.06 : r.radius;
+    // surface samples: the lateral surface and both end caps (body frame u, y, w)
+    std::vector<std::array<double, 3>> surf;
+    std::vector<std::array<double, 2>> ring;
+    if (drum)
+      for (int i = 0; i < 600; ++i) ring.push_back({rc * std::cos(2 * M_PI * i / 600), rc * std::sin(2 * M_PI * i / 600)});
+    else
+      ring = boundary(core, rc, 5e-4);
+    for (const auto& p : ring)
+      for (int j = 0; j <= 100; ++j) surf.push_back({p[0], -hw + 2 * hw * j / 100, p[1]});
+    for (int i = 0; i < 90; ++i)
+      for (int k = 0; k < 90; ++k) {
+        const double uu = -0.09 + 0.18 * (i + 0.5) / 90, ww = -0.09 + 0.18 * (k + 0.5) / 90;
+        double d, nu, nw;
+        convex_distance(core.data(), static_cast<int>(core.size() / 2), uu, ww, d, nu, nw);
+        if (d - rc > 0.0) continue;
+        surf.push_back({uu, hw, ww});
+        surf.push_back({uu, -hw, ww});
+      }
+    std::mt19937 gen(5);
+    std::uniform_real_distribution<double> u(-0.11, 0.11);
+    double worst = 0.0;
+    int tested = 0, beside = 0;
+    for (int q = 0; q < 200; ++q) {
+      const double x = u(gen), y = u(gen), z = u(gen);
+      // body frame in 3D: a = c u + s w, b = -s u + c w (rotation about +y)
+      const double c = std::cos(0.2), s = std::sin(0.2);
+      const double bu = c * x - s * z, bw = s * x + c * z;
+      double d, nu, nw;
+      convex_distance(core.data(), static_cast<int>(core.size() / 2), bu, bw, d, nu, nw);
+      if (d - rc <= 0.0 && std::fabs(y) <= hw) continue;
+      double best = 1e300;
+      for (const auto& p : surf) best = std::min(best, std::sqrt((p[0] - bu) * (p[0] - bu) + (p[1] - y) * (p[1] - y) + (p[2] - bw) * (p[2] - bw)));
+      const WallHit<3> h = wall_hit<3>(W, Vec<3>{{x, y, z}}, 0.0);
+      worst = std::max(worst, std::fabs(h.dist - best));
+      if (std::fabs(y) > hw) ++beside;
+      ++tested;
+    }
+    INFO((drum ? "drum" : "module") << ": largest difference " << worst << " m over " << tested << " points, " << beside << " beside the body");
+    CHECK(beside > 20);
+    CHECK(worst < 1.5e-3);  // the sampling spacing (1 mm across the width)
+  }
+}
+
+TEST_CASE("particle on a module face and on a corner: force kn * overlap along the normal, torque about the centre", "[body]") {
+  for (const int dim : {2, 3}) {
+    const RollerSpec r = module_spec(0.1, 0.01);
+    EngineConfig c;
+    c.dim = dim;
+    c.dt = 1e-6;
+    c.domain_lo = {-1, -1, -1};
+    c.domain_hi = {1, 1, 1};
+    c.density = {1000.0};
+    ContactParams p;
+    p.kn = 1e5;
+    p.ks = 1e5;
+    p.mu = 0.5;
+    c.table = {p};
+    c.skin = 1e-3;
+    const double angle = 0.3;
+    c.walls = {polygon_wall(r, 0.05, angle)};
+    const double rp = 0.005, delta = 1e-4;
+    const double sg = dim == 2 ? 1.0 : -1.0;
+    const double ca = std::cos(angle), sa = std::sin(angle);
+    auto world = [&](double u, double w) { return std::array<double, 2>{ca * u - sg * sa * w, sg * sa * u + ca * w}; };
+    struct Case {
+      double u, w;    // particle centre, body frame
+      double nu, nw;  // outward normal, body frame
+    };
+    const double far = 0.05 + rp - delta;  // face: inradius 0.05
+    const double cc = 0.04 / std::sqrt(2.0) * std::sqrt(2.0);  // core corner at (0.04, 0.04)
+    const double dg = (0.01 + rp - delta) / std::sqrt(2.0);
+    const Case cases[] = {{0.02, -far, 0.0, -1.0}, {0.04 + dg, 0.04 + dg, 1 / std::sqrt(2.0), 1 / std::sqrt(2.0)}};
+    (void)cc;
+    for (const Case& k : cases) {
+      const auto xw = world(k.u, k.w);
+      const auto nwld = world(k.nu, k.nw);
+      ParticleInput in;
+      in.x = dim == 2 ? std::vector<double>{xw[0], xw[1]} : std::vector<double>{xw[0], 0.01, xw[1]};
+      in.v.assign(dim, 0.0);
+      in.w.assign(dim == 2 ? 1 : 3, 0.0);
+      in.radius = {rp};
+      in.material = {0};
+      in.flags = {kFlagFixed | kFlagNoRotation};
+      auto e = make_engine(c, needs_of(c));
+      e->set_particles(in);
+      e->set_record_wall_forces(true);
+      e->run(1);
+      const auto L = e->wall_load(0);
+      const int V = dim - 1;
+      INFO("dim " << dim << " case u " << k.u << " w " << k.w << ": force " << L[0] << ", " << L[V] << " torque " << (dim == 2 ? L[5] : L[4]));
+      // force of the particle on the body: -kn delta along the outward normal
+      CHECK(L[0] == Approx(-p.kn * delta * nwld[0]).margin(1e-6));
+      CHECK(L[V] == Approx(-p.kn * delta * nwld[1]).margin(1e-6));
+      if (dim == 3) CHECK(L[1] == Approx(0.0).margin(1e-9));
+      // torque about the centre: contact point (the particle centre less its radius along the normal) x force
+      const double ax = xw[0] - (rp - 0.5 * delta) * nwld[0], bx = xw[1] - (rp - 0.5 * delta) * nwld[1];
+      const double tq = sg * (ax * L[V] - bx * L[0]);
+      CHECK((dim == 2 ? L[5] : L[4]) == Approx(tq).margin(1e-9));
+    }
+  }
+}
+
+namespace {
+// A towed module on one long support, no particles near: rotation and lift from the support contact only.
+struct Towed {
+  double rotation, x_travel, z_min, z_max;
+};
+Towed tow(int dim, double friction) {
+  RollerSpec r = module_spec(0.115, 0.01);
+  r.half_width = 0.05;
+  r.x_start = 0.0;
+  r.x_end = -0.3;
+  r.velocity = 0.299;
+  r.passes = 1;
+  r.roundtrip = false;
+  SupportSpec sp;
+  sp.x_min = -1.0;
+  sp.x_max = 1.0;
+  sp.height = 0.0;
+  sp.stiffness = 1.86e6;
+  sp.damping_ratio = 0.3;
+  sp.friction = friction;
+  r.supports = {sp};
+  EngineConfig c;
+  c.dim = dim;
+  c.dt = 5e-6;
+  c.domain_lo = {-1, -1, -1};
+  c.domain_hi = {1, 1, 1};
+  c.density = {1000.0};
+  ContactParams p;
+  p.kn = 1e5;
+  p.ks = 1e5;
+  c.table = {p};
+  c.walls = {polygon_wall(r, 0.05, 0.0)};
+  r.wall = 0;
+  ParticleInput in;  // one fixed particle far away: the engine needs one
+  in.x = dim == 2 ? std::vector<double>{0.9, -0.9} : std::vector<double>{0.9, 0.9, -0.9};
+  in.radius = {0.001};
+  in.material = {0};
+  in.flags = {kFlagFixed};
+  auto e = make_engine(c, needs_of(c));
+  e->set_particles(in);
+  e->set_record_wall_forces(true);
+  Roller m(r, dim, 9.81);
+  m.place(*e, "test");
+  Towed t{0, 0, 1e9, -1e9};
+  const double z0 = m.record().z;
+  while (!m.finished(e->time())) {
+    e->step_begin();
+    m.pre_force(*e);
+    e->step_forces();
+    m.post_force(*e);
+    e->step_end();
+    t.z_min = std::min(t.z_min, m.record().z - z0);
+    t.z_max = std::max(t.z_max, m.record().z - z0);
+  }
+  t.rotation = m.record().angle;
+  t.x_travel = r.x_end - r.x_start;  // one-way pass: at the end the module is set back at x_start
+  return t;
+}
+}  // namespace
+
+TEST_CASE("towed square module rolls over its corners without slip on a rough support, slides on a smooth one", "[body][roller]") {
+  const double a = 0.115, rc = 0.01;
+  const double perimeter = 4.0 * (a - 2.0 * rc) + 2.0 * M_PI * rc;
+  const double lift = (0.5 * a - rc) * std::sqrt(2.0) + rc - 0.5 * a;  // centre height over the corner minus on a face
+  for (const int dim : {2, 3}) {
+    const Towed rough = tow(dim, 2.0);
+    // moving towards -x, the module turns about +z in 2D (counter-clockwise) and about -y in 3D
+    const double expected = 2.0 * M_PI * std::fabs(rough.x_travel) / perimeter * (dim == 2 ? 1.0 : -1.0);
+    INFO("dim " << dim << ": rotation " << rough.rotation << " rad (rolling without slip: " << expected << "), lift " << rough.z_min << " .. "
+                << rough.z_max << " m (kinematic " << lift << ")");
+    CHECK(rough.rotation == Approx(expected).epsilon(0.03));
+    CHECK(rough.z_max == Approx(lift).epsilon(0.05));
+    CHECK(rough.z_min > -2e-4);  // it sinks into the support by the spring's compression only
+    const Towed smooth = tow(dim, 0.3);
+    INFO("smooth support: rotation " << smooth.rotation << " rad");
+    CHECK(std::fabs(smooth.rotation) < 0.1 * std::fabs(expected));
+  }
+}
