@@ -115,6 +115,40 @@ void Roller::support_forces() {
   }
 }
 
+double Roller::rest_on_support(double x) const {
+  const SupportSpec* under = nullptr;
+  for (const SupportSpec& sp : spec_.supports)
+    if (x >= sp.x_min && x <= sp.x_max) under = &sp;
+  if (!under) return std::nan("");
+  const double sg = dim_ == 2 ? 1.0 : -1.0;
+  double low = 1e300;
+  for (std::size_t k = 0; k < core_.size() / 2; ++k) low = std::min(low, sg * std::sin(angle_) * core_[2 * k] + std::cos(angle_) * core_[2 * k + 1]);
+  return under->height - low + spec_.radius;
+}
+
+// A one-way schedule jumps back to x_start between passes: the machine is set down there at rest (a drum on the
+// bed, a module at its start angle on the support), as an operator would, and the energy this takes is booked.
+void Roller::reposition(IEngine& e) {
+  const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;
+  const double before = rec_.kinetic;
+  double z_new = z_;
+  if (spec_.shape == RollerSpec::Shape::polygon) {
+    angle_ = spec_.start_angle;
+    const double h = rest_on_support(x_);
+    if (std::isfinite(h)) z_new = h;
+  } else {
+    const double h = e.drum_rest_height(x_, spec_.lane_y, spec_.radius, spec_.half_width);
+    if (std::isfinite(h)) z_new = h;
+  }
+  const double dz = z_new - z_;
+  z_ = z_new;
+  if (frame) zf_ += dz;
+  vz_ = vf_ = 0.0;
+  if (spec_.rotation_free) omega_ = 0.0;
+  // gravity's share of the jump is in work_gravity (it follows z); the rest is the operator's work
+  rec_.work_reposition += (spec_.mass + spec_.frame_mass) * g_ * dz - before;
+}
+
 void Roller::push_state(IEngine& e) {
   std::array<double, 3> pos{x_, 0, 0}, vel{vx_, 0, 0}, om{0, 0, 0};
   if (dim_ == 3) pos[1] = spec_.lane_y;
@@ -174,17 +208,11 @@ void Roller::place(IEngine& e, const std::string& scene_path) {
   vx_ = vz_ = omega_ = 0.0;
   angle_ = spec_.start_angle;
   if (spec_.shape == RollerSpec::Shape::polygon) {
-    const SupportSpec* under = nullptr;
-    for (const SupportSpec& sp : spec_.supports)
-      if (x_ >= sp.x_min && x_ <= sp.x_max) under = &sp;
+    const double on_support = rest_on_support(x_);
     if (spec_.start_height >= 0.0) {
       z_ = spec_.start_height;
-    } else if (under) {
-      const double sg = dim == 2 ? 1.0 : -1.0;
-      double low = 1e300;
-      for (std::size_t k = 0; k < core_.size() / 2; ++k)
-        low = std::min(low, sg * std::sin(angle_) * core_[2 * k] + std::cos(angle_) * core_[2 * k + 1]);
-      z_ = under->height - low + spec_.radius;
+    } else if (std::isfinite(on_support)) {
+      z_ = on_support;
     } else {
       throw std::runtime_error(fmt::format("{}: key 'roller.start_height': a polygon roller needs roller.start_height or a [[roller.support]] "
                                            "under roller.x_start = {:g} m",
@@ -274,9 +302,11 @@ void Roller::pre_force(IEngine& e) {
     zf_ += dt_ * vf_;
   }
   const SchedulePoint sp = schedule(t - t0_);
+  const bool jump = std::fabs(sp.x - x_) > 2.0 * spec_.velocity * dt_;
   x_ = sp.x;
   vx_ = sp.vx;
   rec_.pass = sp.pass;
+  if (jump) reposition(e);
   if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
   else omega_ = (dim_ == 2 ? -1.0 : 1.0) * vx_ / spec_.radius;  // rolling without slip along +x
   angle_ += dt_ * omega_;

@@ -75,6 +75,7 @@ struct RollerRecord {
   double t = 0, x = 0, z = 0, vz = 0, az = 0, z_frame = 0, v_frame = 0, omega = 0;
   double f_contact_x = 0, f_contact_z = 0, torque = 0, excitation = 0;
   double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
+  double work_reposition = 0;  // J, cumulative: machine energy added when a one-way pass sets it back at x_start
   double kinetic = 0, coupling_energy = 0, coupling_dissipated = 0;
   double sinkage = 0;  // m: drop of the drum centre since placement
   double angle = 0;    // rad, about the axis
@@ -115,6 +116,8 @@ class Roller {
   double z_ = 0, vz_ = 0, fz_ = 0, zf_ = 0, vf_ = 0, ff_ = 0, omega_ = 0, torque_ = 0, inertia_ = 0;
   void support_forces();
   void push_state(IEngine& e);
+  void reposition(IEngine& e);
+  double rest_on_support(double x) const;  // polygon: centre height resting at the present angle; NaN if no support
 
   double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0, angle_ = 0;
   double fsx_ = 0, fsz_ = 0, tsup_ = 0;  // support force and torque at the last evaluation

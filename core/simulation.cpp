@@ -109,7 +109,7 @@ void Simulation::record(const char* phase) {
     out_->h5->append("machine", {r.t, r.x, r.z, r.vz, r.az, r.z_frame, r.v_frame, r.omega, r.f_contact_x, r.f_contact_z, r.torque, r.excitation,
                                  r.work_excitation, r.work_drive, r.work_gravity, r.kinetic, r.coupling_energy, r.coupling_dissipated,
                                  r.sinkage, static_cast<double>(r.pass), r.angle, r.f_support_x, r.f_support_z, r.support_energy,
-                                 r.support_dissipated});
+                                 r.support_dissipated, r.work_reposition});
   }
   if (out_->nwall > 0) {
     std::vector<double> w = {engine_->time()};
@@ -390,7 +390,8 @@ RunSummary Simulation::run() {
     } catch (const std::runtime_error& e) {
       throw SceneError(e.what());
     }
-    run_time = std::max(run_time, scene_.roller->schedule_end());
+    // whole steps up to the schedule's end, so that the last step sees the end state (the last pass done)
+    run_time = std::max(run_time, std::ceil(scene_.roller->schedule_end() / ec.dt - 1e-9) * ec.dt);
     if (scene_.settlement) place_settlement_layers();
     pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
     if (out_)
@@ -430,10 +431,15 @@ RunSummary Simulation::run() {
                                            {"support_force_x", "N", "force of the rigid supports (frames) on the machine, along the lane"},
                                            {"support_force_z", "N", "force of the rigid supports on the machine, vertical"},
                                            {"support_energy", "J", "spring energy of the support contacts"},
-                                           {"support_dissipated", "J", "cumulative, support dashpots and friction"}});
+                                           {"support_dissipated", "J", "cumulative, support dashpots and friction"},
+                                           {"work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes"}});
   }
   advance(run_time, "run", false);
-  if (roller_ && roller_->spec().vibration_time > 0.0 && !stopped_) pass_summary();  // the single-point vibration after the last leg
+  if (roller_ && !stopped_) {
+    // the last leg (and a single-point vibration after it) ends with the run, not with a change of pass index
+    const int expected = roller_->schedule(1e300).pass + (roller_->spec().vibration_time > 0.0 ? 1 : 0);
+    while (passes_done_ < expected) pass_summary();
+  }
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
   sum.steps = engine_->steps_done();

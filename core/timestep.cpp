@@ -46,11 +46,17 @@ void stiffness(const EngineConfig& cfg, const ContactParams& p, double ri, doubl
   contact::linear_stiffness(p, A, L, kn, ks);
 }
 
-double damping_ratio(const ContactParams& p, bool normal, double k, double mc) {
-  if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * mc / (2.0 * std::sqrt(k * mc));
+// Dashpot coefficient (kg/s) of a contact of translational effective mass mc, as the contact laws compute it.
+double dashpot(const ContactParams& p, bool normal, double k, double mc) {
+  if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * mc;
   const double b = normal ? p.beta_n : p.beta_s;
-  return p.model == NormalModel::hertz_mindlin ? b * std::sqrt(5.0 / 6.0) : b;
+  return 2.0 * (p.model == NormalModel::hertz_mindlin ? b * std::sqrt(5.0 / 6.0) : b) * std::sqrt(k * mc);
 }
+// Damping ratio of that dashpot on a mode of mass mode_mass: the tangential-rotational mode of two discs has a
+// third of the translational effective mass, so beta_s acts there as sqrt(3) beta_s.
+double mode_damping(double c, double k, double mode_mass) { return c / (2.0 * std::sqrt(k * mode_mass)); }
+// Explicit integration of a damped oscillator is stable for dt < (2 / omega) (sqrt(1 + beta^2) - beta).
+double damping_factor(double beta) { return std::sqrt(1.0 + beta * beta) - beta; }
 
 }  // namespace
 
@@ -73,14 +79,15 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz) {
     const double mc = c ? a.m * c->m / (a.m + c->m) : a.m;
     double kn, ks;
     stiffness(cfg, p, a.r, c ? c->r : 0.0, mc, v_hertz, kn, ks);
-    const double bn = damping_ratio(p, true, kn, mc);
+    const double bn = mode_damping(dashpot(p, true, kn, mc), kn, mc);
     const auto limit = stability_limit;
     double dt = limit(std::sqrt(kn / mc), bn);
     std::string mode = "normal";
+    double bs = 0.0;
     if (ks > 0) {
       double inv = 1.0 / a.m + (c ? 1.0 / c->m : 0.0);
       if (rot) inv += a.r * a.r / a.I + (c ? c->r * c->r / c->I : 0.0);
-      const double bs = damping_ratio(p, false, ks, 1.0 / inv);
+      bs = mode_damping(dashpot(p, false, ks, mc), ks, 1.0 / inv);
       const double dts = limit(std::sqrt(ks * inv), bs);
       if (dts < dt) {
         dt = dts;
@@ -91,9 +98,10 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz) {
       rep.hard_limit = dt;
       rep.limiting = fmt::format("{} against {} ({} mode)", a.what, label, mode);
     }
-    // PFC per-body rule with Z such contacts
-    double rec = std::sqrt(a.m / (Z * kn));
-    if (rot && ks > 0) rec = std::min(rec, std::sqrt(a.I / (Z * ks * a.r * a.r)));
+    // PFC per-body rule with Z such contacts (for a packing, whose highest mode lies above a single pair's), with
+    // the dashpots' explicit-integration factor: heavily damped beds (seed 002's beta 0.7) need it
+    double rec = std::sqrt(a.m / (Z * kn)) * damping_factor(bn);
+    if (ks > 0) rec = std::min(rec, std::sqrt(rot ? a.I / (Z * ks * a.r * a.r) : a.m / (Z * ks)) * damping_factor(bs));
     rep.recommended = std::min(rep.recommended, rec);
     rep.seed004 = std::min(rep.seed004, 0.9 * 0.2 * M_PI * std::sqrt(a.m / kn));
   };

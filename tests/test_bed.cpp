@@ -39,7 +39,7 @@ std::string scene_text(int dim) {
   s += "[[particles]]\nmaterial = \"sand\"\nregion_lo = " + vec(0, 0, 0) + "\nregion_hi = " + vec(w, d2 ? 0.6 : w, 0.4) + "\n";
   s += d2 ? "radius_min = 0.003\nradius_max = 0.006\ncount = 800\n" : "radius_min = 0.003\nradius_max = 0.0045\ncount = 1100\n";
   s += "random_velocity = 0.3\n";
-  s += "[deposition]\nmax_time = 4.0\nmin_time = 0.3\nke_per_particle = 1e-8\nlocal_damping = 0.7\n";
+  s += "[deposition]\nmax_time = 4.0\nmin_time = 0.3\nke_per_particle = 1e-9\nlocal_damping = 0.7\n";
   // no local damping at rest: it would carry part of the weight of a creeping bed
   s += "[run]\ntime = 0.05\ndt = \"auto\"\nsafety = 0.5\nlocal_damping = 0.0\n";
   return s;

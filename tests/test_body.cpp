@@ -258,8 +258,8 @@ Towed tow(int dim, double friction) {
     e->step_end();
     t.z_min = std::min(t.z_min, m.record().z - z0);
     t.z_max = std::max(t.z_max, m.record().z - z0);
+    if (m.record().pass == 0) t.rotation = m.record().angle;  // the end of a one-way pass sets the module back
   }
-  t.rotation = m.record().angle;
   t.x_travel = r.x_end - r.x_start;  // one-way pass: at the end the module is set back at x_start
   return t;
 }

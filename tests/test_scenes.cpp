@@ -12,6 +12,52 @@ using namespace rd;
 
 namespace {
 std::string scene_path(const std::string& name) { return std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/" + name; }
+
+// Energy put into machine and bed (machine works, reposition, the bed's loss of potential energy) against what
+// is stored or dissipated (kinetic, elastic, drum-frame coupling, supports), from the state before the first step.
+struct Balance {
+  double input, stored;
+};
+Balance balance(const Scene& s, const Simulation& sim, const RunSummary& sum) {
+  const RollerRecord& m = sim.roller()->record();
+  EngineConfig c = s.engine;
+  c.dt = sim.dt();
+  auto fresh = make_engine(c, needs_of(c));
+  fresh->generate();  // generation is deterministic: the bed at t = 0
+  const EnergyReport e0 = fresh->energies(), e1 = sum.energy;
+  // the frame starts with its coupling spring at the static compression
+  const RollerSpec& r = *s.roller;
+  const double c0 = r.frame_mass > 0 && r.frame_inertia ? 0.5 * std::pow(r.frame_mass * 9.81, 2) / r.k_df : 0.0;
+  Balance b;
+  b.input = m.work_excitation + m.work_drive + m.work_gravity + m.work_reposition + (e0.gravity_potential - e1.gravity_potential);
+  b.stored = m.kinetic + (m.coupling_energy - c0) + m.coupling_dissipated + m.support_energy + m.support_dissipated + e1.kinetic() + e1.elastic +
+             e1.dissipated() - e0.kinetic();
+  return b;
+}
+
+std::vector<double> read_series(const std::string& file, const std::string& path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(d);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(sp, &n, nullptr);
+  std::vector<double> v(n);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Fclose(f);
+  return v;
+}
+
+double stddev(const std::vector<double>& v, std::size_t from) {
+  double s = 0, s2 = 0;
+  const double n = static_cast<double>(v.size() - from);
+  for (std::size_t i = from; i < v.size(); ++i) {
+    s += v[i];
+    s2 += v[i] * v[i];
+  }
+  return std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)));
+}
 }  // namespace
 
 TEST_CASE("every shipped scene parses and passes the time-step check", "[scenes]") {
@@ -79,28 +125,96 @@ TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, disp
   const Scene s = load_scene(scene_path("seed004_impact_roller_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.write_output = false;
+  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed004_ci").string();
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   REQUIRE(sum.settlement.size() == 3);
   const RollerRecord& m = sim.roller()->record();
   INFO("settlement " << 1e3 * sum.settlement[0] << " / " << 1e3 * sum.settlement[1] << " / " << 1e3 * sum.settlement[2]
-                     << " mm at 0 / 25 / 50 mm; module rotation " << m.angle << " rad over " << m.pass << " passes");
+                     << " mm at 0 / 25 / 50 mm over " << m.pass << " passes");
   CHECK(sum.passes == 2);
   // seed 004 Table 3: the surface settles most and the displacement falls with depth
   CHECK(sum.settlement[0] > 0.002);
   CHECK(sum.settlement[0] > sum.settlement[1]);
   CHECK(sum.settlement[1] > sum.settlement[2]);
-  // the module turned over its corners (more than two sides per pass) rather than sliding
-  CHECK(std::fabs(m.angle) > 2 * 2 * M_PI / 4);
-  // energy: drive + gravity on module and bed = kinetic + elastic + supports + dissipated (bed and supports)
-  EngineConfig c = s.engine;
-  c.dt = sim.dt();
-  auto fresh = make_engine(c, needs_of(c));
-  fresh->generate();
-  const EnergyReport e0 = fresh->energies(), e1 = sum.energy;
-  const double input = m.work_drive + m.work_gravity + (e0.gravity_potential - e1.gravity_potential);
-  const double stored = m.kinetic + m.support_energy + m.support_dissipated + e1.kinetic() + e1.elastic + e1.dissipated() - e0.kinetic();
-  INFO("input " << input << " J (drive " << m.work_drive << ", module gravity " << m.work_gravity << "), stored + dissipated " << stored);
+  // the module turned over its corners rather than sliding
+  const auto angle = read_series(sum.h5_path, "/series/machine/angle");
+  double turned = 0.0;
+  for (double a : angle) turned = std::max(turned, std::fabs(a));
+  CHECK(turned > M_PI);  // more than two sides
+  // energy: drive + gravity on module and bed (+ the set-backs between passes) = kinetic + elastic + supports +
+  // dissipated (bed and supports)
+  const Balance b = balance(s, sim, sum);
+  const double input = b.input, stored = b.stored;
+  INFO("input " << input << " J (drive " << m.work_drive << ", module gravity " << m.work_gravity << ", reposition " << m.work_reposition
+                << "), stored + dissipated " << stored);
   CHECK(stored == Approx(input).epsilon(0.03));
+}
+
+TEST_CASE("seed 000 rockfill (CI size): 2-DOF roller, two one-way passes, the frame follows the drum below the coupling's resonance",
+          "[scenes][roller]") {
+  const Scene s = load_scene(scene_path("seed000_rockfill_yzt16_ci.toml"));
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed000_ci").string();
+  Simulation sim(s, o);
+  const RunSummary sum = sim.run();
+  CHECK(sum.passes == 2);
+  const auto sinkage = read_series(sum.h5_path, "/series/passes/sinkage");
+  REQUIRE(sinkage.size() == 2);
+  for (double v : sinkage) CHECK(v > 0.01);
+  // below the drum-frame resonance (k_df 3.7e8 N/m, frame 1500 kg: 79 Hz) a 30 Hz excitation is transmitted to the
+  // frame with transmissibility 1 / (1 - (30/79)^2) = 1.17 (undamped), so the frame moves with the drum
+  const auto t = read_series(sum.h5_path, "/series/machine/time");
+  const auto vz = read_series(sum.h5_path, "/series/machine/vz"), vf = read_series(sum.h5_path, "/series/machine/v_frame");
+  std::size_t from = 0;
+  while (from < t.size() && t[from] < sum.deposition_time + s.roller->settle_time + 0.5) ++from;
+  const double ratio = stddev(vf, from) / stddev(vz, from);
+  const Balance b = balance(s, sim, sum);
+  INFO("sinkage per pass " << sinkage[0] << ", " << sinkage[1] << " m; frame / drum velocity " << ratio << "; input " << b.input
+                           << " J, stored + dissipated " << b.stored << " J");
+  CHECK(ratio > 0.8);
+  CHECK(ratio < 1.3);
+  CHECK(b.stored == Approx(b.input).epsilon(0.03));
+}
+
+TEST_CASE("seed 002 single point (CI size): the vibration, not the static pass, sinks the drum and settles the layer under it",
+          "[scenes][roller]") {
+  const Scene s = load_scene(scene_path("seed002_single_point_ci.toml"));
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed002_ci").string();
+  Simulation sim(s, o);
+  const RunSummary sum = sim.run();
+  REQUIRE(sum.passes == 2);  // the static leg, then the vibration
+  const auto sinkage = read_series(sum.h5_path, "/series/passes/sinkage");
+  REQUIRE(sum.settlement_by_pass.size() == 3);  // at placement, after the static leg, after the vibration
+  const double surface_static = sum.settlement_by_pass[1][1], surface_vibrated = sum.settlement_by_pass[2][1];
+  const Balance b = balance(s, sim, sum);
+  INFO("sinkage after static rolling " << sinkage[0] << " m, after vibrating " << sinkage[1] << " m; surface layer under the drum "
+                                       << surface_static << " -> " << surface_vibrated << " m; input " << b.input << " J, stored + dissipated "
+                                       << b.stored << " J");
+  CHECK(sinkage[1] > sinkage[0] + 0.05);
+  CHECK(surface_vibrated > surface_static + 0.02);
+  CHECK(b.stored == Approx(b.input).epsilon(0.03));
+}
+
+TEST_CASE("seed 003 rubber-sand (CI size): two materials, the drum sinks in each leg, power is positive, energy closes",
+          "[scenes][roller]") {
+  const Scene s = load_scene(scene_path("seed003_rubber_sand_ci.toml"));
+  CHECK(s.materials.size() == 3);
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed003_ci").string();
+  Simulation sim(s, o);
+  const RunSummary sum = sim.run();
+  REQUIRE(sum.passes == 2);
+  const auto sinkage = read_series(sum.h5_path, "/series/passes/sinkage");
+  const auto power = read_series(sum.h5_path, "/series/passes/power");
+  const Balance b = balance(s, sim, sum);
+  INFO("sinkage " << sinkage[0] << ", " << sinkage[1] << " m; power " << power[0] << ", " << power[1] << " W; input " << b.input
+                  << " J, stored + dissipated " << b.stored << " J");
+  for (double v : sinkage) CHECK(v > 0.01);
+  for (double p : power) CHECK(p > 0.0);
+  CHECK(b.stored == Approx(b.input).epsilon(0.03));
 }

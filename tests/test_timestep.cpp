@@ -30,10 +30,13 @@ TEST_CASE("hard limit: tangential-rotational mode sqrt(3) faster for discs, sqrt
     const double factor = dim == 2 ? std::sqrt(3.0) : std::sqrt(3.5);
     CHECK(t.hard_limit == Approx(2.0 / (factor * omega_n)).epsilon(1e-9));
     CHECK(t.limiting.find("tangential-rotational") != std::string::npos);
-    // damping lowers it by sqrt(1 + beta^2) - beta
+    // damping lowers it by sqrt(1 + beta^2) - beta, with the shear dashpot (2 beta_s sqrt(k_s m_c)) acting on a
+    // mode of a third (discs) or 2/7 (spheres) of m_c: beta = factor * beta_s there. Without that correction
+    // seed 002's beta 0.7 bed blew up below the "limit".
     EngineConfig d = c;
     d.table[0].beta_n = d.table[0].beta_s = 0.7;
-    CHECK(estimate_timestep(d, 1.0).hard_limit / t.hard_limit == Approx(std::sqrt(1.49) - 0.7).epsilon(1e-9));
+    const double b = factor * 0.7;
+    CHECK(estimate_timestep(d, 1.0).hard_limit / t.hard_limit == Approx(std::sqrt(1.0 + b * b) - b).epsilon(1e-9));
     // rotation locked: the normal mode limits
     EngineConfig l = c;
     l.rotation_locked = true;
