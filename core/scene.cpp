@@ -478,6 +478,37 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.roller = rs;
   }
 
+  {
+    std::set<std::string> names;
+    for (Node& m : top.tables("measure")) {
+      MeasureSpec ms;
+      ms.name = m.string_or("name", fmt::format("m{}", s.measures.size()));
+      if (ms.name.empty() || ms.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
+        m.fail("name", "must be letters, digits and _");
+      if (!names.insert(ms.name).second) m.fail("name", "duplicate measure name");
+      const double radius = m.number("radius", 0.0, kInf, "m", true);
+      if (m.has("centre") == m.has("from")) m.fail("centre", "give centre (one region) or from, to and count (a row)");
+      if (m.has("centre")) {
+        ms.regions.push_back(Region{m.vec("centre", D, "m"), radius});
+      } else {
+        const auto a = m.vec("from", D, "m"), b = m.vec("to", D, "m");
+        const int n = static_cast<int>(m.integer("count", 1, 1000));
+        for (int k = 0; k < n; ++k) {
+          Region g;
+          g.radius = radius;
+          for (int d = 0; d < D; ++d) g.centre[d] = n == 1 ? a[d] : a[d] + (b[d] - a[d]) * k / (n - 1);
+          ms.regions.push_back(g);
+        }
+      }
+      for (const Region& g : ms.regions)
+        for (int d = 0; d < D; ++d)
+          if (g.centre[d] < ec.domain_lo[d] || g.centre[d] > ec.domain_hi[d])
+            m.fail(m.has("centre") ? "centre" : "from", "every region centre must lie inside the domain");
+      m.finish();
+      s.measures.push_back(ms);
+    }
+  }
+
   if (top.has("settlement")) {
     Node st = top.table("settlement");
     SettlementSpec sp;

@@ -38,6 +38,12 @@ struct SettlementSpec {
   double thickness = 0.0;          // m: layer thickness (the surface layer spans [top - thickness, top])
 };
 
+// [[measure]]: measurement circles (2D) / spheres (3D), one or a row of equally spaced ones.
+struct MeasureSpec {
+  std::string name;
+  std::vector<Region> regions;
+};
+
 struct Scene {
   std::string path, text, name;
   EngineConfig engine;
@@ -53,6 +59,7 @@ struct Scene {
   double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
   std::string output_file = "rollerdem.h5";
   std::optional<SettlementSpec> settlement;
+  std::vector<MeasureSpec> measures;  // recorded with every series row into /series/regions
   std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
 };
 

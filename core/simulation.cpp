@@ -15,7 +15,16 @@
 
 namespace rd {
 
+// Seed 001 eq. 9 (n_2d = 0.42 n_3d^2 + 0.25 n_3d) solved for n_3d: the 3D porosity a 2D run stands for.
+double porosity_3d_from_2d(double n2) { return (std::sqrt(0.0625 + 1.68 * n2) - 0.25) / 0.84; }
+double porosity_2d_from_3d(double n3) { return 0.42 * n3 * n3 + 0.25 * n3; }
+
 namespace {
+std::vector<std::pair<int, int>> stress_components(int dim) {
+  if (dim == 2) return {{0, 0}, {1, 1}, {0, 1}};
+  return {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+}
+
 double wall_now() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
@@ -111,12 +120,37 @@ void Simulation::record(const char* phase) {
                                  r.sinkage, static_cast<double>(r.pass), r.angle, r.f_support_x, r.f_support_z, r.support_energy,
                                  r.support_dissipated, r.work_reposition});
   }
+  if (!scene_.measures.empty()) {
+    std::vector<double> row = {engine_->time()};
+    for (const RegionStats& st : measure_regions()) {
+      row.push_back(st.porosity);
+      if (out_->dim == 2) row.push_back(porosity_3d_from_2d(st.porosity));
+      row.push_back(st.coordination);
+      row.push_back(static_cast<double>(st.particles));
+      const int D = out_->dim;
+      for (const auto& [a, b] : stress_components(D)) row.push_back(st.stress[3 * a + b]);
+      for (int d = 0; d < D; ++d) row.push_back(st.velocity[d]);
+    }
+    out_->h5->append("regions", row);
+  }
   if (out_->nwall > 0) {
     std::vector<double> w = {engine_->time()};
     for (int k = 0; k < out_->nwall; ++k)
       for (int d = 0; d < out_->dim; ++d) w.push_back(wf[3 * k + d]);
     out_->h5->append("walls", w);
   }
+}
+
+std::vector<RegionStats> Simulation::measure_regions() {
+  std::vector<Region> all;
+  for (const MeasureSpec& m : scene_.measures) all.insert(all.end(), m.regions.begin(), m.regions.end());
+  std::vector<RegionStats> out;
+  for (std::size_t k = 0; k < all.size(); k += kMaxBoxes) {
+    const std::vector<Region> part(all.begin() + k, all.begin() + std::min(all.size(), k + kMaxBoxes));
+    const auto st = engine_->region_stats(part);
+    out.insert(out.end(), st.begin(), st.end());
+  }
+  return out;
 }
 
 void Simulation::check_stability() {
@@ -353,6 +387,27 @@ RunSummary Simulation::run() {
         for (int d = 0; d < ec.dim; ++d)
           cols.push_back({fmt::format("wall{}_f{}", k, ax[d]), "N", fmt::format("force of the particles on wall {}, {} component", k, ax[d])});
       h5.declare_series("walls", cols);
+    }
+    if (!scene_.measures.empty()) {
+      std::vector<io::Column> cols = {{"time", "s", "simulated time"}};
+      const char* ax = "xyz";
+      for (const MeasureSpec& m : scene_.measures)
+        for (std::size_t k = 0; k < m.regions.size(); ++k) {
+          const std::string p = fmt::format("{}_{}_", m.name, k);
+          const Region& g = m.regions[k];
+          const std::string where =
+              ec.dim == 2 ? fmt::format("circle r = {:g} m at ({:g}, {:g})", g.radius, g.centre[0], g.centre[1])
+                          : fmt::format("sphere r = {:g} m at ({:g}, {:g}, {:g})", g.radius, g.centre[0], g.centre[1], g.centre[2]);
+          cols.push_back({p + "porosity", "1", "1 - exact particle area (volume) inside / region area (volume), " + where});
+          if (ec.dim == 2)
+            cols.push_back({p + "porosity_3d", "1", "the 3D porosity this 2D porosity stands for, seed 001 eq. 9 inverted"});
+          cols.push_back({p + "coordination", "1", "mean particle contacts of the particles whose centre is inside"});
+          cols.push_back({p + "particles", "1", "particles whose centre is inside"});
+          for (const auto& [a, b] : stress_components(ec.dim))
+            cols.push_back({fmt::format("{}s{}{}", p, ax[a], ax[b]), "Pa", "contact stress (1/V) sum f (x) l, compression positive"});
+          for (int d = 0; d < ec.dim; ++d) cols.push_back({fmt::format("{}v{}", p, ax[d]), "m/s", "mean velocity of the particles inside"});
+        }
+      h5.declare_series("regions", cols);
     }
   }
   {

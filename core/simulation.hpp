@@ -45,6 +45,10 @@ struct RunSummary {
   std::vector<std::vector<double>> settlement_by_pass;
 };
 
+// Seed 001 eq. 9, both ways: n_2d = 0.42 n_3d^2 + 0.25 n_3d.
+double porosity_3d_from_2d(double n2d);
+double porosity_2d_from_3d(double n3d);
+
 class Simulation {
  public:
   // Chooses and checks the time step (SceneError if above the hard limit) and creates the engine.
@@ -63,6 +67,7 @@ class Simulation {
   void snapshot();
   void steps(long long n);  // particle steps, with the roller in lockstep when there is one
   void check_stability();
+  std::vector<RegionStats> measure_regions();
   void progress(const char* phase, double t_end, bool force);
 
   Scene scene_;

@@ -44,6 +44,22 @@ struct WallSpec {
 struct Box {
   std::array<double, 3> lo{}, hi{};
 };
+// A measurement circle (2D) or sphere (3D), PFC style.
+struct Region {
+  std::array<double, 3> centre{};
+  double radius = 0.0;  // m
+};
+struct RegionStats {
+  double porosity = 1.0;       // 1 - (exact particle area / volume inside) / region area / volume
+  long long particles = 0;     // particles whose centre lies inside
+  double coordination = 0.0;   // mean number of particle contacts of those particles
+  std::array<double, 3> velocity{};  // their mean velocity (m/s)
+  // average stress from the particle-particle contacts whose contact point lies inside (Pa, compression
+  // positive): sigma = (1/V) sum f (x) l, f the force on the partner, l the branch vector owner -> partner; V the
+  // region's volume (2D: area x thickness). Row-major 3 x 3; in 2D only xx, xy, yx, yy are set.
+  std::array<double, 9> stress{};
+};
+
 struct BoxStats {
   long long count = 0;                   // particles whose reference position lies in the box
   std::array<double, 3> displacement{};  // their mean displacement since set_reference() (m)
@@ -149,6 +165,8 @@ class IEngine {
   // Measurement reference: the present positions; box_stats() selects particles by these.
   virtual void set_reference() = 0;
   virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) = 0;  // at most kMaxBoxes
+  // Measurement circles / spheres at the last force evaluation; at most kMaxBoxes per call.
+  virtual std::vector<RegionStats> region_stats(const std::vector<Region>& regions) = 0;
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
   // evaluation; needs set_record_wall_forces(true).
   virtual std::array<double, 6> wall_load(int wall) = 0;

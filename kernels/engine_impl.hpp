@@ -20,11 +20,20 @@
 #include "backends/spaces.hpp"
 #include "kernels/contact/contact.hpp"
 #include "kernels/engine.hpp"
+#include "kernels/geometry.hpp"
 #include "kernels/neighbor.hpp"
 #include "kernels/reduce.hpp"
 #include "kernels/walls.hpp"
 
 namespace rd {
+
+// Measurement boxes and regions by value for a kernel (CUDA lambdas cannot capture function-local types).
+struct BoxSet {
+  double lo[kMaxBoxes][3], hi[kMaxBoxes][3];
+};
+struct RegionSet {
+  double c[kMaxBoxes][3], r[kMaxBoxes];
+};
 
 struct GenDev {
   int material, nclasses;
@@ -207,13 +216,82 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     Kokkos::deep_copy(x0_, x_);
   }
 
+  std::vector<RegionStats> region_stats(const std::vector<Region>& regions) override {
+    const int nr = static_cast<int>(regions.size());
+    if (nr > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement regions per call");
+    if (!forces_valid_) run(0);
+    RegionSet rs{};
+    for (int q = 0; q < nr; ++q) {
+      for (int d = 0; d < 3; ++d) rs.c[q][d] = regions[q].centre[d];
+      rs.r[q] = regions[q].radius;
+    }
+    auto x = x_, v = v_;
+    auto rad = radius_;
+    auto dist2 = [=] KOKKOS_FUNCTION(int q, const Vec<D>& p) {
+      double d2 = 0.0;
+      for (int d = 0; d < D; ++d) d2 += (p[d] - rs.c[q][d]) * (p[d] - rs.c[q][d]);
+      return d2;
+    };
+    // per particle: solid inside (exact lens), centres inside, their velocity
+    constexpr int KP = kMaxBoxes * (2 + D);
+    const auto sp = bsum_.template sum<KP>("rd::region_particles", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
+      const Vec<D> xi = load<D>(x, i);
+      for (int q = 0; q < nr; ++q) {
+        const double d2 = dist2(q, xi);
+        const double reach = rs.r[q] + rad(i);
+        if (d2 >= reach * reach) continue;
+        const double d = compat::sqrt(d2);
+        acc[q * (2 + D)] += D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d);
+        if (d2 < rs.r[q] * rs.r[q]) {
+          acc[q * (2 + D) + 1] += 1.0;
+          for (int c = 0; c < D; ++c) acc[q * (2 + D) + 2 + c] += v(i, c);
+        }
+      }
+    });
+    // per pair in contact: contact count of endpoints inside, stress of contact points inside
+    auto own = owner_, par = partner_;
+    auto pf = pair_f_;
+    constexpr int KC = kMaxBoxes * (1 + D * D);
+    const auto sc = bsum_.template sum<KC>("rd::region_contacts", npairs_, KOKKOS_LAMBDA(const long long k, double* acc) {
+      const int i = own(k), j = par(k);
+      const Vec<D> xi = load<D>(x, i), xj = load<D>(x, j);
+      const Vec<D> l = xj - xi;
+      const double len = norm(l), rsum = rad(i) + rad(j);
+      if (!(len < rsum) || len <= 0.0) return;
+      const double overlap = rsum - len;
+      const Vec<D> xc = xi + ((rad(i) - 0.5 * overlap) / len) * l;
+      const Vec<D> fj = -load<D>(pf, k);  // force on the partner
+      for (int q = 0; q < nr; ++q) {
+        const double r2 = rs.r[q] * rs.r[q];
+        if (dist2(q, xi) < r2) acc[q * (1 + D * D)] += 1.0;
+        if (dist2(q, xj) < r2) acc[q * (1 + D * D)] += 1.0;
+        if (dist2(q, xc) >= r2) continue;
+        for (int a = 0; a < D; ++a)
+          for (int b = 0; b < D; ++b) acc[q * (1 + D * D) + 1 + a * D + b] += fj[a] * l[b];
+      }
+    });
+    std::vector<RegionStats> out(nr);
+    constexpr double pi = 3.14159265358979323846;
+    for (int q = 0; q < nr; ++q) {
+      const double r = regions[q].radius;
+      const double size = D == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
+      const double volume = D == 2 ? size * cfg_.thickness : size;
+      RegionStats& o = out[q];
+      o.porosity = 1.0 - sp[q * (2 + D)] / size;
+      o.particles = static_cast<long long>(sp[q * (2 + D) + 1]);
+      for (int c = 0; c < D; ++c) o.velocity[c] = o.particles > 0 ? sp[q * (2 + D) + 2 + c] / o.particles : 0.0;
+      o.coordination = o.particles > 0 ? sc[q * (1 + D * D)] / o.particles : 0.0;
+      for (int a = 0; a < D; ++a)
+        for (int b = 0; b < D; ++b) o.stress[3 * a + b] = sc[q * (1 + D * D) + 1 + a * D + b] / volume;
+    }
+    return out;
+  }
+
   std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) override {
     const int nb = static_cast<int>(boxes.size());
     if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
     if (x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
-    struct Boxes {
-      double lo[kMaxBoxes][3], hi[kMaxBoxes][3];
-    } bx{};
+    BoxSet bx{};
     for (int b = 0; b < nb; ++b)
       for (int d = 0; d < 3; ++d) {
         bx.lo[b][d] = boxes[b].lo[d];
@@ -1037,7 +1115,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           g.r_j = rad(j);
           const double inv_i = (flags(i) & kFlagFixed) ? 0.0 : 1.0 / mass(i);
           const double inv_j = (flags(j) & kFlagFixed) ? 0.0 : 1.0 / mass(j);
-          g.m_c = 1.0 / (inv_i + inv_j);
+          // two fixed particles: their relative motion is prescribed, but the dashpot still needs a finite mass
+          g.m_c = inv_i + inv_j > 0.0 ? 1.0 / (inv_i + inv_j) : mass(i) * mass(j) / (mass(i) + mass(j));
           g.vrel = load<D>(v, j) - load<D>(v, i);
           g.wrel = Vec<R>::zero();
           if constexpr (F::rotation) {

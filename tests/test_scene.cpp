@@ -100,6 +100,9 @@ TEST_CASE("bad scene input names the file, the key and the allowed range", "[sce
       {"count = 100", "count = 100000", "particles[0].count", "do not fit"},
       {"material = \"sand\"\nregion_lo", "material = \"clay\"\nregion_lo", "particles[0].material", "unknown material"},
       {"beta_n = 0.1", "beta_n = 1.5", "contact[0].beta_n", "[0, 0.999]"},
+      {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nfrom = [0.1, 0.1]\nradius = 0.1", "measure[0].centre", "give centre"},
+      {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 3.0]\nradius = 0.1", "measure[0].centre", "inside the domain"},
+      {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nradius = 0.0", "measure[0].radius", "(0, inf) m"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(replace(kGood, c.from, c.to));

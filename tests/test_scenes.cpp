@@ -100,6 +100,16 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
     CHECK(n == 2);
     for (double p : power) CHECK(p > 0.0);
   }
+  // measuring circles: a 2D disc packing's porosity, and the 3D porosity it stands for (seed 001 eq. 9)
+  const auto n2 = read_series(sum.h5_path, "/series/regions/row_1_porosity");
+  const auto n3 = read_series(sum.h5_path, "/series/regions/row_1_porosity_3d");
+  const auto zc = read_series(sum.h5_path, "/series/regions/row_1_coordination");
+  REQUIRE(!n2.empty());
+  INFO("row_1 porosity " << n2.back() << " (3D " << n3.back() << "), coordination " << zc.back());
+  CHECK(n2.back() > 0.1);
+  CHECK(n2.back() < 0.3);
+  CHECK(n3.back() == Approx(porosity_3d_from_2d(n2.back())));
+  CHECK(zc.back() > 2.0);
   const RollerRecord& m = sim.roller()->record();
   // the bed's energy at t = 0: the same generation, before any step (generation is deterministic)
   EngineConfig c = s.engine;

@@ -1,0 +1,107 @@
+// Measurement circles and spheres: porosity from exact lens areas / volumes, coordination, mean velocity and
+// the contact stress tensor, against hand-computed configurations.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "core/simulation.hpp"
+#include "kernels/engine.hpp"
+
+using namespace rd;
+
+namespace {
+
+EngineConfig lattice_config(int dim, double kn) {
+  EngineConfig c;
+  c.dim = dim;
+  c.dt = 1e-6;
+  c.thickness = 0.5;
+  c.domain_lo = {-1, -1, -1};
+  c.domain_hi = {1, 1, 1};
+  c.density = {1000.0};
+  ContactParams p;
+  p.kn = kn;
+  p.ks = kn;
+  c.table = {p};
+  c.skin = 1e-4;
+  return c;
+}
+
+// A square (2D) or simple cubic (3D) lattice of n^dim fixed particles of radius r at spacing s about the origin.
+ParticleInput lattice(int dim, int n, double r, double s, double vx) {
+  ParticleInput in;
+  const int nz = dim == 3 ? n : 1;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < nz; ++k) {
+        in.x.push_back((i - 0.5 * (n - 1)) * s);
+        in.x.push_back((j - 0.5 * (n - 1)) * s);
+        if (dim == 3) in.x.push_back((k - 0.5 * (n - 1)) * s);
+        for (int d = 0; d < dim; ++d) in.v.push_back(d == 0 ? vx : 0.0);
+        for (int d = 0; d < (dim == 2 ? 1 : 3); ++d) in.w.push_back(0.0);
+        in.radius.push_back(r);
+        in.material.push_back(0);
+        in.flags.push_back(kFlagFixed | kFlagNoRotation);
+      }
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE("measurement region: a disc wholly inside and one half inside", "[measure]") {
+  for (const int dim : {2, 3}) {
+    EngineConfig c = lattice_config(dim, 1e5);
+    ParticleInput in;
+    const double r = 0.01, R = 0.5;
+    // one particle at the centre, one on the boundary (centre at distance R), far apart
+    in.x = dim == 2 ? std::vector<double>{0.0, 0.0, R, 0.0} : std::vector<double>{0.0, 0.0, 0.0, R, 0.0, 0.0};
+    in.v.assign(2 * dim, 0.0);
+    in.v[0] = 0.3;
+    in.radius = {r, r};
+    in.material = {0, 0};
+    in.flags = {kFlagFixed, kFlagFixed};
+    auto e = make_engine(c, needs_of(c));
+    e->set_particles(in);
+    const RegionStats s = e->region_stats({Region{{0, 0, 0}, R}})[0];
+    const double part = dim == 2 ? M_PI * r * r : 4.0 / 3.0 * M_PI * r * r * r;
+    const double region = dim == 2 ? M_PI * R * R : 4.0 / 3.0 * M_PI * R * R * R;
+    INFO("dim " << dim << ": porosity " << s.porosity);
+    // whole disc + half a disc (the boundary's curvature takes O(r/R) of the half away)
+    CHECK(1.0 - s.porosity == Approx(1.5 * part / region).epsilon(0.02));
+    CHECK(1.0 - s.porosity < 1.5 * part / region);
+    CHECK(s.particles == 1);  // the boundary particle's centre is not inside
+    CHECK(s.velocity[0] == Approx(0.3));
+    CHECK(s.coordination == 0.0);
+  }
+}
+
+TEST_CASE("measurement region on a compressed square / cubic lattice: porosity, coordination, stress", "[measure]") {
+  for (const int dim : {2, 3}) {
+    const double kn = 1e5, r = 0.01, delta = 1e-5, s = 2 * r - delta;
+    EngineConfig c = lattice_config(dim, kn);
+    const int n = dim == 2 ? 41 : 17;
+    auto e = make_engine(c, needs_of(c));
+    e->set_particles(lattice(dim, n, r, s, 0.0));
+    const double R = (dim == 2 ? 15 : 6) * s;
+    const RegionStats st = e->region_stats({Region{{0.3 * s, 0.2 * s, 0.1 * s}, R}})[0];
+    // solid fraction of the lattice: pi r^2 / s^2, or 4/3 pi r^3 / s^3 (overlaps of 1e-5 r counted twice: negligible)
+    const double solid = dim == 2 ? M_PI * r * r / (s * s) : 4.0 / 3.0 * M_PI * r * r * r / (s * s * s);
+    // stress: each cell of volume s^D (x thickness in 2D) holds one contact per axis, of force kn delta and branch s
+    const double sigma = kn * delta * s / (dim == 2 ? s * s * c.thickness : s * s * s);
+    INFO("dim " << dim << ": porosity " << st.porosity << " (lattice " << 1 - solid << "), coordination " << st.coordination << ", sxx "
+                << st.stress[0] << " syy " << st.stress[4] << " sxy " << st.stress[1] << " (analytic " << sigma << ")");
+    CHECK(st.porosity == Approx(1.0 - solid).epsilon(0.02));
+    CHECK(st.coordination == Approx(2.0 * dim));  // every particle inside is interior to the lattice
+    CHECK(st.stress[0] == Approx(sigma).epsilon(0.03));
+    CHECK(st.stress[4] == Approx(sigma).epsilon(0.03));
+    if (dim == 3) CHECK(st.stress[8] == Approx(sigma).epsilon(0.03));
+    CHECK(std::fabs(st.stress[1]) < 1e-9 * sigma);
+    CHECK(st.stress[1] == st.stress[3]);
+  }
+}
+
+TEST_CASE("2D <-> 3D porosity conversion of seed 001 eq. 9 and its inverse", "[measure]") {
+  CHECK(porosity_2d_from_3d(0.3) == Approx(0.42 * 0.09 + 0.25 * 0.3));
+  for (double n3 : {0.2, 0.3, 0.426, 0.5}) CHECK(porosity_3d_from_2d(porosity_2d_from_3d(n3)) == Approx(n3).epsilon(1e-12));
+  // a 2D porosity of 0.16 (dense discs) stands for about 0.40 in 3D
+  CHECK(porosity_3d_from_2d(0.16) == Approx((std::sqrt(0.0625 + 1.68 * 0.16) - 0.25) / 0.84));
+}
