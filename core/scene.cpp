@@ -584,6 +584,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.series_interval = out.number_or("series_interval", s.series_interval, 0.0, kInf, "s", true);
     s.snapshot_interval = out.number_or("snapshot_interval", 0.0, 0.0, kInf, "s");
     s.progress_interval = out.number_or("progress_interval", s.progress_interval, 0.0, kInf, "s", true);
+    s.flush_interval = out.number_or("flush_interval", s.flush_interval, 0.0, kInf, "s");
     out.finish();
   }
   top.finish();

@@ -56,6 +56,7 @@ struct Scene {
   double snapshot_interval = 0.0;   // s (0: first and last only)
   double check_interval = 1e-3;     // s between stability checks
   double progress_interval = 5.0;   // wall seconds between progress lines
+  double flush_interval = 10.0;     // wall seconds between HDF5 flushes of the series
   double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
   std::string output_file = "rollerdem.h5";
   std::optional<SettlementSpec> settlement;

@@ -121,17 +121,17 @@ void Simulation::record(const char* phase) {
                                  r.support_dissipated, r.work_reposition});
   }
   if (!scene_.measures.empty()) {
-    std::vector<double> row = {engine_->time()};
+    std::vector<double> cells = {engine_->time()};
     for (const RegionStats& st : measure_regions()) {
-      row.push_back(st.porosity);
-      if (out_->dim == 2) row.push_back(porosity_3d_from_2d(st.porosity));
-      row.push_back(st.coordination);
-      row.push_back(static_cast<double>(st.particles));
+      cells.push_back(st.porosity);
+      if (out_->dim == 2) cells.push_back(porosity_3d_from_2d(st.porosity));
+      cells.push_back(st.coordination);
+      cells.push_back(static_cast<double>(st.particles));
       const int D = out_->dim;
-      for (const auto& [a, b] : stress_components(D)) row.push_back(st.stress[3 * a + b]);
-      for (int d = 0; d < D; ++d) row.push_back(st.velocity[d]);
+      for (const auto& [a, b] : stress_components(D)) cells.push_back(st.stress[3 * a + b]);
+      for (int d = 0; d < D; ++d) cells.push_back(st.velocity[d]);
     }
-    out_->h5->append("regions", row);
+    out_->h5->append("regions", cells);
   }
   if (out_->nwall > 0) {
     std::vector<double> w = {engine_->time()};
@@ -319,7 +319,14 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
     steps(stop - s);
     const long long now = engine_->steps_done();
     if (opt_.force_rebuild_every > 0 && now % opt_.force_rebuild_every == 0) engine_->force_rebuild(true);
-    if (now % series_every_ == 0) record(phase);
+    if (now % series_every_ == 0) {
+      record(phase);
+      // a run killed at any moment keeps everything up to the last flush, at most flush_interval old
+      if (out_ && wall_now() - last_flush_ > scene_.flush_interval) {
+        out_->h5->flush();
+        last_flush_ = wall_now();
+      }
+    }
     if (now % check_every_ == 0) check_stability();
     if (snapshot_every_ > 0 && now % snapshot_every_ == 0) snapshot();
     if (deposition && now % dep_every == 0 && engine_->time() - t0 >= scene_.deposition.min_time) {
@@ -339,7 +346,7 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
 
 RunSummary Simulation::run() {
   RunSummary sum;
-  wall_start_ = last_progress_ = wall_now();
+  wall_start_ = last_progress_ = last_flush_ = wall_now();
   engine_->generate();
   engine_->set_record_wall_forces(true);
   const EngineConfig& ec = engine_->config();

@@ -95,7 +95,7 @@ class Simulation {
  private:
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
   double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
-  double wall_start_ = 0.0, last_progress_ = 0.0;
+  double wall_start_ = 0.0, last_progress_ = 0.0, last_flush_ = 0.0;
   long long progress_steps_ = 0;
   bool settled_ = false;
 };
