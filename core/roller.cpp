@@ -195,7 +195,6 @@ Roller::SchedulePoint Roller::schedule(double tau) const {
 void Roller::place(IEngine& e, const std::string& scene_path) {
   dt_ = e.config().dt;
   t0_ = e.time();
-  const int dim = dim_;
   e.set_reference();
   for (SupportSpec& sp : spec_.supports)
     if (sp.height_from_surface) {

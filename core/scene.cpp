@@ -509,6 +509,26 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     }
   }
 
+  if (top.has("layers")) {
+    Node ly = top.table("layers");
+    LayersSpec sp;
+    const auto xr = ly.vec("x", 2, "m");
+    if (!(xr[1] > xr[0])) ly.fail("x", "must be [x_min, x_max] with x_max > x_min (m)");
+    sp.x = {xr[0], xr[1]};
+    if (D == 3) {
+      const auto yr = ly.vec("y", 2, "m");
+      if (!(yr[1] > yr[0])) ly.fail("y", "must be [y_min, y_max] with y_max > y_min (m)");
+      sp.y = {yr[0], yr[1]};
+    }
+    sp.bands = static_cast<int>(ly.integer_or("bands", 2, 1, kMaxBoxes));
+    sp.bottom = ly.number_or("bottom", ec.domain_lo[D - 1], ec.domain_lo[D - 1], ec.domain_hi[D - 1], "m");
+    double rmax = 0.0;
+    for (const auto& g : ec.blocks) rmax = std::max(rmax, g.rmax());
+    sp.column_width = ly.number_or("column_width", 4.0 * rmax, 0.0, kInf, "m", true);
+    ly.finish();
+    s.layers = sp;
+  }
+
   if (top.has("settlement")) {
     Node st = top.table("settlement");
     SettlementSpec sp;

@@ -44,6 +44,15 @@ struct MeasureSpec {
   std::vector<Region> regions;
 };
 
+// [layers]: porosity of equal horizontal bands between a bottom and the moving top surface (seed 000's upper and
+// lower half; seed 001's upper / middle / bottom layers), recorded with every series row into /series/layers.
+struct LayersSpec {
+  std::array<double, 2> x{}, y{};  // m: region (y in 3D)
+  int bands = 2;
+  double bottom = 0.0;        // m
+  double column_width = 0.0;  // m: the top is the mean over columns of this width of their highest particle top
+};
+
 struct Scene {
   std::string path, text, name;
   EngineConfig engine;
@@ -60,7 +69,8 @@ struct Scene {
   double hertz_velocity = 1.0;      // m/s: impact speed used to estimate Hertz stiffness for the time step
   std::string output_file = "rollerdem.h5";
   std::optional<SettlementSpec> settlement;
-  std::vector<MeasureSpec> measures;  // recorded with every series row into /series/regions
+  std::vector<MeasureSpec> measures;
+  std::optional<LayersSpec> layers;  // recorded with every series row into /series/regions
   std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
 };
 

@@ -120,6 +120,15 @@ void Simulation::record(const char* phase) {
                                  r.sinkage, static_cast<double>(r.pass), r.angle, r.f_support_x, r.f_support_z, r.support_energy,
                                  r.support_dissipated, r.work_reposition});
   }
+  if (scene_.layers) {
+    const auto [top, por] = layer_porosities();
+    std::vector<double> cells = {engine_->time(), top};
+    for (double n : por) {
+      cells.push_back(n);
+      if (out_->dim == 2) cells.push_back(porosity_3d_from_2d(n));
+    }
+    out_->h5->append("layers", cells);
+  }
   if (!scene_.measures.empty()) {
     std::vector<double> cells = {engine_->time()};
     for (const RegionStats& st : measure_regions()) {
@@ -151,6 +160,49 @@ std::vector<RegionStats> Simulation::measure_regions() {
     out.insert(out.end(), st.begin(), st.end());
   }
   return out;
+}
+
+std::pair<double, std::vector<double>> Simulation::layer_porosities() {
+  const LayersSpec& sp = *scene_.layers;
+  const EngineConfig& ec = engine_->config();
+  const int V = ec.dim - 1;
+  Box region;
+  region.lo = ec.domain_lo;
+  region.hi = ec.domain_hi;
+  region.lo[0] = sp.x[0];
+  region.hi[0] = sp.x[1];
+  if (ec.dim == 3) {
+    region.lo[1] = sp.y[0];
+    region.hi[1] = sp.y[1];
+  }
+  // the top: mean over columns of their highest particle top, particles selected where they are now
+  const int ncol = std::max(1, static_cast<int>(std::floor((sp.x[1] - sp.x[0]) / sp.column_width)));
+  std::vector<Box> cols;
+  for (int c = 0; c < ncol; ++c) {
+    Box b = region;
+    b.lo[0] = sp.x[0] + (sp.x[1] - sp.x[0]) * c / ncol;
+    b.hi[0] = sp.x[0] + (sp.x[1] - sp.x[0]) * (c + 1) / ncol;
+    cols.push_back(b);
+  }
+  double sum = 0.0;
+  int used = 0;
+  for (std::size_t k = 0; k < cols.size(); k += kMaxBoxes) {
+    const std::vector<Box> part(cols.begin() + k, cols.begin() + std::min(cols.size(), k + kMaxBoxes));
+    for (const BoxStats& b : engine_->box_stats(part, true))
+      if (b.count > 0) {
+        sum += b.top;
+        ++used;
+      }
+  }
+  const double top = used > 0 ? sum / used : sp.bottom;
+  std::vector<Box> bands;
+  for (int k = 0; k < sp.bands; ++k) {
+    Box b = region;
+    b.lo[V] = sp.bottom + (top - sp.bottom) * k / sp.bands;
+    b.hi[V] = sp.bottom + (top - sp.bottom) * (k + 1) / sp.bands;
+    bands.push_back(b);
+  }
+  return {top, top > sp.bottom ? engine_->layer_porosity(bands) : std::vector<double>(sp.bands, 1.0)};
 }
 
 void Simulation::check_stability() {
@@ -394,6 +446,17 @@ RunSummary Simulation::run() {
         for (int d = 0; d < ec.dim; ++d)
           cols.push_back({fmt::format("wall{}_f{}", k, ax[d]), "N", fmt::format("force of the particles on wall {}, {} component", k, ax[d])});
       h5.declare_series("walls", cols);
+    }
+    if (scene_.layers) {
+      std::vector<io::Column> cols = {{"time", "s", "simulated time"},
+                                      {"top", "m", "moving top surface: mean over columns of the highest particle top"}};
+      for (int k = 0; k < scene_.layers->bands; ++k) {
+        cols.push_back({fmt::format("band{}_porosity", k), "1",
+                        fmt::format("band {} of {} from the bottom: equal bands between layers.bottom and the top; particles split by area", k,
+                                    scene_.layers->bands)});
+        if (ec.dim == 2) cols.push_back({fmt::format("band{}_porosity_3d", k), "1", "the 3D porosity it stands for (seed 001 eq. 9 inverted)"});
+      }
+      h5.declare_series("layers", cols);
     }
     if (!scene_.measures.empty()) {
       std::vector<io::Column> cols = {{"time", "s", "simulated time"}};

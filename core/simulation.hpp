@@ -68,6 +68,8 @@ class Simulation {
   void steps(long long n);  // particle steps, with the roller in lockstep when there is one
   void check_stability();
   std::vector<RegionStats> measure_regions();
+  // [layers]: the moving top, then the porosity of each band
+  std::pair<double, std::vector<double>> layer_porosities();
   void progress(const char* phase, double t_end, bool force);
 
   Scene scene_;

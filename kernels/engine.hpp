@@ -164,7 +164,12 @@ class IEngine {
   virtual double wall_max_overlap(int wall) = 0;
   // Measurement reference: the present positions; box_stats() selects particles by these.
   virtual void set_reference() = 0;
-  virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) = 0;  // at most kMaxBoxes
+  // at most kMaxBoxes; particles selected by their reference position, or by their present one (select_now)
+  virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now = false) = 0;
+  // Porosity of horizontal layers: for each box, the particles whose centre lies inside its horizontal extent,
+  // with the exact part of each that lies between the box's bottom and top (particles crossing them are split
+  // by area / volume), over the box's area (2D) or volume. At most kMaxBoxes.
+  virtual std::vector<double> layer_porosity(const std::vector<Box>& boxes) = 0;
   // Measurement circles / spheres at the last force evaluation; at most kMaxBoxes per call.
   virtual std::vector<RegionStats> region_stats(const std::vector<Region>& regions) = 0;
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force

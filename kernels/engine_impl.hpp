@@ -287,17 +287,48 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     return out;
   }
 
-  std::vector<BoxStats> box_stats(const std::vector<Box>& boxes) override {
+  std::vector<double> layer_porosity(const std::vector<Box>& boxes) override {
     const int nb = static_cast<int>(boxes.size());
-    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
-    if (x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
+    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
     BoxSet bx{};
     for (int b = 0; b < nb; ++b)
       for (int d = 0; d < 3; ++d) {
         bx.lo[b][d] = boxes[b].lo[d];
         bx.hi[b][d] = boxes[b].hi[d];
       }
-    auto x = x_, x0 = x0_;
+    auto x = x_;
+    auto rad = radius_;
+    const auto s = bsum_.template sum<kMaxBoxes>("rd::layer_porosity", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
+      const double z = x(i, D - 1), r = rad(i);
+      for (int b = 0; b < nb; ++b) {
+        bool in = true;
+        for (int d = 0; d < D - 1; ++d) in = in && x(i, d) >= bx.lo[b][d] && x(i, d) < bx.hi[b][d];
+        if (!in || z + r <= bx.lo[b][D - 1] || z - r >= bx.hi[b][D - 1]) continue;
+        acc[b] += D == 2 ? geom::disc_area_below(r, bx.hi[b][D - 1] - z) - geom::disc_area_below(r, bx.lo[b][D - 1] - z)
+                         : geom::sphere_volume_below(r, bx.hi[b][D - 1] - z) - geom::sphere_volume_below(r, bx.lo[b][D - 1] - z);
+      }
+    });
+    std::vector<double> out(nb);
+    for (int b = 0; b < nb; ++b) {
+      double size = 1.0;
+      for (int d = 0; d < D; ++d) size *= boxes[b].hi[d] - boxes[b].lo[d];
+      out[b] = 1.0 - s[b] / size;
+    }
+    return out;
+  }
+
+  std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now) override {
+    const int nb = static_cast<int>(boxes.size());
+    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
+    if (!select_now && x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
+    BoxSet bx{};
+    for (int b = 0; b < nb; ++b)
+      for (int d = 0; d < 3; ++d) {
+        bx.lo[b][d] = boxes[b].lo[d];
+        bx.hi[b][d] = boxes[b].hi[d];
+      }
+    auto x = x_;
+    auto x0 = select_now ? x_ : x0_;
     auto rad = radius_;
     auto inside = [=] KOKKOS_FUNCTION(int b, long long i) {
       for (int d = 0; d < D; ++d)

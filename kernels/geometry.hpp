@@ -27,4 +27,20 @@ KOKKOS_INLINE_FUNCTION double sphere_lens_volume(double a, double b, double d) {
   return pi * s * s * (d * d + 2.0 * d * (a + b) - 3.0 * (a - b) * (a - b)) / (12.0 * d);
 }
 
+// Area of a disc of radius r below the line at height h above its centre (h clamped to [-r, r]).
+KOKKOS_INLINE_FUNCTION double disc_area_below(double r, double h) {
+  constexpr double pi = 3.14159265358979323846;
+  if (h <= -r) return 0.0;
+  if (h >= r) return pi * r * r;
+  return r * r * (pi - compat::acos(h / r)) + h * compat::sqrt(r * r - h * h);
+}
+
+// Volume of a sphere of radius r below the plane at height h above its centre: a cap of height r + h.
+KOKKOS_INLINE_FUNCTION double sphere_volume_below(double r, double h) {
+  constexpr double pi = 3.14159265358979323846;
+  if (h <= -r) return 0.0;
+  if (h >= r) return 4.0 / 3.0 * pi * r * r * r;
+  return pi * (r + h) * (r + h) * (2.0 * r - h) / 3.0;
+}
+
 }  // namespace rd::geom

@@ -5,6 +5,7 @@
 
 #include "core/simulation.hpp"
 #include "kernels/engine.hpp"
+#include "kernels/geometry.hpp"
 
 using namespace rd;
 
@@ -104,4 +105,40 @@ TEST_CASE("2D <-> 3D porosity conversion of seed 001 eq. 9 and its inverse", "[m
   for (double n3 : {0.2, 0.3, 0.426, 0.5}) CHECK(porosity_3d_from_2d(porosity_2d_from_3d(n3)) == Approx(n3).epsilon(1e-12));
   // a 2D porosity of 0.16 (dense discs) stands for about 0.40 in 3D
   CHECK(porosity_3d_from_2d(0.16) == Approx((std::sqrt(0.0625 + 1.68 * 0.16) - 0.25) / 0.84));
+}
+
+TEST_CASE("layer porosity splits particles by area: bands on a square / cubic lattice", "[measure]") {
+  for (const int dim : {2, 3}) {
+    const double r = 0.01, s = 2 * r;  // touching
+    EngineConfig c = lattice_config(dim, 1e5);
+    const int n = dim == 2 ? 21 : 11;
+    auto e = make_engine(c, needs_of(c));
+    e->set_particles(lattice(dim, n, r, s, 0.0));
+    const double half = 0.5 * (n - 1) * s;  // outermost centres at +-half
+    const double solid = dim == 2 ? M_PI * r * r / (s * s) : 4.0 / 3.0 * M_PI * r * r * r / (s * s * s);
+    const int V = dim - 1;
+    auto band = [&](double lo, double hi) {
+      Box b;
+      for (int d = 0; d < dim - 1; ++d) {
+        b.lo[d] = -half - 0.5 * s;  // whole cells across: centres inside
+        b.hi[d] = half + 0.5 * s;
+      }
+      b.lo[V] = lo;
+      b.hi[V] = hi;
+      return b;
+    };
+    // cell-aligned (boundaries between rows), row-centre to row-centre (every disc cut in half), and an
+    // arbitrary band through the discs: all hold the lattice's solid fraction exactly when whole periods
+    const auto p = e->layer_porosity({band(-2.5 * s, 2.5 * s), band(-2 * s, 1 * s), band(-1.3 * s, 0.7 * s), band(-0.25 * s, 0.25 * s)});
+    INFO("dim " << dim << ": " << p[0] << " " << p[1] << " " << p[2] << " " << p[3] << " (lattice " << 1 - solid << ")");
+    CHECK(p[0] == Approx(1 - solid).epsilon(1e-9));
+    CHECK(p[1] == Approx(1 - solid).epsilon(1e-9));
+    CHECK(p[2] == Approx(1 - solid).epsilon(1e-9));
+    // a thin band through the row centres: each particle's central slab, exactly
+    const double h = 0.25 * s;
+    const double slab = dim == 2 ? geom::disc_area_below(r, h) - geom::disc_area_below(r, -h)
+                                 : geom::sphere_volume_below(r, h) - geom::sphere_volume_below(r, -h);
+    CHECK(p[3] == Approx(1.0 - slab / (std::pow(s, dim - 1) * 2 * h)).epsilon(1e-9));
+    CHECK(p[3] < 1 - solid);  // denser than average through the centres
+  }
 }

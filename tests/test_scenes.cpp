@@ -110,6 +110,15 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   CHECK(n2.back() < 0.3);
   CHECK(n3.back() == Approx(porosity_3d_from_2d(n2.back())));
   CHECK(zc.back() > 2.0);
+  // layers up to the moving top: three bands of a disc packing
+  const auto top = read_series(sum.h5_path, "/series/layers/top");
+  const auto upper = read_series(sum.h5_path, "/series/layers/band2_porosity"), bottom = read_series(sum.h5_path, "/series/layers/band0_porosity");
+  INFO("top " << top.back() << " m, bottom band " << bottom.back() << ", upper band " << upper.back());
+  CHECK(top.back() > 0.15);
+  CHECK(top.back() < 0.4);
+  CHECK(bottom.back() > 0.1);
+  CHECK(bottom.back() < 0.3);
+  CHECK(upper.back() > bottom.back());  // the surface band reaches into the bumps of the top
   const RollerRecord& m = sim.roller()->record();
   // the bed's energy at t = 0: the same generation, before any step (generation is deterministic)
   EngineConfig c = s.engine;
