@@ -20,6 +20,20 @@ double porosity_3d_from_2d(double n2) { return (std::sqrt(0.0625 + 1.68 * n2) - 
 double porosity_2d_from_3d(double n3) { return 0.42 * n3 * n3 + 0.25 * n3; }
 
 namespace {
+// The full height of the domain over a horizontal extent (x, and y in 3D).
+Box column_region(const EngineConfig& ec, const std::array<double, 2>& x, const std::array<double, 2>& y) {
+  Box b;
+  b.lo = ec.domain_lo;
+  b.hi = ec.domain_hi;
+  b.lo[0] = x[0];
+  b.hi[0] = x[1];
+  if (ec.dim == 3) {
+    b.lo[1] = y[0];
+    b.hi[1] = y[1];
+  }
+  return b;
+}
+
 std::vector<std::pair<int, int>> stress_components(int dim) {
   if (dim == 2) return {{0, 0}, {1, 1}, {0, 1}};
   return {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
@@ -166,15 +180,7 @@ std::pair<double, std::vector<double>> Simulation::layer_porosities() {
   const LayersSpec& sp = *scene_.layers;
   const EngineConfig& ec = engine_->config();
   const int V = ec.dim - 1;
-  Box region;
-  region.lo = ec.domain_lo;
-  region.hi = ec.domain_hi;
-  region.lo[0] = sp.x[0];
-  region.hi[0] = sp.x[1];
-  if (ec.dim == 3) {
-    region.lo[1] = sp.y[0];
-    region.hi[1] = sp.y[1];
-  }
+  const Box region = column_region(ec, sp.x, sp.y);
   // the top: mean over columns of their highest particle top, particles selected where they are now
   const int ncol = std::max(1, static_cast<int>(std::floor((sp.x[1] - sp.x[0]) / sp.column_width)));
   std::vector<Box> cols;
@@ -298,15 +304,7 @@ void Simulation::place_settlement_layers() {
   const SettlementSpec& sp = *scene_.settlement;
   const EngineConfig& ec = engine_->config();
   const int V = ec.dim - 1;
-  Box region;
-  region.lo = ec.domain_lo;
-  region.hi = ec.domain_hi;
-  region.lo[0] = sp.x[0];
-  region.hi[0] = sp.x[1];
-  if (ec.dim == 3) {
-    region.lo[1] = sp.y[0];
-    region.hi[1] = sp.y[1];
-  }
+  const Box region = column_region(ec, sp.x, sp.y);
   engine_->set_reference();
   const BoxStats all = engine_->box_stats({region})[0];
   if (all.count == 0)
