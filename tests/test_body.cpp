@@ -8,6 +8,7 @@
 #include "core/roller.hpp"
 #include "kernels/engine.hpp"
 #include "kernels/walls.hpp"
+#include "helpers.hpp"
 
 using namespace rd;
 
@@ -149,18 +150,8 @@ TEST_CASE("3D module and drum: flat end caps and rounded end edges against brute
 TEST_CASE("particle on a module face and on a corner: force kn * overlap along the normal, torque about the centre", "[body]") {
   for (const int dim : {2, 3}) {
     const RollerSpec r = module_spec(0.1, 0.01);
-    EngineConfig c;
-    c.dim = dim;
-    c.dt = 1e-6;
-    c.domain_lo = {-1, -1, -1};
-    c.domain_hi = {1, 1, 1};
-    c.density = {1000.0};
-    ContactParams p;
-    p.kn = 1e5;
-    p.ks = 1e5;
-    p.mu = 0.5;
-    c.table = {p};
-    c.skin = 1e-3;
+    const ContactParams p = test::linear(1e5, 1e5, 0.0, 0.5);
+    EngineConfig c = test::config(dim, p, 1000.0);
     const double angle = 0.3;
     c.walls = {polygon_wall(r, 0.05, angle)};
     const double rp = 0.005, delta = 1e-4;
@@ -226,16 +217,8 @@ Towed tow(int dim, double friction) {
   sp.damping_ratio = 0.3;
   sp.friction = friction;
   r.supports = {sp};
-  EngineConfig c;
-  c.dim = dim;
+  EngineConfig c = test::config(dim, test::linear(1e5, 1e5), 1000.0);
   c.dt = 5e-6;
-  c.domain_lo = {-1, -1, -1};
-  c.domain_hi = {1, 1, 1};
-  c.density = {1000.0};
-  ContactParams p;
-  p.kn = 1e5;
-  p.ks = 1e5;
-  c.table = {p};
   c.walls = {polygon_wall(r, 0.05, 0.0)};
   r.wall = 0;
   ParticleInput in;  // one fixed particle far away: the engine needs one

@@ -6,23 +6,15 @@
 #include "core/simulation.hpp"
 #include "kernels/engine.hpp"
 #include "kernels/geometry.hpp"
+#include "helpers.hpp"
 
 using namespace rd;
 
 namespace {
 
 EngineConfig lattice_config(int dim, double kn) {
-  EngineConfig c;
-  c.dim = dim;
-  c.dt = 1e-6;
+  EngineConfig c = test::config(dim, test::linear(kn, kn), 1000.0);
   c.thickness = 0.5;
-  c.domain_lo = {-1, -1, -1};
-  c.domain_hi = {1, 1, 1};
-  c.density = {1000.0};
-  ContactParams p;
-  p.kn = kn;
-  p.ks = kn;
-  c.table = {p};
   c.skin = 1e-4;
   return c;
 }
