@@ -4,6 +4,8 @@
 //   rollerdem info             kernel menu and execution spaces of this build
 //   rollerdem verify two-dof   DEM drum (+ frame) on a viscoelastic soil against the Yoo-Selig 2-DOF solution
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
+//   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
+//   rollerdem sweep SCENE --axis KEY=V1,V2 [--axis ...] | --preset NAME [--out DIR] [--jobs N]   sweeps (apps/sweep.hpp)
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -15,6 +17,7 @@
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "apps/sweep.hpp"
 #include "rollerdem_version.hpp"
 
 namespace {
@@ -42,7 +45,8 @@ int reproduce_seed004(const std::string& path, int passes, double max_hours, rd:
   fmt::print("seed 004 reproduction: {} passes of the {:g} kg module at {:g} m/s, dt {:.4g} s, output in {}\n", passes, scene.roller->mass,
              scene.roller->velocity, sim.dt(), opt.out_dir);
   const rd::RunSummary s = sim.run();
-  const double per_pass = s.passes > 0 ? (s.wall_seconds - s.deposition_wall_seconds) / s.passes : 0.0;
+  // from the end of the last completed pass, so that a pass cut short by --max-hours does not count
+  const double per_pass = s.passes > 0 ? (s.pass_wall_seconds.back() - s.deposition_wall_seconds) / s.passes : 0.0;
   fmt::print("\nwall time {:.0f} s on this machine ({:.0f} s preparing the bed, {:.0f} s per pass); {} of {} passes done{}\n", s.wall_seconds,
              s.deposition_wall_seconds, per_pass, s.passes, passes, s.complete ? "" : " (stopped at --max-hours)");
   if (s.passes > 0)
@@ -54,7 +58,7 @@ int reproduce_seed004(const std::string& path, int passes, double max_hours, rd:
   fmt::print("\n");
   for (const auto& row : s.settlement_by_pass) {
     const int p = static_cast<int>(row[0]);
-    if (p % 10 != 0 && p != s.passes && p != 1) continue;
+    if (s.passes > 10 && p % 10 != 0 && p != s.passes && p != 1) continue;
     fmt::print("{:>6}", p);
     for (std::size_t k = 1; k < row.size(); ++k) fmt::print(" {:>9.3f}", 1e3 * row[k]);
     fmt::print("\n");
@@ -69,6 +73,36 @@ int reproduce_seed004(const std::string& path, int passes, double max_hours, rd:
   }
   if (!s.h5_path.empty()) fmt::print("\noutput: {} (series /series/settlement per pass, /series/machine)\n", s.h5_path);
   return 0;
+}
+
+// Seed 001's sweeps (sec. 4): frequency 11-35 Hz over one roundtrip, and velocity 0.5/1/2/4 m/s over a fixed 10 s
+// of operation; the -ci versions run the reduced bed with fewer values and a shorter operating time.
+std::pair<std::string, std::vector<std::string>> sweep_preset(const std::string& name) {
+  const std::string dir = ROLLERDEM_SCENES_DIR;
+  if (name == "seed001-frequency") return {dir + "/seed001_roundtrip.toml", {"roller.frequency=11,15,19,23,27,31,35"}};
+  if (name == "seed001-velocity")
+    return {dir + "/seed001_roundtrip.toml", {"roller.velocity=0.5,1.0,2.0,4.0", "roller.operating_time=10.0"}};
+  if (name == "seed001-frequency-ci") return {dir + "/seed001_roundtrip_ci.toml", {"roller.frequency=11,23,35"}};
+  if (name == "seed001-velocity-ci")
+    return {dir + "/seed001_roundtrip_ci.toml", {"roller.velocity=0.5,2.0", "roller.operating_time=1.0"}};
+  return {};
+}
+
+// Runs scripts/plot.py (its PNG list goes to stdout); returns its exit status.
+int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep) {
+  auto quote = [](const std::string& a) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::string cmd = rd::app::python() + " " + quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/plot.py");
+  if (!h5.empty()) cmd += " " + quote(h5);
+  if (!out.empty()) cmd += " --out " + quote(out);
+  if (!sweep.empty()) cmd += " --sweep " + quote(sweep);
+  std::fflush(stdout);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) fmt::print(stderr, "error: plot: '{}' failed (Debian packages python3-h5py and python3-matplotlib needed)\n", cmd);
+  return rc == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -129,7 +163,76 @@ int main(int argc, char** argv) {
   seed004->add_option("--out", opt.out_dir, "output folder")->capture_default_str();
   seed004->add_option("--threads", threads, "OpenMP threads");
 
+  std::string summary_file;
+  run->add_option("--save-prepared", opt.save_prepared, "save the state at the end of deposition to this file (a prepared specimen)");
+  run->add_option("--load-prepared", opt.load_prepared, "start from a prepared specimen instead of generating and depositing")
+      ->check(CLI::ExistingFile);
+  run->add_flag("--prepare-only", opt.prepare_only, "stop at the end of deposition");
+  run->add_option("--summary", summary_file, "write the run's results as a one-row CSV file (sweeps)");
+  run->add_option("--checkpoint-at", opt.checkpoint_at, "write a checkpoint at the first series row at or after this simulated time (s)");
+  run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at)");
+  run->add_option("--resume", opt.resume, "continue a run from its checkpoint (same scene and build)")->check(CLI::ExistingFile);
+
+  auto* sweep = app.add_subcommand("sweep", "run a base scene for every combination of axis values; summary table and plot");
+  rd::app::SweepOptions sw;
+  std::vector<std::string> axis_specs;
+  std::string preset;
+  bool no_plot = false;
+  sweep->add_option("scene", sw.base_scene, "base scene file (TOML)")->check(CLI::ExistingFile);
+  sweep->add_option("--axis", axis_specs, "key=v1,v2,... or key=lo:hi:n (repeatable; the product is swept)");
+  sweep->add_option("--preset", preset, "seed001-frequency, seed001-velocity, or their -ci versions (base scene and axes)");
+  sweep->add_option("--out", sw.out_dir, "output folder")->capture_default_str();
+  sweep->add_option("--jobs", sw.jobs, "cases at once")->capture_default_str();
+  sweep->add_option("--case-threads", sw.threads, "OpenMP threads per case (default: cores / jobs)");
+  sweep->add_flag("--no-plot", no_plot, "no sweep.png");
+
+  auto* plot = app.add_subcommand("plot", "draw a run's PNG plots (scripts/plot.py: Python with h5py and matplotlib)");
+  std::string plot_h5, plot_out, plot_sweep;
+  plot->add_option("h5", plot_h5, "run output (.h5)")->check(CLI::ExistingFile);
+  plot->add_option("--out", plot_out, "folder for the PNGs (default: beside the input)");
+  plot->add_option("--sweep", plot_sweep, "sweep summary table (.csv)")->check(CLI::ExistingFile);
+  bool run_plot = false;
+  run->add_flag("--plot", run_plot, "draw the PNG plots into the output folder after the run");
+
   CLI11_PARSE(app, argc, argv);
+  if (run->parsed() && (opt.checkpoint_at >= 0.0) != !opt.checkpoint_file.empty()) {
+    fmt::print(stderr, "error: run: --checkpoint-at and --checkpoint go together\n");
+    return 2;
+  }
+  if (sweep->parsed()) {
+    sw.plot = !no_plot;
+    rd::KokkosSession kokkos(1);  // the cases are child processes; this one only checks the scenes
+    try {
+      if (!preset.empty()) {
+        const auto p = sweep_preset(preset);
+        if (p.first.empty()) {
+          fmt::print(stderr, "error: sweep: unknown preset '{}' (seed001-frequency, seed001-velocity, with or without -ci)\n", preset);
+          return 2;
+        }
+        if (sw.base_scene.empty()) sw.base_scene = p.first;
+        for (const auto& a : p.second) sw.axes.push_back(rd::app::parse_axis(a));
+      }
+      if (sw.base_scene.empty()) {
+        fmt::print(stderr, "error: sweep: give a base scene or --preset\n");
+        return 2;
+      }
+      for (const auto& a : axis_specs) sw.axes.push_back(rd::app::parse_axis(a));
+      return rd::app::run_sweep(sw);
+    } catch (const rd::SceneError& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return 1;
+    }
+  }
+  if (plot->parsed()) {
+    if (plot_h5.empty() && plot_sweep.empty()) {
+      fmt::print(stderr, "error: plot: give a run's .h5 file or --sweep SUMMARY.csv\n");
+      return 2;
+    }
+    return run_plot_script(plot_h5, plot_out, plot_sweep);
+  }
   if (two_dof->parsed()) {
     if (!(tp.m_d > 0 && tp.m_f > 0 && tp.k_df > 0 && tp.k_ds > 0 && tp.c_df >= 0 && tp.c_ds >= 0 && tp.freq >= 0 && vdt > 0 &&
           t_end > 2 * window && window > 0)) {
@@ -207,6 +310,8 @@ int main(int argc, char** argv) {
       if (!s.h5_path.empty()) fmt::print("output: {} and {} (open the .xdmf in ParaView)\n", s.h5_path, s.xdmf_path);
     }
     if (print_hash) fmt::print("state hash: {:016x}\n", s.state_hash);
+    if (!summary_file.empty()) rd::app::write_summary_file(summary_file, s);
+    if (run_plot && !s.h5_path.empty()) return run_plot_script(s.h5_path, "", "");
     return 0;
   } catch (const rd::SceneError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

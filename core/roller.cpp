@@ -1,5 +1,8 @@
 #include "core/roller.hpp"
 
+#include <cstring>
+#include <type_traits>
+
 #include "kernels/shape.hpp"
 
 #include <fmt/format.h>
@@ -342,6 +345,42 @@ void Roller::post_force(IEngine& e) {
   rec_.sinkage = z_place_ - z_;
   rec_.kinetic = 0.5 * spec_.mass * vz_ * vz_ + (frame ? 0.5 * spec_.frame_mass * vf_ * vf_ : 0.0) +
                  (spec_.rotation_free ? 0.5 * inertia_ * omega_ * omega_ : 0.0);
+}
+
+}  // namespace rd
+
+namespace rd {
+
+namespace {
+constexpr std::size_t kRecordWords = (sizeof(RollerRecord) + sizeof(double) - 1) / sizeof(double);
+}  // namespace
+
+// The dynamic members, in a fixed order (RollerRecord is plain data, stored bytewise after them).
+template <class Fn> void Roller::visit_state(Fn&& fn) {
+  for (double* p : {&dt_, &t0_, &z_, &vz_, &fz_, &zf_, &vf_, &ff_, &omega_, &torque_, &inertia_, &x_, &vx_, &z_place_, &s0_, &angle_, &fsx_,
+                    &fsz_, &tsup_, &exc_, &fpx_, &last_dz_, &last_dx_})
+    fn(*p);
+  for (auto& sp : spec_.supports) fn(sp.height);
+}
+
+std::vector<double> Roller::state() const {
+  std::vector<double> s;
+  const_cast<Roller&>(*this).visit_state([&](double& v) { s.push_back(v); });
+  const std::size_t head = s.size();
+  s.resize(head + kRecordWords, 0.0);
+  std::memcpy(s.data() + head, &rec_, sizeof(RollerRecord));
+  return s;
+}
+
+void Roller::set_state(const std::vector<double>& s) {
+  std::size_t k = 0;
+  visit_state([&](double& v) {
+    if (k >= s.size()) throw std::runtime_error("roller: saved machine state is too short");
+    v = s[k++];
+  });
+  if (s.size() != k + kRecordWords) throw std::runtime_error("roller: saved machine state has the wrong size");
+  static_assert(std::is_trivially_copyable_v<RollerRecord>);
+  std::memcpy(static_cast<void*>(&rec_), s.data() + k, sizeof(RollerRecord));
 }
 
 }  // namespace rd

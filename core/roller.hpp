@@ -104,6 +104,10 @@ class Roller {
   };
   SchedulePoint schedule(double tau) const;
   const RollerRecord& record() const { return rec_; }
+  // The machine's state during a run (restarts): every value that changes, including the supports' heights
+  // resolved at placement, as numbers; set_state() takes what state() gave, in the same build.
+  std::vector<double> state() const;
+  void set_state(const std::vector<double>& s);
   const RollerSpec& spec() const { return spec_; }
 
  private:
@@ -124,6 +128,7 @@ class Roller {
   std::vector<double> core_;
   double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0;
   RollerRecord rec_;
+  template <class Fn> void visit_state(Fn&& fn);
 };
 
 }  // namespace rd

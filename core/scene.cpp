@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -218,17 +219,105 @@ double damping_ratio_from_restitution(double e) {
 }
 double restitution_from_damping_ratio(double beta) { return std::exp(-M_PI * beta / std::sqrt(1.0 - beta * beta)); }
 
+namespace {
+
+toml::value parse_toml(const std::string& text, const std::string& path) {
+  try {
+    std::istringstream in(text);
+    return toml::parse(in, path);
+  } catch (const std::exception& e) {
+    throw SceneError(fmt::format("{}: not valid TOML: {}", path, e.what()));
+  }
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+std::string specimen_text(const std::string& text, const std::string& path) {
+  toml::value root = parse_toml(text, path);
+  auto& t = root.as_table();
+  for (const char* k : {"roller", "settlement", "measure", "layers", "output"}) t.erase(k);
+  if (t.count("run") && t.at("run").is_table()) t.at("run").as_table().erase("time");
+  // a canonical text: keys sorted (toml11 keeps a hash map), full double precision
+  std::function<std::string(const toml::value&)> canon = [&](const toml::value& v) -> std::string {
+    if (v.is_table()) {
+      std::map<std::string, const toml::value*> sorted;
+      for (const auto& [k, x] : v.as_table()) sorted[k] = &x;
+      std::string r = "{";
+      for (const auto& [k, x] : sorted) r += k + "=" + canon(*x) + ";";
+      return r + "}";
+    }
+    if (v.is_array()) {
+      std::string r = "[";
+      for (const auto& x : v.as_array()) r += canon(x) + ",";
+      return r + "]";
+    }
+    if (v.is_floating()) return fmt::format("{:.17g}", v.as_floating());
+    return show(v);
+  };
+  return canon(root);
+}
+
+std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value) {
+  toml::value root = parse_toml(text, path);
+  toml::value parsed;
+  try {
+    std::istringstream in("v = " + value);
+    parsed = toml::find(toml::parse(in, key), "v");
+  } catch (const std::exception& e) {
+    throw SceneError(fmt::format("{}: sweep value '{}' for key '{}' is not a TOML value (a number, a string in quotes, a bool or an array)",
+                                 path, value, key));
+  }
+  // walk "a.b[2].c": every part but the last must exist
+  toml::value* cur = &root;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', pos);
+    std::string part = key.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    long long index = -1;
+    if (const auto br = part.find('['); br != std::string::npos && part.back() == ']') {
+      try {
+        index = std::stoll(part.substr(br + 1, part.size() - br - 2));
+      } catch (const std::exception&) {
+        throw SceneError(fmt::format("{}: sweep key '{}': bad index in '{}'", path, key, part));
+      }
+      part = part.substr(0, br);
+    }
+    if (!cur->is_table()) throw SceneError(fmt::format("{}: sweep key '{}': '{}' is not inside a table", path, key, part));
+    auto& tab = cur->as_table();
+    const bool last = dot == std::string::npos;
+    if (last && index < 0) {
+      tab[part] = parsed;
+      break;
+    }
+    if (!tab.count(part)) throw SceneError(fmt::format("{}: sweep key '{}': the scene has no '{}'", path, key, part));
+    cur = &tab.at(part);
+    if (index >= 0) {
+      if (!cur->is_array() || index >= static_cast<long long>(cur->as_array().size()))
+        throw SceneError(fmt::format("{}: sweep key '{}': '{}' has no entry [{}]", path, key, part, index));
+      cur = &cur->as_array()[static_cast<std::size_t>(index)];
+    }
+    if (last) {
+      *cur = parsed;
+      break;
+    }
+    pos = dot + 1;
+  }
+  std::ostringstream o;
+  o << toml::format(root);
+  return o.str();
+}
+
 Scene parse_scene(const std::string& text, const std::string& path) {
   Scene s;
   s.path = path;
   s.text = text;
-  toml::value root;
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, path);
-  } catch (const std::exception& e) {
-    throw SceneError(fmt::format("{}: not valid TOML: {}", path, e.what()));
-  }
+  const toml::value root = parse_toml(text, path);
   Node top(root, "", path);
   EngineConfig& ec = s.engine;
 
@@ -504,6 +593,11 @@ Scene parse_scene(const std::string& text, const std::string& path) {
         for (int d = 0; d < D; ++d)
           if (g.centre[d] < ec.domain_lo[d] || g.centre[d] > ec.domain_hi[d])
             m.fail(m.has("centre") ? "centre" : "from", "every region centre must lie inside the domain");
+      if (m.has("e_max") != m.has("e_min")) m.fail(m.has("e_max") ? "e_min" : "e_max", "give both e_max and e_min, or neither");
+      if (m.has("e_max")) {
+        ms.e_min = m.number("e_min", 0.0, kInf, "-", true);
+        ms.e_max = m.number("e_max", ms.e_min, kInf, "-", true);
+      }
       m.finish();
       s.measures.push_back(ms);
     }
@@ -527,6 +621,23 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     sp.column_width = ly.number_or("column_width", 4.0 * rmax, 0.0, kInf, "m", true);
     ly.finish();
     s.layers = sp;
+  }
+
+  if (top.has("fields")) {
+    Node fg = top.table("fields");
+    FieldGrid g;
+    g.lo = fg.vec("lo", D, "m");
+    g.hi = fg.vec("hi", D, "m");
+    for (int d = 0; d < D; ++d)
+      if (!(g.hi[d] > g.lo[d])) fg.fail("hi", "must exceed lo on every axis (m)");
+    const auto c = fg.vec("cells", D, "-", 1, 10000);
+    for (int d = 0; d < D; ++d) {
+      if (c[d] != std::floor(c[d])) fg.fail("cells", "must be whole numbers of cells, [1, 10000] per axis");
+      g.cells[d] = static_cast<int>(c[d]);
+    }
+    if (g.count(D) > 4000000) fg.fail("cells", "at most 4e6 cells in all");
+    fg.finish();
+    s.fields = g;
   }
 
   if (top.has("settlement")) {
@@ -563,6 +674,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     d.ke_per_particle = dp.number_or("ke_per_particle", d.ke_per_particle, 0.0, kInf, "J", true);
     d.local_damping = dp.number_or("local_damping", d.local_damping, 0.0, 0.99, "-");
     d.check_interval = dp.number_or("check_interval", d.check_interval, 0.0, kInf, "s", true);
+    if (dp.has("friction")) d.friction = dp.number("friction", 0.0, 100.0, "-");
+    if (dp.has("dashpot_mode")) d.dashpot_mode = static_cast<int>(dp.integer("dashpot_mode", 0, 3));
     dp.finish();
   }
 
@@ -603,6 +716,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     s.output_file = out.string_or("file", s.output_file);
     s.series_interval = out.number_or("series_interval", s.series_interval, 0.0, kInf, "s", true);
     s.snapshot_interval = out.number_or("snapshot_interval", 0.0, 0.0, kInf, "s");
+    s.contact_snapshots = out.boolean_or("contacts", true);
     s.progress_interval = out.number_or("progress_interval", s.progress_interval, 0.0, kInf, "s", true);
     s.flush_interval = out.number_or("flush_interval", s.flush_interval, 0.0, kInf, "s");
     out.finish();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <array>
+#include <cstdint>
 #include <optional>
 
 #include "core/roller.hpp"
@@ -28,6 +29,13 @@ struct DepositionSpec {
   double ke_per_particle = 1e-6;  // J: settled when the mean kinetic energy falls below
   double local_damping = 0.0;     // alpha during deposition
   double check_interval = 0.01;   // s
+  // Sliding friction of every contact pair while depositing (the PFC / YADE way to reach a target porosity:
+  // less friction packs denser); the scene's friction is restored when deposition ends. Unset: unchanged.
+  std::optional<double> friction;
+  // PFC dashpot mode (0-3) of every pair while depositing; mode 2 drops the shear dashpot of sliding contacts,
+  // whose uncapped viscous force (2 beta_s sqrt(m_c k_s) v_t, several particle weights at 1 cm/s) otherwise
+  // makes a bed creep for seconds instead of settling. Unset: unchanged.
+  std::optional<int> dashpot_mode;
 };
 
 // [settlement]: mean displacement of horizontal layers of particles, selected by their position when the
@@ -42,6 +50,9 @@ struct SettlementSpec {
 struct MeasureSpec {
   std::string name;
   std::vector<Region> regions;
+  // Void ratios of the loosest and densest packing (seed 004: 0.853 and 0.632) for the relative density
+  // D_r = (e_max - e) / (e_max - e_min), e = n / (1 - n) with n the 3D porosity; 0: not recorded.
+  double e_max = 0.0, e_min = 0.0;
 };
 
 // [layers]: porosity of equal horizontal bands between a bottom and the moving top surface (seed 000's upper and
@@ -63,6 +74,7 @@ struct Scene {
   double dt_fixed = 0.0, dt_safety = 0.5;
   double series_interval = 1e-3;    // s
   double snapshot_interval = 0.0;   // s (0: first and last only)
+  bool contact_snapshots = true;    // the contacts (force chains) with every snapshot, /contacts
   double check_interval = 1e-3;     // s between stability checks
   double progress_interval = 5.0;   // wall seconds between progress lines
   double flush_interval = 10.0;     // wall seconds between HDF5 flushes of the series
@@ -71,12 +83,23 @@ struct Scene {
   std::optional<SettlementSpec> settlement;
   std::vector<MeasureSpec> measures;
   std::optional<LayersSpec> layers;  // recorded with every series row into /series/regions
+  std::optional<FieldGrid> fields;   // [fields]: displacement and velocity on a grid, with every snapshot
   std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
 };
 
 // Parses and validates; `path` names the file in error messages.
 Scene parse_scene(const std::string& text, const std::string& path);
 Scene load_scene(const std::string& path);
+
+// What a sweep needs of a scene's text. The specimen text leaves out what does not shape the prepared bed
+// ([roller], [settlement], [[measure]], [layers], [output], run.time), canonically (keys sorted, full
+// precision): scenes with the same specimen text deposit bitwise identical beds.
+std::string specimen_text(const std::string& text, const std::string& path);
+// The text with one key set: key "roller.frequency" or "contact[1].mu", value in TOML ("25.0", "\"free\"").
+// The result is re-serialised TOML (comments dropped). SceneError naming the key if a table on its path is
+// missing.
+std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value);
+std::uint64_t fnv1a64(const std::string& s);
 
 // Damping ratio for a coefficient of restitution (seed 004 eq. 2): beta = -ln e / sqrt(pi^2 + ln^2 e).
 double damping_ratio_from_restitution(double e);

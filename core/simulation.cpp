@@ -8,14 +8,20 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <tuple>
 
 #include "core/io/h5_writer.hpp"
+#include "core/io/state_file.hpp"
 #include "core/io/xdmf.hpp"
 #include "rollerdem_version.hpp"
 
 namespace rd {
 
 // Seed 001 eq. 9 (n_2d = 0.42 n_3d^2 + 0.25 n_3d) solved for n_3d: the 3D porosity a 2D run stands for.
+double relative_density(double n3d, double e_min, double e_max) {
+  const double e = n3d / (1.0 - n3d);
+  return (e_max - e) / (e_max - e_min);
+}
 double porosity_3d_from_2d(double n2) { return (std::sqrt(0.0625 + 1.68 * n2) - 0.25) / 0.84; }
 double porosity_2d_from_3d(double n3) { return 0.42 * n3 * n3 + 0.25 * n3; }
 
@@ -145,15 +151,20 @@ void Simulation::record(const char* phase) {
   }
   if (!scene_.measures.empty()) {
     std::vector<double> cells = {engine_->time()};
-    for (const RegionStats& st : measure_regions()) {
-      cells.push_back(st.porosity);
-      if (out_->dim == 2) cells.push_back(porosity_3d_from_2d(st.porosity));
-      cells.push_back(st.coordination);
-      cells.push_back(static_cast<double>(st.particles));
-      const int D = out_->dim;
-      for (const auto& [a, b] : stress_components(D)) cells.push_back(st.stress[3 * a + b]);
-      for (int d = 0; d < D; ++d) cells.push_back(st.velocity[d]);
-    }
+    const std::vector<RegionStats> stats = measure_regions();
+    std::size_t q = 0;
+    for (const MeasureSpec& m : scene_.measures)
+      for (std::size_t k = 0; k < m.regions.size(); ++k) {
+        const RegionStats& st = stats[q++];
+        cells.push_back(st.porosity);
+        if (out_->dim == 2) cells.push_back(porosity_3d_from_2d(st.porosity));
+        if (m.e_max > 0.0) cells.push_back(relative_density(out_->dim == 2 ? porosity_3d_from_2d(st.porosity) : st.porosity, m.e_min, m.e_max));
+        cells.push_back(st.coordination);
+        cells.push_back(static_cast<double>(st.particles));
+        const int D = out_->dim;
+        for (const auto& [a, b] : stress_components(D)) cells.push_back(st.stress[3 * a + b]);
+        for (int d = 0; d < D; ++d) cells.push_back(st.velocity[d]);
+      }
     out_->h5->append("regions", cells);
   }
   if (out_->nwall > 0) {
@@ -235,6 +246,11 @@ void Simulation::check_stability() {
   throw SimulationError(fmt::format("{}: run stopped at t = {:.6g} s (step {}): {}", scene_.path, engine_->time(), engine_->steps_done(), why));
 }
 
+// Legs of the schedule, plus the single-point vibration after them (seed 002): what pass_summary() counts.
+int Simulation::total_passes() const {
+  return roller_ ? roller_->schedule(1e300).pass + (roller_->spec().vibration_time > 0.0 ? 1 : 0) : 0;
+}
+
 void Simulation::progress(const char* phase, double t_end, bool force) {
   if (opt_.quiet) return;
   const double now = wall_now();
@@ -242,8 +258,10 @@ void Simulation::progress(const char* phase, double t_end, bool force) {
   const double rate = (engine_->steps_done() - progress_steps_) / std::max(now - last_progress_, 1e-9);
   const double left = (t_end - engine_->time()) / scene_.engine.dt / std::max(rate, 1e-9);
   const bool tty = isatty(fileno(stdout));
-  fmt::print("{}[{}] t = {:.4f} / {:.4f} s, step {}, {:.3g} steps/s, {:.3g} particle-steps/s, est. {:.0f} s left{}", tty ? "\r" : "", phase,
-             engine_->time(), t_end, engine_->steps_done(), rate, rate * engine_->num_particles(), std::max(left, 0.0), tty ? "   " : "\n");
+  const std::string passes = roller_ && std::string(phase) == "run" ? fmt::format(", passes {} / {}", passes_done_, total_passes()) : "";
+  fmt::print("{}[{}] t = {:.4f} / {:.4f} s{}, step {}, {:.3g} steps/s, {:.3g} particle-steps/s, est. {:.0f} s left{}", tty ? "\r" : "", phase,
+             engine_->time(), t_end, passes, engine_->steps_done(), rate, rate * engine_->num_particles(), std::max(left, 0.0),
+             tty ? "   " : "\n");
   std::fflush(stdout);
   last_progress_ = now;
   progress_steps_ = engine_->steps_done();
@@ -281,6 +299,7 @@ void Simulation::pass_summary() {
                                 diss - pass_start_.dissipated, r.sinkage, dt > 0 ? w_exc / dt : 0.0, dt > 0 ? w_drive / dt : 0.0,
                                 dt > 0 ? (w_exc + w_drive) / dt : 0.0});
   ++passes_done_;
+  pass_wall_.push_back(wall_now() - wall_start_);
   pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
   if (!layers_.empty()) {
     std::vector<double> row = {static_cast<double>(passes_done_), r.t};
@@ -316,20 +335,57 @@ void Simulation::place_settlement_layers() {
     b.lo[V] = d == 0.0 ? all.top - sp.thickness : all.top - d - 0.5 * sp.thickness;
     layers_.push_back(b);
   }
-  if (out_) {
-    std::vector<io::Column> cols = {{"passes", "1", "passes completed"}, {"time", "s", "simulated time"}};
-    for (double d : sp.depths)
-      cols.push_back({fmt::format("settlement_{:g}mm", 1e3 * d), "m",
-                      fmt::format("mean downward displacement of the particles {:g} m below the top (layer {:g} m thick) since placement", d,
-                                  sp.thickness)});
-    out_->h5->declare_series("settlement", cols);
-    out_->h5->set_attr("/series/settlement", "top", all.top);
-    out_->h5->set_attr("/series/settlement", "top_units", "m");
-  }
+  settlement_top_ = all.top;
+  declare_settlement_series(all.top);
   std::vector<double> row = {0.0, engine_->time()};
   for (double v : settlement_now()) row.push_back(v);
   if (out_) out_->h5->append("settlement", row);
   settlement_rows_.push_back(row);
+}
+
+void Simulation::declare_settlement_series(double top) {
+  if (!out_) return;
+  const SettlementSpec& sp = *scene_.settlement;
+  std::vector<io::Column> cols = {{"passes", "1", "passes completed"}, {"time", "s", "simulated time"}};
+  for (double d : sp.depths)
+    cols.push_back({fmt::format("settlement_{:g}mm", 1e3 * d), "m",
+                    fmt::format("mean downward displacement of the particles {:g} m below the top (layer {:g} m thick) since placement", d,
+                                sp.thickness)});
+  out_->h5->declare_series("settlement", cols);
+  out_->h5->set_attr("/series/settlement", "top", top);
+  out_->h5->set_attr("/series/settlement", "top_units", "m");
+}
+
+// Engine, machine and run state in the run phase; resume (RunOptions::resume) continues from here.
+void Simulation::write_checkpoint(long long target) {
+  io::SavedState st;
+  st.program_version = ROLLERDEM_VERSION;
+  st.git_revision = ROLLERDEM_GIT_REVISION;
+  st.specimen_hash = fmt::format("{:016x}", fnv1a64(scene_.text));  // the whole scene: a run, not a specimen
+  st.values = {{"stage", 1.0},
+               {"e_input_ref", e_input_ref_},
+               {"target_step", static_cast<double>(target)},
+               {"roller_t0", roller_t0_},
+               {"passes_done", static_cast<double>(passes_done_)},
+               {"settlement_top", settlement_top_},
+               {"pass_start.pass", static_cast<double>(pass_start_.pass)},
+               {"pass_start.t", pass_start_.t},
+               {"pass_start.w_exc", pass_start_.w_exc},
+               {"pass_start.w_drive", pass_start_.w_drive},
+               {"pass_start.w_grav", pass_start_.w_grav},
+               {"pass_start.dissipated", pass_start_.dissipated}};
+  if (roller_) st.arrays["roller"] = roller_->state();
+  std::vector<double>& boxes = st.arrays["settlement_layers"];
+  for (const Box& b : layers_) {
+    boxes.insert(boxes.end(), b.lo.begin(), b.lo.end());
+    boxes.insert(boxes.end(), b.hi.begin(), b.hi.end());
+  }
+  std::vector<double>& rows = st.arrays["settlement_rows"];
+  for (const auto& r : settlement_rows_) rows.insert(rows.end(), r.begin(), r.end());
+  st.values["settlement_row_length"] = settlement_rows_.empty() ? 0.0 : static_cast<double>(settlement_rows_[0].size());
+  st.engine = engine_->save_state();
+  io::write_state_file(opt_.checkpoint_file, st);
+  if (!opt_.quiet) fmt::print("{}checkpoint at t = {:.6g} s written to {}\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time(), opt_.checkpoint_file);
 }
 
 std::vector<double> Simulation::settlement_now() {
@@ -348,16 +404,50 @@ void Simulation::snapshot() {
                               {"angular_velocity", "rad/s", h.w.data(), nullptr, nullptr, n, d == 2 ? 1u : 3u},
                               {"radius", "m", h.radius.data(), nullptr, nullptr, n, 1},
                               {"mass", "kg", h.mass.data(), nullptr, nullptr, n, 1},
+                              {"displacement", "m", h.displacement.data(), nullptr, nullptr, n, d},
                               {"material", "1", nullptr, h.material.data(), nullptr, n, 1},
                               {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
   out_->h5->write_snapshot(engine_->time(), engine_->steps_done(), f);
+  if (scene_.fields) {
+    const FieldGrid& g = *scene_.fields;
+    const GridFields gf = engine_->grid_fields(g);
+    const std::size_t nc = gf.count.size();
+    std::vector<double> centre(nc * d);
+    for (std::size_t c = 0; c < nc; ++c) {  // cells, not particles
+      std::size_t rest = c;
+      for (std::size_t a = 0; a < d; ++a) {
+        const std::size_t i = rest % static_cast<std::size_t>(g.cells[a]);
+        rest /= static_cast<std::size_t>(g.cells[a]);
+        centre[c * d + a] = g.lo[a] + (i + 0.5) * (g.hi[a] - g.lo[a]) / g.cells[a];
+      }
+    }
+    out_->h5->write_fields(engine_->time(), engine_->steps_done(), static_cast<long long>(nc),
+                           {{"position", "m", centre.data(), nullptr, nullptr, nc, d},
+                            {"particles", "1", gf.count.data(), nullptr, nullptr, nc, 1},
+                            {"displacement", "m", gf.displacement.data(), nullptr, nullptr, nc, d},
+                            {"velocity", "m/s", gf.velocity.data(), nullptr, nullptr, nc, d}});
+  }
+  if (scene_.contact_snapshots) {
+    const ContactSnapshot c = engine_->contacts();
+    const auto m = static_cast<std::size_t>(c.n);
+    out_->h5->write_contacts(engine_->time(), engine_->steps_done(), c.n,
+                             {{"endpoints", "m", c.endpoints.data(), nullptr, nullptr, 2 * m, d},
+                              {"connectivity", "1", nullptr, nullptr, c.connectivity.data(), m, 2},
+                              {"id_i", "1", nullptr, nullptr, c.id_i.data(), m, 1},
+                              {"id_j", "1", nullptr, nullptr, c.id_j.data(), m, 1},
+                              {"point", "m", c.point.data(), nullptr, nullptr, m, d},
+                              {"force", "N", c.force.data(), nullptr, nullptr, m, d},
+                              {"normal_force", "N", c.normal_force.data(), nullptr, nullptr, m, 1}});
+  }
   out_->h5->flush();
 }
 
 void Simulation::advance(double duration, const char* phase, bool deposition) {
+  advance_to(engine_->steps_done() + std::llround(duration / scene_.engine.dt), engine_->time() + duration, phase, deposition);
+}
+
+void Simulation::advance_to(long long target, double t_end, const char* phase, bool deposition) {
   const double dt = scene_.engine.dt;
-  const long long target = engine_->steps_done() + std::llround(duration / dt);
-  const double t_end = engine_->time() + duration;
   const long long dep_every = std::max<long long>(1, std::llround(scene_.deposition.check_interval / dt));
   const double t0 = engine_->time();
   while (engine_->steps_done() < target) {
@@ -378,6 +468,10 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
       }
     }
     if (now % check_every_ == 0) check_stability();
+    if (!deposition && opt_.checkpoint_at >= 0.0 && !checkpointed_ && engine_->time() >= opt_.checkpoint_at && now % series_every_ == 0) {
+      write_checkpoint(target);
+      checkpointed_ = true;
+    }
     if (snapshot_every_ > 0 && now % snapshot_every_ == 0) snapshot();
     if (deposition && now % dep_every == 0 && engine_->time() - t0 >= scene_.deposition.min_time) {
       const double ke = engine_->kinetic_energy() / std::max<long long>(1, engine_->num_particles());
@@ -394,10 +488,77 @@ void Simulation::advance(double duration, const char* phase, bool deposition) {
   }
 }
 
+void Simulation::declare_machine_series() {
+  if (!out_) return;
+  out_->h5->declare_series("passes", {{"pass", "1", "index of the pass (leg) that ended"},
+                                      {"t_start", "s", ""},
+                                      {"t_end", "s", ""},
+                                      {"work_excitation", "J", "during the pass"},
+                                      {"work_drive", "J", "during the pass"},
+                                      {"work_gravity", "J", "on the machine, during the pass"},
+                                      {"bed_dissipated", "J", "energy dissipated in the bed during the pass"},
+                                      {"sinkage", "m", "drum sinkage at the end of the pass"},
+                                      {"power_excitation", "W", "work / time"},
+                                      {"power_drive", "W", "work / time"},
+                                      {"power", "W", "(excitation + drive work) / time: seeds 001/003's energy consumption"}});
+  out_->h5->declare_series("machine", {{"time", "s", "simulated time"},
+                                         {"x", "m", "drum centre, along the lane"},
+                                         {"z", "m", "drum centre height"},
+                                         {"vz", "m/s", "drum vertical velocity"},
+                                         {"az", "m/s^2", "drum vertical acceleration"},
+                                         {"z_frame", "m", "frame height (2-DOF model)"},
+                                         {"v_frame", "m/s", "frame vertical velocity"},
+                                         {"omega", "rad/s", "drum angular velocity"},
+                                         {"contact_force_x", "N", "force of the particles on the drum, along the lane"},
+                                         {"contact_force_z", "N", "force of the particles on the drum, vertical"},
+                                         {"contact_torque", "N m", "torque of the particles on the drum about its axis"},
+                                         {"excitation", "N", "vertical excitation force F(t)"},
+                                         {"work_excitation", "J", "cumulative"},
+                                         {"work_drive", "J", "cumulative work of the horizontal drive (and of a prescribed rotation)"},
+                                         {"work_gravity", "J", "cumulative work of gravity on drum and frame"},
+                                         {"kinetic", "J", "machine kinetic energy (vertical and rotation)"},
+                                         {"coupling_energy", "J", "drum-frame spring"},
+                                         {"coupling_dissipated", "J", "cumulative, drum-frame dashpot"},
+                                         {"sinkage", "m", "drop of the drum centre since it was placed"},
+                                         {"pass", "1", "index of the current pass (leg)"},
+                                         {"angle", "rad", "rotation of the drum or module about its axis"},
+                                         {"support_force_x", "N", "force of the rigid supports (frames) on the machine, along the lane"},
+                                         {"support_force_z", "N", "force of the rigid supports on the machine, vertical"},
+                                         {"support_energy", "J", "spring energy of the support contacts"},
+                                         {"support_dissipated", "J", "cumulative, support dashpots and friction"},
+                                         {"work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes"}});
+}
+
 RunSummary Simulation::run() {
   RunSummary sum;
   wall_start_ = last_progress_ = last_flush_ = wall_now();
-  engine_->generate();
+  const bool resumed = !opt_.resume.empty();
+  const bool loaded = !opt_.load_prepared.empty() || resumed;
+  const std::string specimen = fmt::format("{:016x}", fnv1a64(specimen_text(scene_.text, scene_.path)));
+  io::SavedState saved;
+  if (loaded) {
+    const std::string file = resumed ? opt_.resume : opt_.load_prepared;
+    try {
+      saved = io::read_state_file(file);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(e.what());
+    }
+    if (saved.program_version != ROLLERDEM_VERSION || saved.git_revision != ROLLERDEM_GIT_REVISION)
+      throw SceneError(fmt::format("{}: saved by rollerdem {} ({}), this is {} ({}): prepare the specimen again", file, saved.program_version,
+                                   saved.git_revision, ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION));
+    const bool checkpoint = saved.values.count("stage") && saved.values.at("stage") == 1.0;
+    if (checkpoint != resumed)
+      throw SceneError(fmt::format("{}: {}", file, resumed ? "is a prepared specimen, not a checkpoint: use --load-prepared"
+                                                            : "is a checkpoint of a run, not a prepared specimen: use --resume"));
+    const std::string expect = resumed ? fmt::format("{:016x}", fnv1a64(scene_.text)) : specimen;
+    if (saved.specimen_hash != expect)
+      throw SceneError(fmt::format("{}: the saved {} ({}) is not the one scene {} describes ({}): {}", file, resumed ? "run" : "specimen",
+                                   saved.specimen_hash, scene_.path, expect,
+                                   resumed ? "a checkpoint resumes the same scene text only" : "a key that shapes the bed differs"));
+    engine_->load_state(saved.engine);
+  } else {
+    engine_->generate();
+  }
   engine_->set_record_wall_forces(true);
   const EngineConfig& ec = engine_->config();
   if (opt_.write_output) {
@@ -469,6 +630,9 @@ RunSummary Simulation::run() {
           cols.push_back({p + "porosity", "1", "1 - exact particle area (volume) inside / region area (volume), " + where});
           if (ec.dim == 2)
             cols.push_back({p + "porosity_3d", "1", "the 3D porosity this 2D porosity stands for, seed 001 eq. 9 inverted"});
+          if (m.e_max > 0.0)
+            cols.push_back({p + "relative_density", "1",
+                            fmt::format("(e_max - e) / (e_max - e_min), e = n / (1 - n) of the 3D porosity, e_max = {:g}, e_min = {:g}", m.e_max, m.e_min)});
           cols.push_back({p + "coordination", "1", "mean particle contacts of the particles whose centre is inside"});
           cols.push_back({p + "particles", "1", "particles whose centre is inside"});
           for (const auto& [a, b] : stress_components(ec.dim))
@@ -478,15 +642,29 @@ RunSummary Simulation::run() {
       h5.declare_series("regions", cols);
     }
   }
-  {
+  if (loaded) {
+    e_input_ref_ = saved.values.at("e_input_ref");
+    if (!resumed) sum.deposition_time = saved.values.at("deposition_time");
+    settled_ = true;
+  } else {
     const EnergyReport e0 = engine_->energies();
     e_input_ref_ = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + e0.gravity_potential;
   }
   snapshot();
-  record("deposition");
-  if (scene_.deposition.enabled) {
+  record(resumed ? "run" : "deposition");
+  if (scene_.deposition.enabled && !loaded) {
     engine_->set_local_damping(scene_.deposition.local_damping);
+    const bool prep_table = scene_.deposition.friction || scene_.deposition.dashpot_mode;
+    if (prep_table) {
+      std::vector<ContactParams> table = ec.table;
+      for (auto& c : table) {
+        if (scene_.deposition.friction) c.mu = *scene_.deposition.friction;
+        if (scene_.deposition.dashpot_mode) c.dashpot_mode = *scene_.deposition.dashpot_mode;
+      }
+      engine_->set_contact_table(table);
+    }
     advance(scene_.deposition.max_time, "deposition", true);
+    if (prep_table) engine_->set_contact_table(ec.table);
     if (!settled_) {
       const double ke = engine_->kinetic_energy() / std::max<long long>(1, engine_->num_particles());
       if (out_) {
@@ -503,68 +681,77 @@ RunSummary Simulation::run() {
     if (!opt_.quiet) fmt::print("{}deposition settled at t = {:.4f} s\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time());
     snapshot();
   }
+  if (!opt_.save_prepared.empty() && !loaded) {  // (a resumed run is past its preparation)
+    io::SavedState st;
+    st.program_version = ROLLERDEM_VERSION;
+    st.git_revision = ROLLERDEM_GIT_REVISION;
+    st.specimen_hash = specimen;
+    st.values = {{"e_input_ref", e_input_ref_}, {"deposition_time", sum.deposition_time}};
+    st.engine = engine_->save_state();
+    io::write_state_file(opt_.save_prepared, st);
+    if (!opt_.quiet) fmt::print("prepared specimen {} saved to {}\n", specimen, opt_.save_prepared);
+  }
+  if (opt_.prepare_only) return finish(sum, "prepared");
   engine_->set_local_damping(ec.local_damping);
   double run_time = scene_.run_time;
-  if (scene_.roller) {
-    const double g = std::fabs(ec.gravity[ec.dim - 1]);
-    roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, g);
-    try {
-      roller_->place(*engine_, scene_.path);
-    } catch (const std::runtime_error& e) {
-      throw SceneError(e.what());
+  if (resumed) {
+    // the run state of the checkpoint; the engine's (reference positions included) came with its state
+    const auto& v = saved.values;
+    roller_t0_ = v.at("roller_t0");
+    passes_done_ = static_cast<int>(v.at("passes_done"));
+    settlement_top_ = v.at("settlement_top");
+    pass_start_ = {static_cast<int>(v.at("pass_start.pass")), v.at("pass_start.t"),         v.at("pass_start.w_exc"),
+                   v.at("pass_start.w_drive"),                 v.at("pass_start.w_grav"), v.at("pass_start.dissipated")};
+    if (scene_.roller) {
+      roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
+      roller_->set_state(saved.arrays.at("roller"));
+      declare_machine_series();
     }
-    // whole steps up to the schedule's end, so that the last step sees the end state (the last pass done)
-    run_time = std::max(run_time, std::ceil(scene_.roller->schedule_end() / ec.dt - 1e-9) * ec.dt);
-    if (scene_.settlement) place_settlement_layers();
-    pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
-    if (out_)
-      out_->h5->declare_series("passes", {{"pass", "1", "index of the pass (leg) that ended"},
-                                          {"t_start", "s", ""},
-                                          {"t_end", "s", ""},
-                                          {"work_excitation", "J", "during the pass"},
-                                          {"work_drive", "J", "during the pass"},
-                                          {"work_gravity", "J", "on the machine, during the pass"},
-                                          {"bed_dissipated", "J", "energy dissipated in the bed during the pass"},
-                                          {"sinkage", "m", "drum sinkage at the end of the pass"},
-                                          {"power_excitation", "W", "work / time"},
-                                          {"power_drive", "W", "work / time"},
-                                          {"power", "W", "(excitation + drive work) / time: seeds 001/003's energy consumption"}});
-    if (out_)
-      out_->h5->declare_series("machine", {{"time", "s", "simulated time"},
-                                           {"x", "m", "drum centre, along the lane"},
-                                           {"z", "m", "drum centre height"},
-                                           {"vz", "m/s", "drum vertical velocity"},
-                                           {"az", "m/s^2", "drum vertical acceleration"},
-                                           {"z_frame", "m", "frame height (2-DOF model)"},
-                                           {"v_frame", "m/s", "frame vertical velocity"},
-                                           {"omega", "rad/s", "drum angular velocity"},
-                                           {"contact_force_x", "N", "force of the particles on the drum, along the lane"},
-                                           {"contact_force_z", "N", "force of the particles on the drum, vertical"},
-                                           {"contact_torque", "N m", "torque of the particles on the drum about its axis"},
-                                           {"excitation", "N", "vertical excitation force F(t)"},
-                                           {"work_excitation", "J", "cumulative"},
-                                           {"work_drive", "J", "cumulative work of the horizontal drive (and of a prescribed rotation)"},
-                                           {"work_gravity", "J", "cumulative work of gravity on drum and frame"},
-                                           {"kinetic", "J", "machine kinetic energy (vertical and rotation)"},
-                                           {"coupling_energy", "J", "drum-frame spring"},
-                                           {"coupling_dissipated", "J", "cumulative, drum-frame dashpot"},
-                                           {"sinkage", "m", "drop of the drum centre since it was placed"},
-                                           {"pass", "1", "index of the current pass (leg)"},
-                                           {"angle", "rad", "rotation of the drum or module about its axis"},
-                                           {"support_force_x", "N", "force of the rigid supports (frames) on the machine, along the lane"},
-                                           {"support_force_z", "N", "force of the rigid supports on the machine, vertical"},
-                                           {"support_energy", "J", "spring energy of the support contacts"},
-                                           {"support_dissipated", "J", "cumulative, support dashpots and friction"},
-                                           {"work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes"}});
+    const std::vector<double>& boxes = saved.arrays.at("settlement_layers");
+    for (std::size_t k = 0; k + 6 <= boxes.size(); k += 6) {
+      Box b;
+      std::copy(boxes.begin() + k, boxes.begin() + k + 3, b.lo.begin());
+      std::copy(boxes.begin() + k + 3, boxes.begin() + k + 6, b.hi.begin());
+      layers_.push_back(b);
+    }
+    const auto len = static_cast<std::size_t>(v.at("settlement_row_length"));
+    const std::vector<double>& rows = saved.arrays.at("settlement_rows");
+    for (std::size_t k = 0; len > 0 && k + len <= rows.size(); k += len) settlement_rows_.emplace_back(rows.begin() + k, rows.begin() + k + len);
+    if (scene_.settlement) declare_settlement_series(settlement_top_);
+    checkpointed_ = true;  // not again
+    const auto target = static_cast<long long>(v.at("target_step"));
+    advance_to(target, engine_->time() + (target - engine_->steps_done()) * ec.dt, "run", false);
+  } else {
+    engine_->set_reference();  // snapshots' displacement counts from the prepared bed
+    if (scene_.roller) {
+      const double g = std::fabs(ec.gravity[ec.dim - 1]);
+      roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, g);
+      try {
+        roller_->place(*engine_, scene_.path);
+      } catch (const std::runtime_error& e) {
+        throw SceneError(e.what());
+      }
+      // whole steps up to the schedule's end, so that the last step sees the end state (the last pass done)
+      run_time = std::max(run_time, std::ceil(scene_.roller->schedule_end() / ec.dt - 1e-9) * ec.dt);
+      if (scene_.settlement) place_settlement_layers();
+      pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
+      roller_t0_ = engine_->time();
+      declare_machine_series();
+    }
+    advance(run_time, "run", false);
   }
-  advance(run_time, "run", false);
   if (roller_ && !stopped_) {
     // the last leg (and a single-point vibration after it) ends with the run, not with a change of pass index
-    const int expected = roller_->schedule(1e300).pass + (roller_->spec().vibration_time > 0.0 ? 1 : 0);
-    while (passes_done_ < expected) pass_summary();
+    while (passes_done_ < total_passes()) pass_summary();
   }
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
+  return finish(sum, stopped_ ? fmt::format("stopped at the wall-clock limit of {:g} s after {} passes", opt_.max_wall_seconds, passes_done_)
+                              : std::string("complete"));
+}
+
+// The summary at the end of a run (or of the preparation), and the output closed with its status.
+RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   sum.steps = engine_->steps_done();
   sum.particles = engine_->num_particles();
   sum.contacts = engine_->count_contacts();
@@ -574,7 +761,8 @@ RunSummary Simulation::run() {
   sum.wall_seconds = wall_now() - wall_start_;
   sum.complete = !stopped_;
   sum.passes = passes_done_;
-  if (scene_.settlement) {
+  sum.pass_wall_seconds = pass_wall_;
+  if (scene_.settlement && !layers_.empty()) {
     sum.settlement_depths = scene_.settlement->depths;
     sum.settlement = settlement_now();
     for (const auto& row : settlement_rows_) {  // drop the time column
@@ -583,12 +771,18 @@ RunSummary Simulation::run() {
       sum.settlement_by_pass.push_back(r);
     }
   }
+  if (scene_.layers) std::tie(sum.layer_top, sum.layer_porosity) = layer_porosities();
+  if (roller_) {
+    const RollerRecord& r = roller_->record();
+    sum.work_excitation = r.work_excitation;
+    sum.work_drive = r.work_drive;
+    sum.sinkage = r.sinkage;
+    sum.power = r.t > roller_t0_ ? (r.work_excitation + r.work_drive) / (r.t - roller_t0_) : 0.0;
+  }
   if (out_) {
     if (snapshot_every_ == 0 || engine_->steps_done() % snapshot_every_ != 0) snapshot();
     record("run");
-    out_->h5->set_attr("/", "status", stopped_ ? fmt::format("stopped at the wall-clock limit of {:g} s after {} passes", opt_.max_wall_seconds,
-                                                             passes_done_)
-                                               : std::string("complete"));
+    out_->h5->set_attr("/", "status", status);
     out_->h5->set_attr("/meta", "wall_seconds", sum.wall_seconds);
     out_->h5->close();
     io::write_xdmf(out_->h5_path, out_->xdmf_path);

@@ -28,6 +28,16 @@ struct RunOptions {
   std::string space;   // overrides run.space when not empty
   int force_rebuild_every = 0;  // tests: extra list rebuild (with re-sort) every N steps
   double max_wall_seconds = 0.0;  // > 0: stop the run phase after this wall time; the file stays complete so far
+  // Prepared specimens (sweeps, restarts): save the state at the end of deposition to this file, and/or stop
+  // there; or start from such a file instead of generating and depositing. A run started from a saved state
+  // is bitwise identical to the run that saved it from that point on.
+  std::string save_prepared, load_prepared;
+  bool prepare_only = false;
+  // Restarts during the run phase: write a checkpoint (engine, machine and run state) at the first series row at
+  // or after simulated time checkpoint_at; resume from one. A resumed run ends bitwise identical to the
+  // uninterrupted one; its output file starts at the checkpoint.
+  double checkpoint_at = -1.0;
+  std::string checkpoint_file, resume;
 };
 
 struct RunSummary {
@@ -43,11 +53,18 @@ struct RunSummary {
   // every pass (rows: pass, then one value per depth)
   std::vector<double> settlement_depths, settlement;
   std::vector<std::vector<double>> settlement_by_pass;
+  std::vector<double> pass_wall_seconds;  // wall time since the start when each pass ended (s)
+  std::vector<double> layer_porosity;  // [layers] bands at the end, bottom first
+  double layer_top = 0.0;              // m, the moving top at the end
+  // the machine over the whole roller phase: works (J), mean power (W) and final sinkage (m)
+  double work_excitation = 0, work_drive = 0, power = 0, sinkage = 0;
 };
 
 // Seed 001 eq. 9, both ways: n_2d = 0.42 n_3d^2 + 0.25 n_3d.
 double porosity_3d_from_2d(double n2d);
 double porosity_2d_from_3d(double n3d);
+// Relative density (seed 004 sec. 4.4): (e_max - e) / (e_max - e_min) with the void ratio e = n / (1 - n).
+double relative_density(double n3d, double e_min, double e_max);
 
 class Simulation {
  public:
@@ -63,6 +80,13 @@ class Simulation {
  private:
   struct Output;
   void advance(double duration, const char* phase, bool deposition);
+  void advance_to(long long target, double t_end, const char* phase, bool deposition);
+  void write_checkpoint(long long target);
+  void declare_machine_series();
+  void declare_settlement_series(double top);
+  bool checkpointed_ = false;
+  double settlement_top_ = 0.0;  // m, the [settlement] region's top at placement
+  std::vector<double> pass_wall_;
   void record(const char* phase);
   void snapshot();
   void steps(long long n);  // particle steps, with the roller in lockstep when there is one
@@ -71,6 +95,7 @@ class Simulation {
   // [layers]: the moving top, then the porosity of each band
   std::pair<double, std::vector<double>> layer_porosities();
   void progress(const char* phase, double t_end, bool force);
+  int total_passes() const;
 
   Scene scene_;
   RunOptions opt_;
@@ -84,6 +109,8 @@ class Simulation {
     double t = 0, w_exc = 0, w_drive = 0, w_grav = 0, dissipated = 0;
   } pass_start_;
   void pass_summary();
+  RunSummary finish(RunSummary& sum, const std::string& status);
+  double roller_t0_ = 0.0;  // s, when the roller was placed
   void place_settlement_layers();
   std::vector<double> settlement_now();
   int passes_done_ = 0;

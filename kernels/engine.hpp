@@ -44,6 +44,18 @@ struct WallSpec {
 struct Box {
   std::array<double, 3> lo{}, hi{};
 };
+// A regular grid of cells over a box (fields: cells[2] ignored in 2D), row-major with x fastest.
+struct FieldGrid {
+  std::array<double, 3> lo{}, hi{};
+  std::array<int, 3> cells{1, 1, 1};
+  long long count(int dim) const { return static_cast<long long>(cells[0]) * cells[1] * (dim == 3 ? cells[2] : 1); }
+};
+// Per cell: particles whose centre lies inside, their mean displacement since set_reference() (m) and mean
+// velocity (m/s), n x D each (0 in empty cells).
+struct GridFields {
+  std::vector<double> count, displacement, velocity;
+};
+
 // A measurement circle (2D) or sphere (3D), PFC style.
 struct Region {
   std::array<double, 3> centre{};
@@ -111,6 +123,19 @@ struct ParticleInput {
 };
 constexpr unsigned kFlagFixed = 1u, kFlagNoRotation = 2u;
 
+// The engine's complete state between two steps, as named raw blocks (restarts, sweeps): a load into an engine
+// of the same build, kernel and configuration continues bitwise identically to the run that saved it
+// (particle order, neighbour list, contact and wall histories, list reference positions, energy accumulators).
+struct StateBlock {
+  std::array<long long, 3> extents{};  // of the array (0 for scalars)
+  std::vector<unsigned char> bytes;
+};
+struct EngineState {
+  std::string kernel;
+  int dim = 0;
+  std::vector<std::pair<std::string, StateBlock>> blocks;  // in a fixed order
+};
+
 struct EnergyReport {
   double kinetic_translation = 0, kinetic_rotation = 0;  // J
   double elastic = 0;            // stored in contact springs (normal, shear, rolling), J
@@ -125,7 +150,20 @@ struct HostSnapshot {  // ordered by particle id
   int n = 0, dim = 2;
   std::vector<long long> id;
   std::vector<double> x, v, w, radius, mass;
+  std::vector<double> displacement;  // n*D: x minus the set_reference() position (0 before any reference), m
   std::vector<int> material;
+};
+
+// The particle-particle contacts in force at the last force evaluation (force chains), row-major.
+struct ContactSnapshot {
+  long long n = 0;
+  int dim = 2;
+  std::vector<long long> id_i, id_j;  // the pair's particle ids
+  std::vector<double> endpoints;      // 2n*D: row 2k the centre of i, row 2k+1 that of j (m)
+  std::vector<long long> connectivity;  // 2n: 2k, 2k+1 (the line cells of ParaView's force chains)
+  std::vector<double> point;          // n*D: contact point, at the middle of the overlap (m)
+  std::vector<double> force;          // n*D: force of i on j (N)
+  std::vector<double> normal_force;   // n: its component along the branch i -> j, compression positive (N)
 };
 
 struct Diagnosis {
@@ -172,6 +210,7 @@ class IEngine {
   virtual std::vector<double> layer_porosity(const std::vector<Box>& boxes) = 0;
   // Measurement circles / spheres at the last force evaluation; at most kMaxBoxes per call.
   virtual std::vector<RegionStats> region_stats(const std::vector<Region>& regions) = 0;
+  virtual GridFields grid_fields(const FieldGrid& grid) = 0;
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
   // evaluation; needs set_record_wall_forces(true).
   virtual std::array<double, 6> wall_load(int wall) = 0;
@@ -187,10 +226,17 @@ class IEngine {
   virtual std::vector<double> wall_forces() = 0;  // force of the particles on each wall (nwalls x 3), last step
   virtual void set_record_wall_forces(bool on) = 0;
   virtual HostSnapshot snapshot() = 0;
+  virtual EngineState save_state() = 0;
+  // Throws std::runtime_error if the state is from another kernel or dimension or lacks a block.
+  virtual void load_state(const EngineState& s) = 0;
+  virtual ContactSnapshot contacts() = 0;
   virtual std::uint64_t state_hash() = 0;         // order-independent hash of x, v, w bits
   virtual Diagnosis diagnose() = 0;
   virtual void set_gravity(const std::array<double, 3>& g) = 0;
   virtual void set_local_damping(double alpha) = 0;
+  // Replaces the contact parameters (nmat x nmat, as EngineConfig::table; e.g. a preparation friction). The
+  // kernel stays the one chosen for config().table, so the new table must need no more features.
+  virtual void set_contact_table(const std::vector<ContactParams>& table) = 0;
   virtual void set_wall_velocity(int wall, const std::array<double, 3>& v) = 0;
   virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // tests: set every particle's velocity
   virtual std::array<double, 3> wall_position(int wall) const = 0;

@@ -16,6 +16,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "backends/spaces.hpp"
 #include "kernels/contact/contact.hpp"
@@ -69,10 +70,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     if (cfg.dim != D) throw std::runtime_error("engine: dimension mismatch");
     nmat_ = cfg.nmat;
     table_ = V1<ContactParams>("rd::table", cfg.table.size());
-    auto th = Kokkos::create_mirror_view(table_);
-    for (std::size_t k = 0; k < cfg.table.size(); ++k) th(k) = cfg.table[k];
-    if constexpr (!F::pair_table) th(0) = cfg.table[representative_entry(cfg)];  // the one entry this kernel reads
-    Kokkos::deep_copy(table_, th);
+    set_contact_table(cfg.table);
     density_ = V1<double>("rd::density", cfg.density.size());
     auto dh = Kokkos::create_mirror_view(density_);
     for (std::size_t k = 0; k < cfg.density.size(); ++k) dh(k) = cfg.density[k];
@@ -287,6 +285,51 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     return out;
   }
 
+  GridFields grid_fields(const FieldGrid& g) override {
+    const long long nc = g.count(D);
+    constexpr int W = 1 + 2 * D;  // count, displacement, velocity
+    V1<double> acc("rd::grid_fields", nc * W);
+    if (x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
+    auto x = x_, v = v_, x0 = x0_;
+    double lo[3], inv[3];
+    int nce[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = g.lo[d];
+      nce[d] = d < D ? g.cells[d] : 1;
+      inv[d] = nce[d] / (g.hi[d] - g.lo[d]);
+    }
+    Kokkos::parallel_for(
+        "rd::grid_fields", Policy(0, n_), KOKKOS_LAMBDA(const long long i) {
+          long long cell = 0, stride = 1;
+          for (int d = 0; d < D; ++d) {
+            const double u = (x(i, d) - lo[d]) * inv[d];
+            if (!(u >= 0.0) || u >= nce[d]) return;  // outside (NaN too)
+            cell += static_cast<long long>(u) * stride;
+            stride *= nce[d];
+          }
+          Kokkos::atomic_add(&acc(cell * W), 1.0);
+          for (int d = 0; d < D; ++d) {
+            Kokkos::atomic_add(&acc(cell * W + 1 + d), x(i, d) - x0(i, d));
+            Kokkos::atomic_add(&acc(cell * W + 1 + D + d), v(i, d));
+          }
+        });
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), acc);
+    GridFields out;
+    out.count.resize(nc);
+    out.displacement.assign(nc * D, 0.0);
+    out.velocity.assign(nc * D, 0.0);
+    for (long long c = 0; c < nc; ++c) {  // cells, not particles
+      const double n = h(c * W);
+      out.count[c] = n;
+      if (n == 0.0) continue;
+      for (int d = 0; d < D; ++d) {
+        out.displacement[c * D + d] = h(c * W + 1 + d) / n;
+        out.velocity[c * D + d] = h(c * W + 1 + D + d) / n;
+      }
+    }
+    return out;
+  }
+
   std::vector<double> layer_porosity(const std::vector<Box>& boxes) override {
     const int nb = static_cast<int>(boxes.size());
     if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
@@ -455,8 +498,11 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     h.radius.resize(n_);
     h.mass.resize(n_);
     h.material.resize(n_);
+    h.displacement.resize(n_ * D);
     // Scatter into id order on the device, then copy.
-    VD xs("rd::snap_x", n_), vs("rd::snap_v", n_);
+    VD xs("rd::snap_x", n_), vs("rd::snap_v", n_), us("rd::snap_u", n_);
+    const bool has_ref = x0_.extent(0) == static_cast<std::size_t>(n_);
+    auto x0 = has_ref ? x0_ : x_;
     VR ws("rd::snap_w", n_);
     V1<double> rs("rd::snap_r", n_), ms("rd::snap_m", n_);
     V1<int> mats("rd::snap_mat", n_);
@@ -472,6 +518,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           for (int d = 0; d < D; ++d) {
             xs(t, d) = x(i, d);
             vs(t, d) = v(i, d);
+            us(t, d) = x(i, d) - x0(i, d);
           }
           for (int d = 0; d < R; ++d) ws(t, d) = w(i, d);
           rs(t) = rad(i);
@@ -484,11 +531,201 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     Kokkos::deep_copy(HD(h.x.data(), n_), xs);
     Kokkos::deep_copy(HD(h.v.data(), n_), vs);
     Kokkos::deep_copy(HR(h.w.data(), n_), ws);
+    Kokkos::deep_copy(HD(h.displacement.data(), n_), us);
     Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.radius.data(), n_), rs);
     Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.mass.data(), n_), ms);
     Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.material.data(), n_), mats);
     Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.id.data(), n_), ids);
     return h;
+  }
+
+  // ---- saved state ---------------------------------------------------------------------------------
+  // Every member that carries over between steps, scratch arrays of the list build included (they are cheap
+  // next to the pair data, and saving them leaves nothing to reason about).
+  template <class Fn> void visit_state(Fn&& fn) {
+    fn("n", n_);
+    fn("step", step_);
+    fn("time", time_);
+    fn("gravity", gravity_);
+    fn("alpha", alpha_);
+    fn("forces_valid", forces_valid_);
+    fn("has_particles", has_particles_);
+    fn("record_walls", record_walls_);
+    fn("grid", grid_);
+    fn("ncells", ncells_);
+    fn("nlarge", nlarge_);
+    fn("rebuilds", rebuilds_);
+    fn("npairs", npairs_);
+    fn("old_npairs", old_npairs_);
+    fn("table", table_);
+    fn("walls", walls_h_);
+    fn("id", id_);
+    fn("x", x_);
+    fn("v", v_);
+    fn("f", f_);
+    fn("xref", xref_);
+    fn("w", w_);
+    fn("t", t_);
+    fn("radius", radius_);
+    fn("mass", mass_);
+    fn("inertia", inertia_);
+    fn("material", mat_);
+    fn("flags", flags_);
+    fn("acc", acc_);
+    fn("wall_e", wall_e_);
+    fn("wall_hs", wall_hs_);
+    fn("wall_f", wall_f_);
+    fn("wall_mask", wall_mask_);
+    fn("x0", x0_);
+    fn("wall_hr", wall_hr_);
+    fn("wall_t", wall_t_);
+    fn("cell_of", cell_of_);
+    fn("cell_start", cell_start_);
+    fn("cell_fill", cell_fill_);
+    fn("cell_list", cell_list_);
+    fn("perm", perm_);
+    fn("row_ptr", row_ptr_);
+    fn("old_row_ptr", old_row_ptr_);
+    fn("partner", partner_);
+    fn("owner", owner_);
+    fn("inc_ptr", inc_ptr_);
+    fn("inc", inc_);
+    fn("partner_id", partner_id_);
+    fn("old_partner_id", old_partner_id_);
+    fn("hist_s", hist_s_);
+    fn("old_hist_s", old_hist_s_);
+    fn("pair_f", pair_f_);
+    fn("hist_r", hist_r_);
+    fn("old_hist_r", old_hist_r_);
+    fn("pair_ti", pair_ti_);
+    fn("pair_tj", pair_tj_);
+    fn("pair_aux", pair_aux_);
+  }
+
+  template <class T> static constexpr bool is_view() { return Kokkos::is_view<T>::value; }
+
+  EngineState save_state() override {
+    EngineState st;
+    st.kernel = kernel_;
+    st.dim = D;
+    visit_state([&](const char* name, auto& m) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(m)>>;
+      StateBlock b;
+      if constexpr (is_view<T>()) {
+        auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m);
+        for (int r = 0; r < 3; ++r) b.extents[r] = static_cast<long long>(m.extent(r));
+        b.bytes.resize(h.span() * sizeof(typename T::value_type));
+        if (!b.bytes.empty()) std::memcpy(b.bytes.data(), h.data(), b.bytes.size());
+      } else {
+        static_assert(std::is_trivially_copyable_v<T>);
+        b.bytes.resize(sizeof(T));
+        std::memcpy(b.bytes.data(), &m, sizeof(T));
+      }
+      st.blocks.emplace_back(name, std::move(b));
+    });
+    return st;
+  }
+
+  void load_state(const EngineState& st) override {
+    if (st.kernel != kernel_ || st.dim != D)
+      throw std::runtime_error("engine: saved state is of kernel " + st.kernel + " (" + std::to_string(st.dim) + "D), this engine runs " +
+                               kernel_ + " (" + std::to_string(D) + "D)");
+    std::size_t k = 0;
+    visit_state([&](const char* name, auto& m) {
+      using T = std::remove_cv_t<std::remove_reference_t<decltype(m)>>;
+      if (k >= st.blocks.size() || st.blocks[k].first != name) throw std::runtime_error(std::string("engine: saved state lacks block ") + name);
+      const StateBlock& b = st.blocks[k++].second;
+      if constexpr (is_view<T>()) {
+        constexpr int dyn = static_cast<int>(T::rank_dynamic);
+        const std::string label = std::string("rd::") + name;
+        if constexpr (dyn == 1) m = T(Kokkos::ViewAllocateWithoutInitializing(label), b.extents[0]);
+        else m = T(Kokkos::ViewAllocateWithoutInitializing(label), b.extents[0], b.extents[1]);
+        auto h = Kokkos::create_mirror_view(m);
+        if (b.bytes.size() != h.span() * sizeof(typename T::value_type))
+          throw std::runtime_error(std::string("engine: saved state block ") + name + " has the wrong size");
+        if (!b.bytes.empty()) std::memcpy(h.data(), b.bytes.data(), b.bytes.size());
+        Kokkos::deep_copy(m, h);
+      } else {
+        if (b.bytes.size() != sizeof(T)) throw std::runtime_error(std::string("engine: saved state block ") + name + " has the wrong size");
+        std::memcpy(&m, b.bytes.data(), sizeof(T));
+      }
+    });
+    // keep walls_h_ the mirror of walls_ (the same memory on a host space)
+    const auto loaded = walls_h_;
+    walls_ = V1<WallDev>("rd::walls", loaded.extent(0));
+    walls_h_ = Kokkos::create_mirror_view(walls_);
+    Kokkos::deep_copy(walls_h_, loaded);
+    Kokkos::deep_copy(walls_, walls_h_);
+  }
+
+  KOKKOS_INLINE_FUNCTION static bool touching(const VD& x, const V1<double>& rad, int i, int j) {
+    double d2 = 0.0;
+    for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+    const double rs = rad(i) + rad(j);
+    return d2 < rs * rs && d2 > 0.0;
+  }
+
+  ContactSnapshot contacts() override {
+    auto x = x_;
+    auto rad = radius_;
+    auto id = id_;
+    auto own = owner_, par = partner_;
+    auto pf = pair_f_;
+    V1<long long> slot("rd::contact_slot", npairs_ + 1);
+    long long m = 0;
+    Kokkos::parallel_scan(
+        "rd::contact_scan", Policy(0, npairs_),
+        KOKKOS_LAMBDA(const long long k, long long& upd, const bool final) {
+          if (final) slot(k) = upd;
+          if (touching(x, rad, own(k), par(k))) ++upd;
+        },
+        m);
+    ContactSnapshot c;
+    c.n = m;
+    c.dim = D;
+    V1<long long> ii("rd::contact_i", m), jj("rd::contact_j", m);
+    VD ends("rd::contact_ends", 2 * m), xc("rd::contact_point", m), fc("rd::contact_f", m);
+    V1<long long> conn("rd::contact_conn", 2 * m);
+    V1<double> fn("rd::contact_fn", m);
+    Kokkos::parallel_for(
+        "rd::contact_fill", Policy(0, npairs_), KOKKOS_LAMBDA(const long long k) {
+          if (!touching(x, rad, own(k), par(k))) return;
+          const long long s = slot(k);
+          const int i = own(k), j = par(k);
+          ii(s) = id(i);
+          jj(s) = id(j);
+          const Vec<D> a = load<D>(x, i), b = load<D>(x, j);
+          const Vec<D> l = b - a;
+          const double len = norm(l);
+          const double overlap = rad(i) + rad(j) - len;
+          const Vec<D> p = a + ((rad(i) - 0.5 * overlap) / len) * l;
+          const Vec<D> f = -load<D>(pf, k);  // pair_f is the force on the owner i
+          store<D>(ends, 2 * s, a);
+          store<D>(ends, 2 * s + 1, b);
+          conn(2 * s) = 2 * s;
+          conn(2 * s + 1) = 2 * s + 1;
+          store<D>(xc, s, p);
+          store<D>(fc, s, f);
+          fn(s) = dot(f, l) / len;
+        });
+    using HD = Kokkos::View<double* [D], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+    using H1 = Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+    using HL = Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+    c.id_i.resize(m);
+    c.id_j.resize(m);
+    c.endpoints.resize(2 * m * D);
+    c.connectivity.resize(2 * m);
+    c.point.resize(m * D);
+    c.force.resize(m * D);
+    c.normal_force.resize(m);
+    Kokkos::deep_copy(HL(c.id_i.data(), m), ii);
+    Kokkos::deep_copy(HL(c.id_j.data(), m), jj);
+    Kokkos::deep_copy(HD(c.endpoints.data(), 2 * m), ends);
+    Kokkos::deep_copy(HL(c.connectivity.data(), 2 * m), conn);
+    Kokkos::deep_copy(HD(c.point.data(), m), xc);
+    Kokkos::deep_copy(HD(c.force.data(), m), fc);
+    Kokkos::deep_copy(H1(c.normal_force.data(), m), fn);
+    return c;
   }
 
   std::uint64_t state_hash() override {
@@ -588,6 +825,17 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     for (int c = 0; c < 3; ++c) gravity_[c] = g[c];
   }
   void set_local_damping(double a) override { alpha_ = a; }
+  void set_contact_table(const std::vector<ContactParams>& table) override {
+    if (table.size() != table_.extent(0)) throw std::runtime_error("engine: contact table size mismatch");
+    auto th = Kokkos::create_mirror_view(table_);
+    for (std::size_t k = 0; k < table.size(); ++k) th(k) = table[k];
+    if constexpr (!F::pair_table) {  // the one entry this kernel reads
+      EngineConfig c = cfg_;
+      c.table = table;
+      th(0) = table[representative_entry(c)];
+    }
+    Kokkos::deep_copy(table_, th);
+  }
   void set_wall_velocity(int w, const std::array<double, 3>& vel) override {
     WallDev& d = walls_h_(w);
     for (int c = 0; c < 3; ++c) {

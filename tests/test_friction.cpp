@@ -134,3 +134,23 @@ TEST_CASE("rolling resistance decelerates a rolling particle at mu_r g / (1 + I/
     CHECK(xpos(u) - x0 > 1e-3);
   }
 }
+
+TEST_CASE("set_contact_table changes the friction of a running engine (deposition friction)", "[friction]") {
+  // sliding on a flat wall at 1 m/s, rotation locked: decelerates at mu g, first with mu 0.5, then 0.1
+  for (const int dim : {2, 3}) {
+    Slope s = make(dim, 0.0, frictional(0.5), false, 0.0);
+    ramp(s, 0.02);
+    s.e->set_velocity_all({1.0, 0.0, 0.0});
+    const double a1 = acceleration(s, 0.02);
+    std::vector<ContactParams> t = s.e->config().table;
+    t[0].mu = 0.1;
+    s.e->set_contact_table(t);
+    const double a2 = acceleration(s, 0.02);
+    s.e->set_contact_table(s.e->config().table);
+    const double a3 = acceleration(s, 0.02);
+    INFO("dim " << dim << ": " << a1 << " " << a2 << " " << a3);
+    CHECK(a1 == Approx(-0.5 * g0).epsilon(0.02));
+    CHECK(a2 == Approx(-0.1 * g0).epsilon(0.02));
+    CHECK(a3 == Approx(-0.5 * g0).epsilon(0.02));
+  }
+}

@@ -677,6 +677,38 @@ TEST_CASE("write_xdmf indexes every snapshot dataset with its exact shape", "[io
   }
 }
 
+TEST_CASE("write_xdmf shows contact groups as line cells (force chains)", "[io][xdmf]") {
+  TempDir dir;
+  const std::string h5 = dir.file("chains.h5");
+  H5Writer w(h5, test_meta(2));
+  const std::vector<double> pos{0, 0, 1, 0, 2, 0};
+  Field fp; fp.name = "position"; fp.units = "m"; fp.f64 = pos.data(); fp.n = 3; fp.ncomp = 2;
+  w.write_snapshot(0.5, 5, {fp});
+  // two contacts: 0-1 and 1-2, end points 2 x 2 rows
+  const std::vector<double> ends{0, 0, 1, 0, 1, 0, 2, 0};
+  const std::vector<long long> conn{0, 1, 2, 3};
+  const std::vector<double> fn{3.0, 4.0}, force{3, 0, 4, 0};
+  Field fe; fe.name = "endpoints"; fe.units = "m"; fe.f64 = ends.data(); fe.n = 4; fe.ncomp = 2;
+  Field fc; fc.name = "connectivity"; fc.units = "1"; fc.i64 = conn.data(); fc.n = 2; fc.ncomp = 2;
+  Field ff; ff.name = "force"; ff.units = "N"; ff.f64 = force.data(); ff.n = 2; ff.ncomp = 2;
+  Field fnn; fnn.name = "normal_force"; fnn.units = "N"; fnn.f64 = fn.data(); fnn.n = 2; fnn.ncomp = 1;
+  w.write_contacts(0.5, 5, 2, {fe, fc, ff, fnn});
+  w.close();
+  const std::string xdmf_path = dir.file("chains.xdmf");
+  rd::io::write_xdmf(h5, xdmf_path);
+  const std::string xml = slurp(xdmf_path);
+  INFO(xml);
+  CHECK(count_of(xml, "<Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">") == 1);
+  CHECK(count_of(xml, "TopologyType=\"Polyline\" NumberOfElements=\"2\" NodesPerElement=\"2\"") == 1);
+  CHECK(count_of(xml, "<Attribute Name=\"normal_force\" AttributeType=\"Scalar\" Center=\"Cell\">") == 1);
+  CHECK(count_of(xml, "<Attribute Name=\"force\" AttributeType=\"Vector\" Center=\"Cell\">") == 1);
+  // snapshot position + contacts connectivity, endpoints, force, normal_force: each exists with its shape
+  CHECK(check_data_items(xml, h5, "chains.h5") == 5);
+  Reader r(h5);
+  CHECK(r.dims("/contacts/000000/endpoints") == std::vector<hsize_t>{4, 2});
+  CHECK(r.dims("/contacts/000000/connectivity") == std::vector<hsize_t>{2, 2});
+}
+
 TEST_CASE("h5py reads the file (skipped without python3 + h5py)", "[io][h5][python]") {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv("RD_PYTHON")) candidates.emplace_back(env);

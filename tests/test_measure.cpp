@@ -134,3 +134,96 @@ TEST_CASE("layer porosity splits particles by area: bands on a square / cubic la
     CHECK(p[3] < 1 - solid);  // denser than average through the centres
   }
 }
+
+TEST_CASE("contact snapshot of a compressed lattice: every overlapping pair, with kn x overlap", "[measure][contacts]") {
+  for (const int dim : {2, 3}) {
+    const double kn = 1e5, r = 0.01, delta = 1e-5, s = 2 * r - delta;
+    EngineConfig c = lattice_config(dim, kn);
+    const int n = dim == 2 ? 9 : 5;
+    auto e = make_engine(c, needs_of(c));
+    e->set_particles(lattice(dim, n, r, s, 0.0));
+    e->run(1);  // forces at rest: springs only
+    const ContactSnapshot cs = e->contacts();
+    // nearest neighbours along each axis: dim n^(dim-1) (n-1) pairs; diagonals (spacing s sqrt 2) do not touch
+    const long long expected = dim * static_cast<long long>(std::pow(n, dim - 1)) * (n - 1);
+    CHECK(cs.n == expected);
+    REQUIRE(cs.normal_force.size() == static_cast<std::size_t>(cs.n));
+    const HostSnapshot h = e->snapshot();
+    for (long long k = 0; k < cs.n; ++k) {
+      CHECK(cs.normal_force[k] == Approx(kn * delta).epsilon(1e-6));  // compression positive
+      double l2 = 0, along = 0;
+      for (int d = 0; d < dim; ++d) {
+        // end points are the two particles' centres, by id
+        CHECK(cs.endpoints[(2 * k) * dim + d] == h.x[cs.id_i[k] * dim + d]);
+        CHECK(cs.endpoints[(2 * k + 1) * dim + d] == h.x[cs.id_j[k] * dim + d]);
+        const double l = h.x[cs.id_j[k] * dim + d] - h.x[cs.id_i[k] * dim + d];
+        l2 += l * l;
+        along += cs.force[k * dim + d] * l;
+        // contact point halfway between equal spheres
+        CHECK(cs.point[k * dim + d] == Approx(0.5 * (h.x[cs.id_i[k] * dim + d] + h.x[cs.id_j[k] * dim + d])).margin(1e-12));
+      }
+      CHECK(l2 == Approx(s * s));
+      CHECK(along / std::sqrt(l2) == Approx(kn * delta).epsilon(1e-6));  // the force of i pushes j away
+      CHECK(cs.connectivity[2 * k] == 2 * k);
+      CHECK(cs.connectivity[2 * k + 1] == 2 * k + 1);
+    }
+  }
+}
+
+TEST_CASE("snapshot displacement counts from set_reference", "[measure]") {
+  for (const int dim : {2, 3}) {
+    EngineConfig c = lattice_config(dim, 1e5);
+    c.dt = 1e-4;
+    auto e = make_engine(c, needs_of(c));
+    e->set_particles(lattice(dim, 3, 0.01, 0.05, 0.2));  // fixed particles moving at 0.2 m/s along x
+    CHECK(e->snapshot().displacement[0] == 0.0);        // no reference yet
+    e->run(10);
+    e->set_reference();
+    e->run(50);
+    const HostSnapshot h = e->snapshot();
+    for (int i = 0; i < h.n; ++i) {
+      CHECK(h.displacement[i * dim] == Approx(0.2 * 50 * c.dt).epsilon(1e-9));
+      CHECK(h.displacement[i * dim + 1] == 0.0);
+    }
+  }
+}
+
+TEST_CASE("relative density from the void ratios (seed 004 sec. 4.4)", "[measure]") {
+  // seed 004: e_max 0.853, e_min 0.632; its specimen porosity 0.426 is e = 0.742, D_r = 0.50
+  CHECK(relative_density(0.853 / 1.853, 0.632, 0.853) == Approx(0.0).margin(1e-12));
+  CHECK(relative_density(0.632 / 1.632, 0.632, 0.853) == Approx(1.0));
+  CHECK(relative_density(0.426, 0.632, 0.853) == Approx((0.853 - 0.426 / 0.574) / (0.853 - 0.632)));
+  CHECK(relative_density(0.426, 0.632, 0.853) == Approx(0.501).margin(0.001));
+}
+
+TEST_CASE("grid fields: particles per cell, mean displacement and velocity", "[measure]") {
+  for (const int dim : {2, 3}) {
+    EngineConfig c = lattice_config(dim, 1e5);
+    c.dt = 1e-4;
+    auto e = make_engine(c, needs_of(c));
+    const int n = 4;
+    e->set_particles(lattice(dim, n, 0.01, 0.05, 0.2));  // centres at -0.075, -0.025, 0.025, 0.075 (+ drift)
+    e->set_reference();
+    e->run(100);  // 2 mm along x
+    FieldGrid g;
+    for (int d = 0; d < dim; ++d) {
+      g.lo[d] = -0.1;
+      g.hi[d] = 0.1;
+      g.cells[d] = 2;  // halves: two lattice rows per cell and axis
+    }
+    g.hi[0] = 0.05;  // the last column (x = 0.077) lies outside
+    const GridFields f = e->grid_fields(g);
+    REQUIRE(f.count.size() == static_cast<std::size_t>(g.count(dim)));
+    double total = 0;
+    for (double k : f.count) total += k;
+    CHECK(total == std::pow(n, dim - 1) * 3);  // three of four columns inside
+    // cell 0 (x in [-0.1, -0.025)): one column; cell 1 (x in [-0.025, 0.05)): two
+    CHECK(f.count[0] == std::pow(2, dim - 1) * 1);
+    CHECK(f.count[1] == std::pow(2, dim - 1) * 2);
+    for (std::size_t k = 0; k < f.count.size(); ++k) {
+      CHECK(f.velocity[k * dim] == Approx(0.2));
+      CHECK(f.displacement[k * dim] == Approx(0.2 * 100 * c.dt));
+      CHECK(f.displacement[k * dim + 1] == 0.0);
+    }
+  }
+}

@@ -80,6 +80,10 @@ TEST_CASE("a valid scene parses with the values given", "[scene]") {
   CHECK(s.engine.walls.size() == 1);
   CHECK(s.engine.skin == Approx(0.2 * 0.01));
   CHECK(error_of(kGood).empty());
+  CHECK_FALSE(s.deposition.friction);
+  const Scene d = parse_scene(replace(kGood, "[run]", "[deposition]\nfriction = 0.1\ndashpot_mode = 2\n[run]"), "good.toml");
+  CHECK(d.deposition.friction.value() == 0.1);
+  CHECK(d.deposition.dashpot_mode.value() == 2);
 }
 
 TEST_CASE("bad scene input names the file, the key and the allowed range", "[scene]") {
@@ -103,6 +107,11 @@ TEST_CASE("bad scene input names the file, the key and the allowed range", "[sce
       {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nfrom = [0.1, 0.1]\nradius = 0.1", "measure[0].centre", "give centre"},
       {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 3.0]\nradius = 0.1", "measure[0].centre", "inside the domain"},
       {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nradius = 0.0", "measure[0].radius", "(0, inf) m"},
+      {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nradius = 0.1\ne_max = 0.8", "measure[0].e_min", "give both"},
+      {"dt = \"auto\"", "dt = \"auto\"\n[[measure]]\ncentre = [0.5, 0.5]\nradius = 0.1\ne_max = 0.5\ne_min = 0.6", "measure[0].e_max",
+       "(0.6, inf)"},
+      {"[run]", "[deposition]\nfriction = -0.1\n[run]", "deposition.friction", "[0, 100]"},
+      {"[run]", "[deposition]\ndashpot_mode = 4\n[run]", "deposition.dashpot_mode", "[0, 3]"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(replace(kGood, c.from, c.to));

@@ -255,8 +255,10 @@ struct H5Writer::Impl {
   Handle file;
   Handle g_series;
   Handle g_snapshots;
+  Handle g_contacts;  // created at the first write_contacts
+  Handle g_fields;    // created at the first write_fields
   std::map<std::string, Series> series;
-  long long snap_count = 0;
+  long long snap_count = 0, contact_count = 0, field_count = 0;
 
   [[noreturn]] void fail_(const std::string& what, bool hdf5 = true) const { fail(path, what, hdf5); }
   void require_open(const char* op) const {
@@ -285,6 +287,71 @@ struct H5Writer::Impl {
 
   void write_all_pending() {
     for (auto& [name, s] : series) write_pending(name, s);
+  }
+
+  // /<root>/NNNNNN with attributes time, time_units, step, and n_particles (snapshots: every field has n rows)
+  // or n_contacts; one dataset per field; the root's count is bumped last.
+  void write_group(Handle& parent, const std::string& root, long long& count, double time_s, long long step,
+                   const std::vector<Field>& fields, bool snapshot, const char* n_name = "", long long n_items = 0) {
+    char gname[32];
+    std::snprintf(gname, sizeof gname, "%06lld", count);
+    const std::string gpath = "/" + root + "/" + gname;
+
+    // Validate everything before touching the file.
+    std::set<std::string> seen;
+    const std::size_t n = fields.empty() ? 0 : fields[0].n;
+    for (const auto& f : fields) {
+      const std::string where = "field '" + f.name + "' of '" + gpath + "'";
+      if (!valid_name(f.name)) fail_("invalid " + where + " (allowed: [A-Za-z0-9_.+-])", false);
+      if (!seen.insert(f.name).second) fail_("duplicate " + where, false);
+      const int nonnull = (f.f64 != nullptr) + (f.i32 != nullptr) + (f.i64 != nullptr);
+      if (nonnull > 1 || (nonnull == 0 && f.n != 0))
+        fail_(where + ": exactly one of f64/i32/i64 must be non-null", false);
+      if (f.ncomp == 0) fail_(where + ": ncomp must be >= 1", false);
+      if (snapshot && f.n != n)
+        fail_(where + ": has n = " + std::to_string(f.n) + ", other fields have n = " + std::to_string(n), false);
+      if (snapshot && f.name == "position" && f.ncomp != static_cast<std::size_t>(dimension))
+        fail_(where + ": position must have ncomp == dimension (" + std::to_string(dimension) + "), got " +
+                    std::to_string(f.ncomp),
+                false);
+    }
+
+    Handle g = create_group(parent.get(), gname, path, gpath);
+    write_attr(g.get(), "time", time_s, path, gpath);
+    write_attr(g.get(), "time_units", std::string("s"), path, gpath);
+    write_attr(g.get(), "step", step, path, gpath);
+    if (snapshot)
+      write_attr(g.get(), "n_particles", static_cast<long long>(n), path, gpath);
+    else
+      write_attr(g.get(), n_name, n_items, path, gpath);
+
+    for (const auto& f : fields) {
+      const std::string dpath = gpath + "/" + f.name;
+      const std::string what = "cannot write dataset '" + dpath + "'";
+      hid_t ftype = H5T_IEEE_F64LE, mtype = H5T_NATIVE_DOUBLE;
+      const void* data = f.f64;
+      if (f.i32 != nullptr) {
+        ftype = H5T_STD_I32LE;
+        mtype = H5T_NATIVE_INT;
+        data = f.i32;
+      } else if (f.i64 != nullptr) {
+        ftype = H5T_STD_I64LE;
+        mtype = H5T_NATIVE_LLONG;
+        data = f.i64;
+      }
+      const hsize_t dims[2] = {static_cast<hsize_t>(f.n), static_cast<hsize_t>(f.ncomp)};
+      const int rank = f.ncomp == 1 ? 1 : 2;
+      Handle space = own(H5Screate_simple(rank, dims, nullptr), H5Sclose, path, what);
+      Handle d = own(H5Dcreate2(g.get(), f.name.c_str(), ftype, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                     H5Dclose, path, what);
+      if (f.n > 0) check(H5Dwrite(d.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path, what);
+      write_attr(d.get(), "units", f.units, path, dpath);
+    }
+    g.reset();
+
+    // The count is bumped last: readers only trust snapshots < count.
+    write_attr(parent.get(), "count", count + 1, path, "/" + root);
+    ++count;
   }
 };
 
@@ -348,6 +415,8 @@ H5Writer::~H5Writer() {
     impl_->series.clear();
     impl_->g_series.reset();
     impl_->g_snapshots.reset();
+    impl_->g_contacts.reset();
+    impl_->g_fields.reset();
     impl_->file.reset();
   }
 }
@@ -431,65 +500,33 @@ void H5Writer::append(const std::string& name, const std::vector<double>& row) {
 void H5Writer::write_snapshot(double time_s, long long step, const std::vector<Field>& fields) {
   if (!impl_) fail(path_, "write_snapshot on a moved-from writer", false);
   ErrorSilencer quiet;
+  impl_->require_open("write_snapshot");
+  impl_->write_group(impl_->g_snapshots, "snapshots", impl_->snap_count, time_s, step, fields, true);
+}
+
+void H5Writer::write_contacts(double time_s, long long step, long long n_contacts, const std::vector<Field>& fields) {
+  write_extra("contacts", "n_contacts", n_contacts, time_s, step, fields);
+}
+
+void H5Writer::write_fields(double time_s, long long step, long long n_cells, const std::vector<Field>& fields) {
+  write_extra("fields", "n_cells", n_cells, time_s, step, fields);
+}
+
+// /contacts or /fields: created at the first write, then like the snapshots.
+void H5Writer::write_extra(const char* root, const char* n_name, long long n_items, double time_s, long long step,
+                           const std::vector<Field>& fields) {
+  const std::string op = std::string("write_") + root;
+  if (!impl_) fail(path_, op + " on a moved-from writer", false);
+  ErrorSilencer quiet;
   Impl& m = *impl_;
-  m.require_open("write_snapshot");
-
-  char gname[32];
-  std::snprintf(gname, sizeof gname, "%06lld", m.snap_count);
-  const std::string gpath = std::string("/snapshots/") + gname;
-
-  // Validate everything before touching the file.
-  std::set<std::string> seen;
-  const std::size_t n = fields.empty() ? 0 : fields[0].n;
-  for (const auto& f : fields) {
-    const std::string where = "field '" + f.name + "' of snapshot '" + gpath + "'";
-    if (!valid_name(f.name)) m.fail_("invalid " + where + " (allowed: [A-Za-z0-9_.+-])", false);
-    if (!seen.insert(f.name).second) m.fail_("duplicate " + where, false);
-    const int nonnull = (f.f64 != nullptr) + (f.i32 != nullptr) + (f.i64 != nullptr);
-    if (nonnull > 1 || (nonnull == 0 && f.n != 0))
-      m.fail_(where + ": exactly one of f64/i32/i64 must be non-null", false);
-    if (f.ncomp == 0) m.fail_(where + ": ncomp must be >= 1", false);
-    if (f.n != n)
-      m.fail_(where + ": has n = " + std::to_string(f.n) + ", other fields have n = " + std::to_string(n), false);
-    if (f.name == "position" && f.ncomp != static_cast<std::size_t>(m.dimension))
-      m.fail_(where + ": position must have ncomp == dimension (" + std::to_string(m.dimension) + "), got " +
-                  std::to_string(f.ncomp),
-              false);
+  m.require_open(op.c_str());
+  const bool contacts = std::string(root) == "contacts";
+  Handle& g = contacts ? m.g_contacts : m.g_fields;
+  if (!g.valid()) {
+    g = create_group(m.file.get(), root, m.path, std::string("/") + root);
+    write_attr(g.get(), "count", 0LL, m.path, std::string("/") + root);
   }
-
-  Handle g = create_group(m.g_snapshots.get(), gname, m.path, gpath);
-  write_attr(g.get(), "time", time_s, m.path, gpath);
-  write_attr(g.get(), "time_units", std::string("s"), m.path, gpath);
-  write_attr(g.get(), "step", step, m.path, gpath);
-  write_attr(g.get(), "n_particles", static_cast<long long>(n), m.path, gpath);
-
-  for (const auto& f : fields) {
-    const std::string dpath = gpath + "/" + f.name;
-    const std::string what = "cannot write dataset '" + dpath + "'";
-    hid_t ftype = H5T_IEEE_F64LE, mtype = H5T_NATIVE_DOUBLE;
-    const void* data = f.f64;
-    if (f.i32 != nullptr) {
-      ftype = H5T_STD_I32LE;
-      mtype = H5T_NATIVE_INT;
-      data = f.i32;
-    } else if (f.i64 != nullptr) {
-      ftype = H5T_STD_I64LE;
-      mtype = H5T_NATIVE_LLONG;
-      data = f.i64;
-    }
-    const hsize_t dims[2] = {static_cast<hsize_t>(f.n), static_cast<hsize_t>(f.ncomp)};
-    const int rank = f.ncomp == 1 ? 1 : 2;
-    Handle space = own(H5Screate_simple(rank, dims, nullptr), H5Sclose, m.path, what);
-    Handle d = own(H5Dcreate2(g.get(), f.name.c_str(), ftype, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   H5Dclose, m.path, what);
-    if (f.n > 0) check(H5Dwrite(d.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), m.path, what);
-    write_attr(d.get(), "units", f.units, m.path, dpath);
-  }
-  g.reset();
-
-  // The count is bumped last: readers only trust snapshots < count.
-  write_attr(m.g_snapshots.get(), "count", m.snap_count + 1, m.path, "/snapshots");
-  ++m.snap_count;
+  m.write_group(g, root, contacts ? m.contact_count : m.field_count, time_s, step, fields, false, n_name, n_items);
 }
 
 namespace {
@@ -542,12 +579,16 @@ void H5Writer::close() {
     m.series.clear();
     m.g_series.reset();
     m.g_snapshots.reset();
+    m.g_contacts.reset();
+    m.g_fields.reset();
     m.file.reset();
     throw;
   }
   m.series.clear();  // closes the series datasets
   m.g_series.reset();
   m.g_snapshots.reset();
+  m.g_contacts.reset();
+  m.g_fields.reset();
   if (m.file.close_checked() < 0) fail(m.path, "cannot close file");
 }
 

@@ -84,6 +84,13 @@ class H5Writer {
   /// dataset per field (attribute "units"); then sets /snapshots attribute
   /// "count" to the number of complete snapshots. Field names must be unique.
   void write_snapshot(double time_s, long long step, const std::vector<Field>& fields);
+  /// Writes group /contacts/NNNNNN (force chains) like a snapshot, with attribute n_contacts instead of
+  /// n_particles; fields may have different row counts (e.g. 2 n line end points and n forces). /contacts
+  /// (attribute count) is created at the first call.
+  void write_contacts(double time_s, long long step, long long n_contacts, const std::vector<Field>& fields);
+  /// Writes group /fields/NNNNNN (fields on a grid: a "position" of the cell centres and per-cell data) like
+  /// a snapshot, with attribute n_cells.
+  void write_fields(double time_s, long long step, long long n_cells, const std::vector<Field>& fields);
 
   /// Sets (creates or overwrites) attribute `key` on the group or dataset at
   /// `object_path` (absolute, e.g. "/", "/series/energy", "/snapshots/000003").
@@ -113,6 +120,7 @@ class H5Writer {
   long long snapshot_count() const;
 
  private:
+  void write_extra(const char* root, const char* n_name, long long n_items, double time_s, long long step, const std::vector<Field>& fields);
   void set_attr_i64(const std::string& object_path, const std::string& key, long long v);
   struct Impl;
   std::unique_ptr<Impl> impl_;

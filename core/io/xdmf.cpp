@@ -120,7 +120,8 @@ struct DatasetInfo {
 };
 
 struct SnapshotInfo {
-  std::string group;  // "000000"
+  std::string group;  // "snapshots/000000"
+  std::string name;   // "000000"
   double time = 0.0;
   std::vector<DatasetInfo> datasets;  // creation order (name order for foreign files)
 };
@@ -160,13 +161,14 @@ std::vector<std::string> member_names(hid_t g, const std::string& file, const st
   return names;
 }
 
-SnapshotInfo read_snapshot(hid_t g_snaps, long long i, const std::string& file) {
+SnapshotInfo read_snapshot(hid_t g_snaps, long long i, const std::string& file, const std::string& root = "snapshots") {
   SnapshotInfo s;
   char gname[32];
   std::snprintf(gname, sizeof gname, "%06lld", i);
-  s.group = gname;
-  const std::string gpath = "/snapshots/" + s.group;
+  s.group = root + "/" + gname;
+  const std::string gpath = "/" + s.group;
   Handle g = own(H5Gopen2(g_snaps, gname, H5P_DEFAULT), H5Gclose, file, "cannot open group '" + gpath + "'");
+  s.name = gname;
   s.time = read_double_attr(g.get(), "time", file, gpath);
 
   for (const auto& name : member_names(g.get(), file, gpath)) {
@@ -205,7 +207,7 @@ void write_data_item(std::ostream& os, const std::string& h5ref, const std::stri
   os << indent << "<DataItem Format=\"HDF\" NumberType=\"" << d.number_type << "\" Precision=\"" << d.precision
      << "\" Dimensions=\"";
   for (std::size_t k = 0; k < d.dims.size(); ++k) os << (k ? " " : "") << d.dims[k];
-  os << "\">" << xml_escape(h5ref) << ":/snapshots/" << group << "/" << xml_escape(d.name) << "</DataItem>\n";
+  os << "\">" << xml_escape(h5ref) << ":/" << group << "/" << xml_escape(d.name) << "</DataItem>\n";
 }
 
 const char* attribute_type(hsize_t ncomp) {
@@ -230,11 +232,49 @@ std::string h5_reference(const std::string& h5_path, const std::string& xdmf_pat
   return rel.empty() ? h5.string() : rel.generic_string();
 }
 
+void write_attribute(std::ostream& os, const std::string& h5ref, const std::string& group, const DatasetInfo& d, const char* center) {
+  const hsize_t ncomp = d.dims.size() == 2 ? d.dims[1] : 1;
+  os << "        <Attribute Name=\"" << xml_escape(d.name) << "\" AttributeType=\"" << attribute_type(ncomp) << "\" Center=\"" << center
+     << "\">\n";
+  write_data_item(os, h5ref, group, d, "          ");
+  os << "        </Attribute>\n";
+}
+
+// One temporal collection of point clouds: per group a Polyvertex topology on its "position" and every other
+// dataset with a row per point as a Node-centred attribute.
+void write_points(std::ostream& os, const char* name, const std::vector<SnapshotInfo>& snaps, const std::string& h5ref,
+                  const std::string& h5_path) {
+  os << "    <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : snaps) {
+    const std::string gpath = "/" + s.group;
+    const DatasetInfo* pos = nullptr;
+    for (const auto& d : s.datasets)
+      if (d.name == "position") pos = &d;
+    if (pos == nullptr) fail(h5_path, "snapshot '" + gpath + "' has no dataset 'position'", false);
+    if (pos->dims.size() != 2 || (pos->dims[1] != 2 && pos->dims[1] != 3) || pos->number_type[0] != 'F')
+      fail(h5_path, "dataset '" + gpath + "/position' must be float (n, 2) or (n, 3)", false);
+    const hsize_t n = pos->dims[0];
+    if (n == 0) continue;
+
+    os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
+       << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
+       << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+       << "\" NodesPerElement=\"1\"/>\n"
+       << "        <Geometry GeometryType=\"" << (pos->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
+    write_data_item(os, h5ref, s.group, *pos, "          ");
+    os << "        </Geometry>\n";
+    for (const auto& d : s.datasets)
+      if (&d != pos && d.dims[0] == n) write_attribute(os, h5ref, s.group, d, "Node");  // per-point data only
+    os << "      </Grid>\n";
+  }
+  os << "    </Grid>\n";
+}
+
 }  // namespace
 
 void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   ErrorSilencer quiet;
-  std::vector<SnapshotInfo> snaps;
+  std::vector<SnapshotInfo> snaps, contacts, fields;
   {
     Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, h5_path, "cannot create file access property list");
 #if RD_IO_HAVE_FILE_LOCKING_PROP
@@ -245,6 +285,16 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
     Handle g = own(H5Gopen2(f.get(), "snapshots", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/snapshots'");
     const long long count = read_ll_attr(g.get(), "count", h5_path, "/snapshots");
     for (long long i = 0; i < count; ++i) snaps.push_back(read_snapshot(g.get(), i, h5_path));
+    if (H5Lexists(f.get(), "contacts", H5P_DEFAULT) > 0) {
+      Handle gc = own(H5Gopen2(f.get(), "contacts", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/contacts'");
+      const long long nc = read_ll_attr(gc.get(), "count", h5_path, "/contacts");
+      for (long long i = 0; i < nc; ++i) contacts.push_back(read_snapshot(gc.get(), i, h5_path, "contacts"));
+    }
+    if (H5Lexists(f.get(), "fields", H5P_DEFAULT) > 0) {
+      Handle gf = own(H5Gopen2(f.get(), "fields", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/fields'");
+      const long long nf = read_ll_attr(gf.get(), "count", h5_path, "/fields");
+      for (long long i = 0; i < nf; ++i) fields.push_back(read_snapshot(gf.get(), i, h5_path, "fields"));
+    }
   }
 
   const std::string h5ref = h5_reference(h5_path, xdmf_path);
@@ -252,39 +302,37 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   os << "<?xml version=\"1.0\" ?>\n"
      << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
      << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
-     << "  <Domain>\n"
-     << "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (const auto& s : snaps) {
-    const std::string gpath = "/snapshots/" + s.group;
-    const DatasetInfo* pos = nullptr;
-    for (const auto& d : s.datasets)
-      if (d.name == "position") pos = &d;
-    if (pos == nullptr) fail(h5_path, "snapshot '" + gpath + "' has no dataset 'position'", false);
-    if (pos->dims.size() != 2 || (pos->dims[1] != 2 && pos->dims[1] != 3) || pos->number_type[0] != 'F')
-      fail(h5_path, "dataset '" + gpath + "/position' must be float (n, 2) or (n, 3)", false);
-    const hsize_t n = pos->dims[0];
-    if (n == 0) continue;
-
-    os << "      <Grid Name=\"" << s.group << "\" GridType=\"Uniform\">\n"
-       << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
-       << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-       << "\" NodesPerElement=\"1\"/>\n"
-       << "        <Geometry GeometryType=\"" << (pos->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
-    write_data_item(os, h5ref, s.group, *pos, "          ");
-    os << "        </Geometry>\n";
-    for (const auto& d : s.datasets) {
-      if (&d == pos) continue;
-      if (d.dims[0] != n) continue;  // not per-particle
-      const hsize_t ncomp = d.dims.size() == 2 ? d.dims[1] : 1;
-      os << "        <Attribute Name=\"" << xml_escape(d.name) << "\" AttributeType=\"" << attribute_type(ncomp)
-         << "\" Center=\"Node\">\n";
-      write_data_item(os, h5ref, s.group, d, "          ");
-      os << "        </Attribute>\n";
+     << "  <Domain>\n";
+  write_points(os, "particles", snaps, h5ref, h5_path);
+  if (!fields.empty()) write_points(os, "fields", fields, h5ref, h5_path);
+  // Force chains: one two-node line per contact between the centres, per-contact data on the cells.
+  if (!contacts.empty()) {
+    os << "    <Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& s : contacts) {
+      const DatasetInfo *ends = nullptr, *conn = nullptr;
+      for (const auto& d : s.datasets) {
+        if (d.name == "endpoints") ends = &d;
+        if (d.name == "connectivity") conn = &d;
+      }
+      if (ends == nullptr || conn == nullptr || ends->dims.size() != 2 || conn->dims.size() != 2 || conn->dims[1] != 2)
+        fail(h5_path, "contact group '/" + s.group + "' needs datasets endpoints (2n, D) and connectivity (n, 2)", false);
+      const hsize_t m = conn->dims[0];
+      if (m == 0) continue;
+      os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
+         << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
+         << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << m << "\" NodesPerElement=\"2\">\n";
+      write_data_item(os, h5ref, s.group, *conn, "          ");
+      os << "        </Topology>\n"
+         << "        <Geometry GeometryType=\"" << (ends->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
+      write_data_item(os, h5ref, s.group, *ends, "          ");
+      os << "        </Geometry>\n";
+      for (const auto& d : s.datasets)
+        if (&d != ends && &d != conn && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");  // per-contact data only
+      os << "      </Grid>\n";
     }
-    os << "      </Grid>\n";
+    os << "    </Grid>\n";
   }
-  os << "    </Grid>\n"
-     << "  </Domain>\n"
+  os << "  </Domain>\n"
      << "</Xdmf>\n";
 
   const std::string tmp = xdmf_path + ".tmp";

@@ -13,6 +13,13 @@ namespace rd::io {
 /// Tensor6, 9: Tensor, otherwise Matrix). Snapshots with 0 particles are left
 /// out (readers reject empty HDF DataItems).
 ///
+/// When the file has /fields (H5Writer::write_fields), a Temporal Collection
+/// "fields" of point clouds at the cell centres follows, built like the
+/// particles'. When the file has /contacts (H5Writer::write_contacts), a Temporal
+/// Collection "contacts" follows: per contact group a Polyline topology of
+/// two-node lines (dataset connectivity (n, 2) into endpoints (2n, D), the
+/// geometry) and every other (n, ...) dataset as a Cell-centred Attribute.
+///
 /// The HDF5 path inside the XDMF is relative to the directory of `xdmf_path`
 /// (just the basename when both live in the same directory), so the pair can be
 /// moved together. The XDMF is written to `xdmf_path`.tmp and renamed into

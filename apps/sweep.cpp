@@ -1,0 +1,360 @@
+#include "apps/sweep.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/io/h5_writer.hpp"
+#include "core/scene.hpp"
+#include "rollerdem_version.hpp"
+
+namespace fs = std::filesystem;
+
+namespace rd::app {
+namespace {
+
+std::string hex(std::uint64_t h) { return fmt::format("{:016x}", h); }
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw SceneError(fmt::format("{}: cannot read the file", path));
+  std::stringstream b;
+  b << f.rdbuf();
+  return b.str();
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << text;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r' && c != '\n') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+// A value for CSV: no commas or newlines (TOML strings and arrays keep their text otherwise).
+std::string csv_cell(std::string v) {
+  for (char& c : v)
+    if (c == ',' || c == '\n') c = ';';
+  return v;
+}
+
+struct Case {
+  std::vector<std::string> values;  // one per axis
+  std::string text, hash, specimen;
+  fs::path dir;
+  std::string status = "pending";
+  std::map<std::string, std::string> results;
+};
+
+struct Job {
+  std::vector<std::string> args;
+  std::string log;
+  int* status = nullptr;
+};
+
+// Runs the jobs with at most `width` child processes of this program at once; each job's status is its exit code
+// (128 + signal when killed).
+void run_jobs(std::vector<Job>& jobs, int width) {
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::map<pid_t, Job*> running;
+  std::size_t next = 0;
+  while (next < jobs.size() || !running.empty()) {
+    while (next < jobs.size() && static_cast<int>(running.size()) < width) {
+      Job& j = jobs[next++];
+      std::fflush(stdout);
+      const pid_t pid = fork();
+      if (pid == 0) {
+        const int fd = open(j.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+          dup2(fd, 1);
+          dup2(fd, 2);
+          close(fd);
+        }
+        std::vector<char*> argv;
+        argv.push_back(const_cast<char*>(self.c_str()));
+        for (auto& a : j.args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        execv(self.c_str(), argv.data());
+        _exit(127);
+      }
+      if (pid < 0) {
+        *j.status = 126;
+        continue;
+      }
+      running[pid] = &j;
+    }
+    int st = 0;
+    const pid_t done = waitpid(-1, &st, 0);
+    if (done < 0) break;
+    auto it = running.find(done);
+    if (it == running.end()) continue;
+    *it->second->status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    running.erase(it);
+  }
+}
+
+std::string last_line(const std::string& path) {
+  std::ifstream f(path);
+  std::string line, last;
+  while (std::getline(f, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+}  // namespace
+
+std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
+
+SweepAxis parse_axis(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw SceneError(fmt::format("sweep axis '{}': expected key=v1,v2,... or key=lo:hi:n", spec));
+  SweepAxis a;
+  a.key = spec.substr(0, eq);
+  const std::string v = spec.substr(eq + 1);
+  if (v.find(':') != std::string::npos && v.find(',') == std::string::npos && v.front() != '"') {
+    const auto p1 = v.find(':'), p2 = v.find(':', p1 + 1);
+    try {
+      if (p2 == std::string::npos) throw std::invalid_argument("");
+      const double lo = std::stod(v.substr(0, p1)), hi = std::stod(v.substr(p1 + 1, p2 - p1 - 1));
+      const int n = std::stoi(v.substr(p2 + 1));
+      if (n < 1 || n > 1000) throw std::invalid_argument("");
+      for (int k = 0; k < n; ++k) a.values.push_back(fmt::format("{:.17g}", n == 1 ? lo : lo + (hi - lo) * k / (n - 1)));
+    } catch (const std::exception&) {
+      throw SceneError(fmt::format("sweep axis '{}': a range is lo:hi:n with numbers lo, hi and 1 <= n <= 1000", spec));
+    }
+  } else {
+    std::string cur;
+    for (char c : v + ",") {
+      if (c == ',') {
+        if (cur.empty()) throw SceneError(fmt::format("sweep axis '{}': empty value", spec));
+        a.values.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+  }
+  return a;
+}
+
+std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s) {
+  std::vector<std::pair<std::string, std::string>> r;
+  auto num = [&](const std::string& k, double v) { r.emplace_back(k, fmt::format("{:.10g}", v)); };
+  r.emplace_back("result", s.complete ? "complete" : "stopped");
+  num("passes", s.passes);
+  num("sim_time", s.sim_time);
+  num("wall_seconds", s.wall_seconds);
+  num("steps", static_cast<double>(s.steps));
+  num("particles", static_cast<double>(s.particles));
+  if (!s.layer_porosity.empty()) {
+    num("final_top", s.layer_top);
+    for (std::size_t k = 0; k < s.layer_porosity.size(); ++k) num(fmt::format("final_band{}_porosity", k), s.layer_porosity[k]);
+  }
+  for (std::size_t k = 0; k < s.settlement.size(); ++k) num(fmt::format("settlement_{:g}mm", 1e3 * s.settlement_depths[k]), s.settlement[k]);
+  num("work_excitation", s.work_excitation);
+  num("work_drive", s.work_drive);
+  num("power", s.power);
+  num("sinkage", s.sinkage);
+  num("bed_dissipated", s.energy.dissipated());
+  r.emplace_back("state_hash", fmt::format("{:016x}", s.state_hash));
+  return r;
+}
+
+void write_summary_file(const std::string& path, const RunSummary& s) {
+  std::string head, vals;
+  for (const auto& [k, v] : summary_row(s)) {
+    head += (head.empty() ? "" : ",") + k;
+    vals += (vals.empty() ? "" : ",") + csv_cell(v);
+  }
+  write_atomically(path, head + "\n" + vals + "\n");
+}
+
+int run_sweep(const SweepOptions& opt) {
+  if (opt.axes.empty()) throw SceneError("sweep: give at least one --axis key=values");
+  const std::string base = slurp(opt.base_scene);
+  const Scene base_scene = parse_scene(base, opt.base_scene);
+  // every combination, the last axis fastest
+  std::vector<Case> cases(1);
+  for (const SweepAxis& a : opt.axes) {
+    std::vector<Case> next;
+    for (const Case& c : cases)
+      for (const std::string& v : a.values) {
+        Case d = c;
+        d.values.push_back(v);
+        next.push_back(d);
+      }
+    cases = next;
+  }
+  // build and check every case before running any
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    Case& c = cases[k];
+    std::string label;
+    c.text = base;
+    for (std::size_t a = 0; a < opt.axes.size(); ++a) {
+      c.text = set_scene_key(c.text, opt.base_scene, opt.axes[a].key, c.values[a]);
+      label += fmt::format("{}{}={}", a ? " " : "", opt.axes[a].key, c.values[a]);
+    }
+    const std::string where = fmt::format("{} (sweep case {}: {})", opt.base_scene, k, label);
+    Scene sc = parse_scene(c.text, where);
+    RunOptions ro;
+    ro.write_output = false;
+    ro.quiet = true;
+    Simulation check(sc, ro);  // the time-step checks
+    c.hash = hex(fnv1a64(c.text + "\n" + ROLLERDEM_VERSION + "\n" + ROLLERDEM_GIT_REVISION));
+    c.specimen = hex(fnv1a64(specimen_text(c.text, where)));
+    c.dir = fs::path(opt.out_dir) / "cases" / c.hash;
+  }
+  fs::create_directories(fs::path(opt.out_dir) / "specimens");
+  const int jobs = std::max(1, opt.jobs);
+  const int cores = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
+
+  // prepare each specimen once
+  std::map<std::string, std::size_t> first_of;
+  for (std::size_t k = 0; k < cases.size(); ++k) first_of.emplace(cases[k].specimen, k);
+  std::vector<Job> prep;
+  std::map<std::string, int> prep_status;
+  for (const auto& [spec, k] : first_of) {
+    const fs::path state = fs::path(opt.out_dir) / "specimens" / (spec + ".state");
+    prep_status[spec] = 0;
+    if (fs::exists(state)) continue;
+    const fs::path dir = fs::path(opt.out_dir) / "specimens" / spec;
+    fs::create_directories(dir);
+    write_atomically((dir / "scene.toml").string(), cases[k].text);
+    prep.push_back({{"--threads", std::to_string(threads), "run", (dir / "scene.toml").string(), "--out", dir.string(), "--save-prepared",
+                     state.string(), "--prepare-only"},
+                    (dir / "log.txt").string(),
+                    &prep_status[spec]});
+  }
+  if (!prep.empty()) {
+    fmt::print("sweep: preparing {} specimen(s) for {} case(s)\n", prep.size(), cases.size());
+    run_jobs(prep, jobs);
+  }
+
+  std::vector<Job> runs;
+  std::vector<int> run_status(cases.size(), -1);
+  int skipped = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    Case& c = cases[k];
+    if (fs::exists(c.dir / "summary.csv")) {
+      c.status = "complete";
+      ++skipped;
+      continue;
+    }
+    if (prep_status[c.specimen] != 0) {
+      c.status = fmt::format("failed: preparing specimen {} exited with {} (see specimens/{}/log.txt)", c.specimen, prep_status[c.specimen],
+                             c.specimen);
+      continue;
+    }
+    fs::create_directories(c.dir);
+    write_atomically((c.dir / "scene.toml").string(), c.text);
+    runs.push_back({{"--threads", std::to_string(threads), "run", (c.dir / "scene.toml").string(), "--out", c.dir.string(), "--load-prepared",
+                     (fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")).string(), "--summary", (c.dir / "summary.csv").string()},
+                    (c.dir / "log.txt").string(),
+                    &run_status[k]});
+  }
+  fmt::print("sweep: {} case(s), {} already complete, running {} ({} at once, {} thread(s) each)\n", cases.size(), skipped, runs.size(), jobs,
+             threads);
+  run_jobs(runs, jobs);
+
+  // collect
+  std::vector<std::string> columns;
+  std::set<std::string> seen;
+  int failed = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    Case& c = cases[k];
+    if (run_status[k] > 0 || (run_status[k] == 0 && !fs::exists(c.dir / "summary.csv")))
+      c.status = fmt::format("failed: exit {}: {}", run_status[k], csv_cell(last_line((c.dir / "log.txt").string())));
+    else if (run_status[k] == 0)
+      c.status = "complete";
+    if (c.status != "complete") {
+      ++failed;
+      fmt::print("sweep: case {} ({}) {}\n", k, c.hash, c.status);
+      continue;
+    }
+    std::ifstream f(c.dir / "summary.csv");
+    std::string h, v;
+    std::getline(f, h);
+    std::getline(f, v);
+    const auto hs = split_csv_line(h), vs = split_csv_line(v);
+    for (std::size_t q = 0; q < hs.size() && q < vs.size(); ++q) {
+      c.results[hs[q]] = vs[q];
+      if (seen.insert(hs[q]).second) columns.push_back(hs[q]);
+    }
+  }
+  std::string csv = "case,status";
+  for (const auto& a : opt.axes) csv += "," + a.key;
+  for (const auto& col : columns) csv += "," + col;
+  csv += ",hash\n";
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    csv += fmt::format("{},{}", k, csv_cell(c.status));
+    for (const auto& v : c.values) csv += "," + csv_cell(v);
+    for (const auto& col : columns) csv += "," + (c.results.count(col) ? c.results.at(col) : std::string());
+    csv += "," + c.hash + "\n";
+  }
+  const std::string csv_path = (fs::path(opt.out_dir) / "summary.csv").string();
+  write_atomically(csv_path, csv);
+  {
+    io::RunMeta meta{ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION, "", opt.base_scene, base, base_scene.engine.seed, base_scene.engine.dim};
+    io::H5Writer h5((fs::path(opt.out_dir) / "summary.h5").string(), meta);
+    std::vector<io::Column> cols = {{"case", "1", "case index (row of summary.csv)"}, {"complete", "1", "1 complete, 0 failed"}};
+    for (const auto& a : opt.axes) cols.push_back({"axis_" + std::to_string(&a - opt.axes.data()), "", a.key + " (NaN if not a number)"});
+    std::vector<std::string> numeric;
+    for (const auto& col : columns)
+      if (col != "result" && col != "state_hash") numeric.push_back(col);
+    for (const auto& col : numeric) cols.push_back({col, "", "see the run's summary; SI units"});
+    h5.declare_series("cases", cols);
+    auto number = [](const std::string& s) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      return end && *end == '\0' && !s.empty() ? v : std::nan("");
+    };
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      const Case& c = cases[k];
+      std::vector<double> row = {static_cast<double>(k), c.status == "complete" ? 1.0 : 0.0};
+      for (const auto& v : c.values) row.push_back(number(v));
+      for (const auto& col : numeric) row.push_back(c.results.count(col) ? number(c.results.at(col)) : std::nan(""));
+      h5.append("cases", row);
+    }
+    for (std::size_t a = 0; a < opt.axes.size(); ++a) h5.set_attr("/series/cases", "axis_" + std::to_string(a), opt.axes[a].key);
+    h5.close();
+  }
+  fmt::print("sweep: {} complete, {} failed; summary {} and summary.h5\n", cases.size() - failed, failed, csv_path);
+  if (opt.plot && cases.size() - failed > 0) {
+    const std::string cmd = fmt::format("{} '{}/plot.py' --sweep '{}'", python(), ROLLERDEM_SCRIPTS_DIR, csv_path);
+    std::fflush(stdout);
+    if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "sweep: the plot failed ({})\n", cmd);
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+}  // namespace rd::app

@@ -1,0 +1,46 @@
+// `rollerdem sweep`: every combination of the axes' values of a base scene, each case a child process of this
+// program. Cases with the same specimen (every key but the machine's, the measurements', the output's and
+// run.time: see specimen_text) start from one prepared state, saved once; a case already complete (same case
+// hash: its full scene text and this build) is skipped on a rerun; a failed case is reported and the others go on.
+//
+// Layout of the output folder:
+//   specimens/<specimen hash>.state      prepared beds (rd::io::write_state_file)
+//   specimens/<specimen hash>/           the preparation's own output and log
+//   cases/<case hash>/scene.toml         the case's scene; its run writes <output.file>, log.txt, summary.csv
+//   summary.csv, summary.h5              one row per case: status, axis values, results (see write_summary)
+//   sweep.png                            final porosity per layer vs the first axis (scripts/plot.py)
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/simulation.hpp"
+
+namespace rd::app {
+
+struct SweepAxis {
+  std::string key;                  // scene key path, e.g. roller.frequency or contact[0].mu
+  std::vector<std::string> values;  // TOML values
+};
+
+struct SweepOptions {
+  std::string base_scene, out_dir = "out/sweep";
+  std::vector<SweepAxis> axes;
+  int jobs = 1;     // cases at once
+  int threads = 0;  // OpenMP threads per case (0: cores / jobs)
+  bool plot = true;
+};
+
+// Parses "key=v1,v2,v3" or "key=lo:hi:n" (n values evenly spaced, both ends included). Throws SceneError.
+SweepAxis parse_axis(const std::string& spec);
+// Returns 0 when every case completed, 1 when some failed; throws SceneError for bad input before any case runs.
+int run_sweep(const SweepOptions& opt);
+
+// One row of results of a run: header and values in the same order (the case summary file of a sweep).
+std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s);
+void write_summary_file(const std::string& path, const RunSummary& s);
+
+// The Python that has Debian's h5py and matplotlib: /usr/bin/python3 when present (a python3 earlier on PATH,
+// e.g. pyenv's, may lack them), else python3.
+std::string python();
+
+}  // namespace rd::app

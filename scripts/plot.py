@@ -1,0 +1,211 @@
+#!/usr/bin/env python3
+"""Plots of a rollerdem run (PNG), from its HDF5 file (layout: core/io/README.md).
+
+    python3 scripts/plot.py RUN.h5 [--out DIR]      (also: rollerdem plot RUN.h5)
+    python3 scripts/plot.py --sweep SUMMARY.csv [--out DIR]
+
+Draws what the file holds, each figure only when its series exist:
+  porosity.png    porosity vs time of every [layers] band and every [[measure]] row (mean of its regions),
+                  with the roller's position on a second axis
+  settlement.png  [settlement] layers' settlement vs pass, and the relative settlement ratio
+                  eta_i = (u_final - u_i) / u_final of the surface layer (seed 000 eq. 10)
+  machine.png     drum (and frame) height and the drum-soil contact force vs time
+  snapshot.png    the last snapshot coloured by displacement since the prepared bed, with the force chains of
+                  its contacts (line width by normal force); 3D: a slab across the lane, seen along y
+  sweep.png       (--sweep) final porosity per layer vs the swept parameter (seed 001 Fig. 11)
+Needs Debian's python3-h5py and python3-matplotlib. Prints the files it wrote.
+"""
+import argparse
+import csv
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+
+def series(f, name):
+    """Dict column -> array of /series/<name>, or None."""
+    path = "/series/" + name
+    if path not in f:
+        return None
+    g = f[path]
+    return {k: g[k][:] for k in g.keys()}
+
+
+def roller_axis(ax, machine):
+    if machine is None or "x" not in machine:
+        return
+    ax2 = ax.twinx()
+    ax2.plot(machine["time"], machine["x"], color="0.6", lw=0.8, ls="--")
+    ax2.set_ylabel("roller position x (m)", color="0.4")
+
+
+def plot_porosity(f, out):
+    layers, regions, machine = series(f, "layers"), series(f, "regions"), series(f, "machine")
+    if layers is None and regions is None:
+        return None
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if layers is not None:
+        for k in sorted(c for c in layers if c.startswith("band") and c.endswith("_porosity")):
+            ax.plot(layers["time"], layers[k], label="layer " + k.split("_")[0][4:] + " (0 = bottom)")
+    if regions is not None:
+        rows = {}
+        for c in regions:
+            if c.endswith("_porosity") and not c.endswith("_porosity_3d"):
+                rows.setdefault(c.rsplit("_", 2)[0], []).append(regions[c])
+        for name, cols in rows.items():
+            ax.plot(regions["time"], np.mean(cols, axis=0), ls=":", label=f"{name} (mean of {len(cols)})")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("porosity")
+    ax.legend(fontsize=8, loc="best")
+    roller_axis(ax, machine)
+    ax.set_title("porosity per layer and measurement row")
+    return save(fig, out, "porosity.png")
+
+
+def plot_settlement(f, out):
+    s = series(f, "settlement")
+    if s is None or len(s["passes"]) < 2:
+        return None
+    depths = [c for c in s if c.startswith("settlement_")]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for c in depths:
+        a.plot(s["passes"], 1e3 * s[c], marker="o", label=c[len("settlement_"):] + " depth")
+    a.set_xlabel("passes")
+    a.set_ylabel("settlement (mm)")
+    a.legend(fontsize=8)
+    u = s[depths[0]]
+    if abs(u[-1]) > 0:
+        b.plot(s["passes"], (u[-1] - u) / u[-1], marker="o")
+    b.set_xlabel("passes")
+    b.set_ylabel("relative settlement ratio (u_final - u_i) / u_final")
+    b.set_title("surface layer (seed 000 eq. 10)")
+    return save(fig, out, "settlement.png")
+
+
+def plot_machine(f, out):
+    m = series(f, "machine")
+    if m is None:
+        return None
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    a.plot(m["time"], m["z"], label="drum / module centre")
+    if "z_frame" in m and np.any(m["z_frame"] != 0):
+        a.plot(m["time"], m["z_frame"], label="frame")
+    a.set_ylabel("height (m)")
+    a.legend(fontsize=8)
+    b.plot(m["time"], 1e-3 * m["contact_force_z"], lw=0.6)
+    b.set_xlabel("time (s)")
+    b.set_ylabel("contact force, vertical (kN)")
+    return save(fig, out, "machine.png")
+
+
+def plot_snapshot(f, out):
+    snaps = f.get("/snapshots")
+    if snaps is None or int(snaps.attrs["count"]) == 0:
+        return None
+    k = int(snaps.attrs["count"]) - 1
+    g = snaps[f"{k:06d}"]
+    x, r = g["position"][:], g["radius"][:]
+    dim = x.shape[1]
+    u = g["displacement"][:] if "displacement" in g else np.zeros_like(x)
+    umag = np.linalg.norm(u, axis=1)
+    keep = np.ones(len(r), bool)
+    lines, fn = None, None
+    if dim == 3:  # a slab across the middle of the lane, 2 largest radii thick, seen along y
+        ymid = 0.5 * (x[:, 1].min() + x[:, 1].max())
+        keep = np.abs(x[:, 1] - ymid) < 2 * r.max()
+    cg = f.get(f"/contacts/{k:06d}")
+    if cg is not None and int(cg.attrs["n_contacts"]) > 0:
+        ends = cg["endpoints"][:].reshape(-1, 2, dim)
+        fn = cg["normal_force"][:]
+        if dim == 3:
+            ends_keep = np.all(np.abs(ends[:, :, 1] - ymid) < 2 * r.max(), axis=1)
+            ends, fn = ends[ends_keep], fn[ends_keep]
+        lines = ends[:, :, [0, dim - 1]]
+    fig, ax = plt.subplots(figsize=(10, 5))
+    pc = PatchCollection([Circle((a, b), rr) for a, b, rr in zip(x[keep, 0], x[keep, dim - 1], r[keep])], cmap="viridis")
+    pc.set_array(1e3 * umag[keep])
+    pc.set_edgecolor("none")
+    ax.add_collection(pc)
+    fig.colorbar(pc, ax=ax, shrink=0.7, label="displacement since the prepared bed (mm)")
+    if lines is not None and len(fn) > 0:
+        w = np.clip(fn, 0, None)
+        w = 2.5 * np.clip(w / max(np.percentile(w, 98), 1e-300), 0, 1)  # the 2 % strongest at full width
+        ax.add_collection(LineCollection(lines, linewidths=w, colors="crimson", alpha=0.8))
+    ax.set_xlim(x[keep, 0].min() - r.max(), x[keep, 0].max() + r.max())
+    ax.set_ylim(x[keep, dim - 1].min() - r.max(), x[keep, dim - 1].max() + r.max())
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)" if dim == 3 else "y (m)")
+    ax.set_title(f"t = {g.attrs['time']:.3f} s" + (", slab across the lane" if dim == 3 else "") + ", force chains in red")
+    return save(fig, out, "snapshot.png")
+
+
+def plot_sweep(path, out):
+    """summary.csv of `rollerdem sweep`: columns case, status, the axes, then the results."""
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+        header = reader.fieldnames or []
+    if not rows or len(header) < 3:
+        return None
+    param = header[2]  # the first axis
+    cols = [c for c in header if c.startswith("final_band") and c.endswith("_porosity")]
+    ok = [r for r in rows if r["status"] == "complete"]
+    if not ok or not cols:
+        return None
+    try:
+        xs = np.array([float(r[param]) for r in ok])
+    except ValueError:
+        xs = np.arange(len(ok), dtype=float)
+    order = np.argsort(xs)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for c in cols:
+        ax.plot(xs[order], np.array([float(r[c]) for r in ok])[order], marker="o", label="layer " + c[len("final_band"):-len("_porosity")] + " (0 = bottom)")
+    ax.set_xlabel(param)
+    ax.set_ylabel("final porosity")
+    ax.legend(fontsize=8)
+    ax.set_title("final porosity per layer (seed 001 Fig. 11)")
+    return save(fig, out, "sweep.png")
+
+
+def save(fig, out, name):
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("h5", nargs="?", help="run output (.h5)")
+    p.add_argument("--sweep", help="sweep summary table (.csv)")
+    p.add_argument("--out", help="folder for the PNGs (default: beside the input)")
+    a = p.parse_args(argv)
+    if not a.h5 and not a.sweep:
+        p.error("give RUN.h5 or --sweep SUMMARY.csv")
+    written = []
+    if a.sweep:
+        written.append(plot_sweep(a.sweep, a.out or os.path.dirname(os.path.abspath(a.sweep))))
+    if a.h5:
+        out = a.out or os.path.dirname(os.path.abspath(a.h5))
+        with h5py.File(a.h5, "r") as f:
+            for fn in (plot_porosity, plot_settlement, plot_machine, plot_snapshot):
+                written.append(fn(f, out))
+    for w in written:
+        if w:
+            print(w)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

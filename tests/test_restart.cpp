@@ -1,0 +1,236 @@
+// Prepared specimens and restarts: a run started from the state saved at the end of deposition ends bitwise
+// identical to the uninterrupted run (contact and wall history, neighbour list, machine); a state of another
+// specimen or a damaged file is refused. The sweep verb prepares one specimen for cases that share it, skips
+// complete cases on a rerun and writes its summary; the plot command draws a run.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/io/state_file.hpp"
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
+#include "kernels/engine.hpp"
+
+using namespace rd;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kScene = std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/restart.toml";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rollerdem_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+RunSummary run(const Scene& s, const fs::path& out, const std::string& save = "", const std::string& load = "", bool prepare_only = false) {
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = out.string();
+  o.save_prepared = save;
+  o.load_prepared = load;
+  o.prepare_only = prepare_only;
+  Simulation sim(s, o);
+  return sim.run();
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream b;
+  b << f.rdbuf();
+  return b.str();
+}
+
+}  // namespace
+
+TEST_CASE("a run from a saved prepared specimen ends bitwise identical to the uninterrupted run", "[restart]") {
+  const fs::path dir = fresh_dir("restart");
+  const Scene s = load_scene(kScene);
+  const std::string state = (dir / "bed.state").string();
+  const RunSummary a = run(s, dir / "a", state);
+  REQUIRE(fs::exists(state));
+  const RunSummary b = run(s, dir / "b", "", state);
+  CHECK(a.passes == 2);
+  CHECK(b.passes == 2);
+  CHECK(b.steps == a.steps);
+  CHECK(b.sim_time == a.sim_time);
+  CHECK(b.state_hash == a.state_hash);
+  CHECK(b.energy.dissipated() == a.energy.dissipated());  // accumulators carried over, bit for bit
+  CHECK(b.settlement == a.settlement);
+  CHECK(b.work_excitation == a.work_excitation);
+  CHECK(b.deposition_time == a.deposition_time);
+  CHECK(a.settlement.at(0) > 0.0);  // the drum did settle the bed
+
+  // prepare-only stops at the end of deposition with the same state
+  const RunSummary p = run(s, dir / "p", (dir / "again.state").string(), "", true);
+  CHECK(p.sim_time == a.deposition_time);
+  CHECK(p.passes == 0);
+  const io::SavedState s1 = io::read_state_file(state), s2 = io::read_state_file((dir / "again.state").string());
+  REQUIRE(s1.engine.blocks.size() == s2.engine.blocks.size());
+  for (std::size_t k = 0; k < s1.engine.blocks.size(); ++k) CHECK(s1.engine.blocks[k].second.bytes == s2.engine.blocks[k].second.bytes);
+
+  // the machine does not shape the specimen: another frequency loads the same state
+  const Scene f = parse_scene(set_scene_key(s.text, s.path, "roller.frequency", "25.0"), "f.toml");
+  CHECK(specimen_text(f.text, f.path) == specimen_text(s.text, s.path));
+  CHECK(run(f, dir / "f", "", state).passes == 2);
+
+  // another bed is refused, naming the file and the cause
+  const Scene other = parse_scene(set_scene_key(s.text, s.path, "particles[0].count", "240"), "other.toml");
+  try {
+    run(other, dir / "o", "", state);
+    FAIL("a state of another specimen was accepted");
+  } catch (const SceneError& e) {
+    CHECK(std::string(e.what()).find("not the one scene") != std::string::npos);
+    CHECK(std::string(e.what()).find("bed.state") != std::string::npos);
+  }
+  // a damaged file is refused
+  {
+    std::fstream fh(state, std::ios::in | std::ios::out | std::ios::binary);
+    fh.seekp(200);
+    fh.put('\x7f');
+  }
+  CHECK_THROWS_WITH(run(s, dir / "d", "", state), Catch::Contains("checksum"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, machine state included", "[restart]") {
+  const fs::path dir = fresh_dir("checkpoint");
+  const Scene s = load_scene(kScene);
+  const RunSummary a = run(s, dir / "a");
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = (dir / "c").string();
+  o.checkpoint_at = a.deposition_time + 0.23;  // during the first pass, the drum vibrating on the bed
+  o.checkpoint_file = (dir / "run.ckpt").string();
+  const RunSummary c = Simulation(s, o).run();
+  REQUIRE(fs::exists(o.checkpoint_file));
+  CHECK(c.state_hash == a.state_hash);  // writing a checkpoint changes nothing
+  RunOptions r;
+  r.quiet = true;
+  r.out_dir = (dir / "r").string();
+  r.resume = o.checkpoint_file;
+  const RunSummary b = Simulation(s, r).run();
+  CHECK(b.steps == a.steps);
+  CHECK(b.passes == a.passes);
+  CHECK(b.state_hash == a.state_hash);
+  CHECK(b.work_excitation == a.work_excitation);  // the machine's cumulative works, bit for bit
+  CHECK(b.sinkage == a.sinkage);
+  CHECK(b.settlement == a.settlement);
+  CHECK(b.settlement_by_pass == a.settlement_by_pass);
+  // a checkpoint is not a prepared specimen, and resumes only its own scene
+  RunOptions l;
+  l.quiet = true;
+  l.out_dir = (dir / "l").string();
+  l.load_prepared = o.checkpoint_file;
+  CHECK_THROWS_WITH(Simulation(s, l).run(), Catch::Contains("use --resume"));
+  const Scene f = parse_scene(set_scene_key(s.text, s.path, "roller.frequency", "25.0"), "f.toml");
+  CHECK_THROWS_WITH(Simulation(f, r).run(), Catch::Contains("same scene text only"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("set_scene_key edits one key and refuses a missing table", "[restart][scene]") {
+  const Scene s = load_scene(kScene);
+  const Scene t = parse_scene(set_scene_key(s.text, s.path, "contact[1].mu", "0.25"), "t.toml");
+  CHECK(t.engine.table.at(1).mu == 0.25);  // gravel-steel
+  CHECK(t.engine.table.at(0).mu == 0.5);
+  CHECK(t.roller->frequency == s.roller->frequency);
+  CHECK_THROWS_WITH(set_scene_key(s.text, s.path, "machine.frequency", "20"), Catch::Contains("has no 'machine'"));
+  CHECK_THROWS_WITH(set_scene_key(s.text, s.path, "contact[7].mu", "0.2"), Catch::Contains("no entry [7]"));
+  CHECK_THROWS_WITH(set_scene_key(s.text, s.path, "roller.frequency", "fast"), Catch::Contains("not a TOML value"));
+}
+
+TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, complete cases skipped on a rerun", "[restart][sweep]") {
+  const fs::path dir = fresh_dir("sweep");
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep " + kScene + " --axis roller.frequency=10,20 --jobs 2 --case-threads 1 --out " +
+                          dir.string() + " > " + (dir / "log.txt").string() + " 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  int specimens = 0;
+  for (const auto& e : fs::directory_iterator(dir / "specimens")) specimens += e.path().extension() == ".state";
+  CHECK(specimens == 1);
+  const std::string csv = slurp(dir / "summary.csv");
+  INFO(csv << slurp(dir / "log.txt"));
+  std::istringstream in(csv);
+  std::string header, r0, r1;
+  std::getline(in, header);
+  std::getline(in, r0);
+  std::getline(in, r1);
+  CHECK(header.rfind("case,status,roller.frequency,", 0) == 0);
+  CHECK(header.find("final_band0_porosity") != std::string::npos);
+  CHECK(header.find("settlement_0mm") != std::string::npos);
+  CHECK(r0.rfind("0,complete,10,", 0) == 0);
+  CHECK(r1.rfind("1,complete,20,", 0) == 0);
+  CHECK(fs::exists(dir / "summary.h5"));
+  // the frequency matters: the final states differ; and a rerun skips both cases
+  auto cell = [&](const std::string& row, const std::string& col) {
+    std::vector<std::string> h, v;
+    std::string x;
+    for (std::istringstream a(header); std::getline(a, x, ',');) h.push_back(x);
+    for (std::istringstream b(row); std::getline(b, x, ',');) v.push_back(x);
+    for (std::size_t k = 0; k < h.size() && k < v.size(); ++k)
+      if (h[k] == col) return v[k];
+    return std::string();
+  };
+  CHECK_FALSE(cell(r0, "state_hash").empty());
+  CHECK(cell(r0, "state_hash") != cell(r1, "state_hash"));
+  CHECK(std::stod(cell(r0, "power")) > 0.0);
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  CHECK(slurp(dir / "log.txt").find("2 already complete, running 0") != std::string::npos);
+  CHECK(slurp(dir / "summary.csv") == csv);
+  // a bad axis is refused before anything runs, naming the key
+  const std::string bad = std::string(ROLLERDEM_BINARY) + " sweep " + kScene + " --axis roller.frequency=-5 --out " + (dir / "bad").string() +
+                          " > " + (dir / "bad.txt").string() + " 2>&1";
+  CHECK(std::system(bad.c_str()) != 0);
+  CHECK(slurp(dir / "bad.txt").find("roller.frequency") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "bad" / "summary.csv"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("plot draws a run's PNGs (skipped without python3, h5py and matplotlib)", "[restart][plot][python]") {
+  const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";  // Debian's, with h5py
+  if (std::system((py + " -c 'import h5py, matplotlib' > /dev/null 2>&1").c_str()) != 0) {
+    WARN("python3 with h5py and matplotlib not found: plot test skipped");
+    return;
+  }
+  const fs::path dir = fresh_dir("plot");
+  const Scene s = load_scene(kScene);
+  const RunSummary a = run(s, dir);
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " plot " + a.h5_path + " --out " + (dir / "png").string() + " > " +
+                          (dir / "log.txt").string() + " 2>&1";
+  INFO(slurp(dir / "log.txt"));
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  for (const char* name : {"porosity.png", "settlement.png", "machine.png", "snapshot.png"}) {
+    const fs::path p = dir / "png" / name;
+    INFO(p);
+    REQUIRE(fs::exists(p));
+    const std::string head = slurp(p).substr(0, 8);
+    CHECK(head == std::string("\x89PNG\r\n\x1a\n", 8));
+    CHECK(fs::file_size(p) > 10000);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ParaView loads the XDMF and renders a snapshot (run only where pvpython is installed)", "[restart][python][paraview]") {
+  if (std::system("command -v pvpython > /dev/null 2>&1") != 0) {
+    WARN("pvpython (Debian paraview) not installed: the ParaView check is skipped");
+    return;
+  }
+  const fs::path dir = fresh_dir("paraview");
+  const RunSummary a = run(load_scene(kScene), dir);
+  const std::string png = (dir / "pv.png").string();
+  const std::string cmd = "pvpython " + std::string(ROLLERDEM_SOURCE_DIR) + "/scripts/pvpython_render.py " + a.xdmf_path + " " + png + " > " +
+                          (dir / "log.txt").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  INFO(slurp(dir / "log.txt"));
+  CHECK(rc == 0);
+  CHECK(fs::exists(png));
+  fs::remove_all(dir);
+}
