@@ -772,6 +772,19 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
     }
   }
   if (scene_.layers) std::tie(sum.layer_top, sum.layer_porosity) = layer_porosities();
+  if (out_ && settlement_rows_.size() > 1) {
+    // seed 000 eq. 10: eta_i = (u_final - u_i) / u_final per layer, now that u_final is known
+    std::vector<io::Column> cols = {{"passes", "1", "passes completed"}};
+    for (double d : scene_.settlement->depths)
+      cols.push_back({fmt::format("rsr_{:g}mm", 1e3 * d), "1", "relative settlement ratio (u_final - u_i) / u_final (seed 000 eq. 10)"});
+    out_->h5->declare_series("relative_settlement", cols);
+    const std::vector<double>& last = settlement_rows_.back();
+    for (const auto& row : settlement_rows_) {
+      std::vector<double> r = {row[0]};
+      for (std::size_t k = 2; k < row.size(); ++k) r.push_back(last[k] != 0.0 ? (last[k] - row[k]) / last[k] : 0.0);
+      out_->h5->append("relative_settlement", r);
+    }
+  }
   if (roller_) {
     const RollerRecord& r = roller_->record();
     sum.work_excitation = r.work_excitation;

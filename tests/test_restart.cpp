@@ -194,6 +194,45 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
   fs::remove_all(dir);
 }
 
+TEST_CASE("sweep: a case that fails is reported and the others complete", "[restart][sweep]") {
+  const fs::path dir = fresh_dir("sweep_fail");
+  // the second case's output file lies in a folder that does not exist: its run fails when it opens the file
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep " + kScene +
+                          " --axis 'output.file=\"ok.h5\",\"missing/dir/x.h5\"' --jobs 2 --case-threads 1 --no-plot --out " + dir.string() +
+                          " > " + (dir / "log.txt").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  const std::string csv = slurp(dir / "summary.csv");
+  INFO(csv << slurp(dir / "log.txt"));
+  CHECK(rc != 0);  // some case failed
+  std::istringstream in(csv);
+  std::string header, r0, r1;
+  std::getline(in, header);
+  std::getline(in, r0);
+  std::getline(in, r1);
+  CHECK(r0.rfind("0,complete,", 0) == 0);
+  CHECK(r1.rfind("1,failed: exit 1", 0) == 0);
+  CHECK(slurp(dir / "log.txt").find("1 complete, 1 failed") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("sweep preset seed001-velocity-ci: seed 001's velocity sweep on the CI bed", "[restart][sweep][preset]") {
+  const fs::path dir = fresh_dir("preset");
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep --preset seed001-velocity-ci --jobs 2 --case-threads 1 --out " + dir.string() +
+                          " > " + (dir / "log.txt").string() + " 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string csv = slurp(dir / "summary.csv");
+  INFO(csv << slurp(dir / "log.txt"));
+  std::istringstream in(csv);
+  std::string header, r0, r1;
+  std::getline(in, header);
+  std::getline(in, r0);
+  std::getline(in, r1);
+  CHECK(header.rfind("case,status,roller.velocity,roller.operating_time,", 0) == 0);
+  CHECK(r0.rfind("0,complete,0.5,1.0,", 0) == 0);
+  CHECK(r1.rfind("1,complete,2.0,1.0,", 0) == 0);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("plot draws a run's PNGs (skipped without python3, h5py and matplotlib)", "[restart][plot][python]") {
   const std::string py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";  // Debian's, with h5py
   if (std::system((py + " -c 'import h5py, matplotlib' > /dev/null 2>&1").c_str()) != 0) {
@@ -215,6 +254,10 @@ TEST_CASE("plot draws a run's PNGs (skipped without python3, h5py and matplotlib
     CHECK(head == std::string("\x89PNG\r\n\x1a\n", 8));
     CHECK(fs::file_size(p) > 10000);
   }
+  // the relative settlement ratio: 1 at placement (nothing settled yet), 0 after the last pass
+  const std::string check = py + " -c \"import h5py; r = h5py.File('" + a.h5_path +
+                            "', 'r')['/series/relative_settlement/rsr_0mm'][:]; assert len(r) == 3 and abs(r[0] - 1) < 1e-12 and r[-1] == 0 and 0 < r[1] < 1, r\"";
+  CHECK(std::system(check.c_str()) == 0);
   fs::remove_all(dir);
 }
 
