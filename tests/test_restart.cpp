@@ -50,6 +50,20 @@ std::string slurp(const fs::path& p) {
   return b.str();
 }
 
+// `rollerdem sweep ARGS --out DIR`, its output in DIR/log.txt (or `log`); the exit status.
+int sweep(const std::string& args, const fs::path& dir, const std::string& log = "log.txt") {
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep " + args + " --out " + dir.string() + " > " + (dir / log).string() + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+// The lines of a file: a sweep's summary.csv is the header, then a row per case.
+std::vector<std::string> lines(const fs::path& p) {
+  std::vector<std::string> out;
+  std::ifstream f(p);
+  for (std::string l; std::getline(f, l);) out.push_back(l);
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("a run from a saved prepared specimen ends bitwise identical to the uninterrupted run", "[restart]") {
@@ -150,19 +164,16 @@ TEST_CASE("set_scene_key edits one key and refuses a missing table", "[restart][
 
 TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, complete cases skipped on a rerun", "[restart][sweep]") {
   const fs::path dir = fresh_dir("sweep");
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep " + kScene + " --axis roller.frequency=10,20 --jobs 2 --case-threads 1 --out " +
-                          dir.string() + " > " + (dir / "log.txt").string() + " 2>&1";
-  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string args = kScene + " --axis roller.frequency=10,20 --jobs 2 --case-threads 1";
+  REQUIRE(sweep(args, dir) == 0);
   int specimens = 0;
   for (const auto& e : fs::directory_iterator(dir / "specimens")) specimens += e.path().extension() == ".state";
   CHECK(specimens == 1);
   const std::string csv = slurp(dir / "summary.csv");
   INFO(csv << slurp(dir / "log.txt"));
-  std::istringstream in(csv);
-  std::string header, r0, r1;
-  std::getline(in, header);
-  std::getline(in, r0);
-  std::getline(in, r1);
+  const auto rows = lines(dir / "summary.csv");
+  REQUIRE(rows.size() == 3);
+  const std::string &header = rows[0], &r0 = rows[1], &r1 = rows[2];
   CHECK(header.rfind("case,status,roller.frequency,", 0) == 0);
   CHECK(header.find("final_band0_porosity") != std::string::npos);
   CHECK(header.find("settlement_0mm") != std::string::npos);
@@ -182,13 +193,12 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
   CHECK_FALSE(cell(r0, "state_hash").empty());
   CHECK(cell(r0, "state_hash") != cell(r1, "state_hash"));
   CHECK(std::stod(cell(r0, "power")) > 0.0);
-  REQUIRE(std::system(cmd.c_str()) == 0);
+  REQUIRE(sweep(args, dir) == 0);
   CHECK(slurp(dir / "log.txt").find("2 already complete, running 0") != std::string::npos);
   CHECK(slurp(dir / "summary.csv") == csv);
   // a bad axis is refused before anything runs, naming the key
-  const std::string bad = std::string(ROLLERDEM_BINARY) + " sweep " + kScene + " --axis roller.frequency=-5 --out " + (dir / "bad").string() +
-                          " > " + (dir / "bad.txt").string() + " 2>&1";
-  CHECK(std::system(bad.c_str()) != 0);
+  fs::create_directories(dir / "bad");
+  CHECK(sweep(kScene + " --axis roller.frequency=-5", dir / "bad", "../bad.txt") != 0);
   CHECK(slurp(dir / "bad.txt").find("roller.frequency") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "bad" / "summary.csv"));
   fs::remove_all(dir);
@@ -197,18 +207,12 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
 TEST_CASE("sweep: a case that fails is reported and the others complete", "[restart][sweep]") {
   const fs::path dir = fresh_dir("sweep_fail");
   // the second case's output file lies in a folder that does not exist: its run fails when it opens the file
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep " + kScene +
-                          " --axis 'output.file=\"ok.h5\",\"missing/dir/x.h5\"' --jobs 2 --case-threads 1 --no-plot --out " + dir.string() +
-                          " > " + (dir / "log.txt").string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  const std::string csv = slurp(dir / "summary.csv");
-  INFO(csv << slurp(dir / "log.txt"));
+  const int rc = sweep(kScene + " --axis 'output.file=\"ok.h5\",\"missing/dir/x.h5\"' --jobs 2 --case-threads 1 --no-plot", dir);
+  INFO(slurp(dir / "summary.csv") << slurp(dir / "log.txt"));
   CHECK(rc != 0);  // some case failed
-  std::istringstream in(csv);
-  std::string header, r0, r1;
-  std::getline(in, header);
-  std::getline(in, r0);
-  std::getline(in, r1);
+  const auto rows = lines(dir / "summary.csv");
+  REQUIRE(rows.size() == 3);
+  const std::string &r0 = rows[1], &r1 = rows[2];
   CHECK(r0.rfind("0,complete,", 0) == 0);
   CHECK(r1.rfind("1,failed: exit 1", 0) == 0);
   CHECK(slurp(dir / "log.txt").find("1 complete, 1 failed") != std::string::npos);
@@ -217,16 +221,11 @@ TEST_CASE("sweep: a case that fails is reported and the others complete", "[rest
 
 TEST_CASE("sweep preset seed001-velocity-ci: seed 001's velocity sweep on the CI bed", "[restart][sweep][preset]") {
   const fs::path dir = fresh_dir("preset");
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " sweep --preset seed001-velocity-ci --jobs 2 --case-threads 1 --out " + dir.string() +
-                          " > " + (dir / "log.txt").string() + " 2>&1";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  const std::string csv = slurp(dir / "summary.csv");
-  INFO(csv << slurp(dir / "log.txt"));
-  std::istringstream in(csv);
-  std::string header, r0, r1;
-  std::getline(in, header);
-  std::getline(in, r0);
-  std::getline(in, r1);
+  REQUIRE(sweep("--preset seed001-velocity-ci --jobs 2 --case-threads 1", dir) == 0);
+  INFO(slurp(dir / "summary.csv") << slurp(dir / "log.txt"));
+  const auto rows = lines(dir / "summary.csv");
+  REQUIRE(rows.size() == 3);
+  const std::string &header = rows[0], &r0 = rows[1], &r1 = rows[2];
   CHECK(header.rfind("case,status,roller.velocity,roller.operating_time,", 0) == 0);
   CHECK(r0.rfind("0,complete,0.5,1.0,", 0) == 0);
   CHECK(r1.rfind("1,complete,2.0,1.0,", 0) == 0);
