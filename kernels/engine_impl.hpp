@@ -330,15 +330,21 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     return out;
   }
 
-  std::vector<double> layer_porosity(const std::vector<Box>& boxes) override {
-    const int nb = static_cast<int>(boxes.size());
-    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
+  // The boxes as plain data a device lambda can capture (at most kMaxBoxes; the callers check).
+  static BoxSet box_set(const std::vector<Box>& boxes) {
     BoxSet bx{};
-    for (int b = 0; b < nb; ++b)
+    for (std::size_t b = 0; b < boxes.size(); ++b)
       for (int d = 0; d < 3; ++d) {
         bx.lo[b][d] = boxes[b].lo[d];
         bx.hi[b][d] = boxes[b].hi[d];
       }
+    return bx;
+  }
+
+  std::vector<double> layer_porosity(const std::vector<Box>& boxes) override {
+    const int nb = static_cast<int>(boxes.size());
+    if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
+    const BoxSet bx = box_set(boxes);
     auto x = x_;
     auto rad = radius_;
     const auto s = bsum_.template sum<kMaxBoxes>("rd::layer_porosity", n_, KOKKOS_LAMBDA(const long long i, double* acc) {
@@ -364,12 +370,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     const int nb = static_cast<int>(boxes.size());
     if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
     if (!select_now && x0_.extent(0) != static_cast<std::size_t>(n_)) set_reference();
-    BoxSet bx{};
-    for (int b = 0; b < nb; ++b)
-      for (int d = 0; d < 3; ++d) {
-        bx.lo[b][d] = boxes[b].lo[d];
-        bx.hi[b][d] = boxes[b].hi[d];
-      }
+    const BoxSet bx = box_set(boxes);
     auto x = x_;
     auto x0 = select_now ? x_ : x0_;
     auto rad = radius_;
