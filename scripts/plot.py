@@ -81,9 +81,9 @@ def plot_settlement(f, out):
     a.set_xlabel("passes")
     a.set_ylabel("settlement (mm)")
     a.legend(fontsize=8)
-    u = s[depths[0]]
-    if abs(u[-1]) > 0:
-        b.plot(s["passes"], (u[-1] - u) / u[-1], marker="o")
+    rsr = series(f, "relative_settlement")  # written by the run at its end (seed 000 eq. 10)
+    if rsr is not None:
+        b.plot(rsr["passes"], rsr["rsr_" + depths[0][len("settlement_"):]], marker="o")
     b.set_xlabel("passes")
     b.set_ylabel("relative settlement ratio (u_final - u_i) / u_final")
     b.set_title("surface layer (seed 000 eq. 10)")
