@@ -42,6 +42,10 @@ add_library(rollerdem_kernels STATIC ${ROLLERDEM_GENERATED_SOURCES} backends/fac
 target_include_directories(rollerdem_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rollerdem_kernels PUBLIC Kokkos::kokkos)
 rollerdem_warnings(rollerdem_kernels)
+if(NOT "CUDA" IN_LIST ROLLERDEM_BACKENDS AND NOT "HIP" IN_LIST ROLLERDEM_BACKENDS)
+  # sqrt without the errno branch (results unchanged: IEEE sqrt either way); device compilers have their own flags
+  target_compile_options(rollerdem_kernels PRIVATE -fno-math-errno)
+endif()
 add_library(rollerdem::kernels ALIAS rollerdem_kernels)
 
 string(REPLACE ";" " " _rd_backends "${ROLLERDEM_BACKENDS}")

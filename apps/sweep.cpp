@@ -183,6 +183,7 @@ std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s
   num("work_drive", s.work_drive);
   num("power", s.power);
   num("sinkage", s.sinkage);
+  num("drum_amplitude", s.drum_amplitude);
   num("bed_dissipated", s.energy.dissipated());
   r.emplace_back("state_hash", fmt::format("{:016x}", s.state_hash));
   return r;

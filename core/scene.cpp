@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <fstream>
 #include <limits>
@@ -167,6 +168,54 @@ int material_index(Node& n, const std::string& key, const std::vector<std::strin
   n.fail(key, "unknown material (defined: " + list + ")");
 }
 
+// A packing as text, one particle per line: x y r (2D) or x y z r (3D), in m; '#' starts a comment. Relative paths
+// are read from the scene file's folder. Every particle must lie inside the domain.
+ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineConfig& ec, GenerationSpec& g) {
+  const int D = ec.dim;
+  std::filesystem::path file = b.string("file");
+  if (file.is_relative()) file = std::filesystem::path(scene_path).parent_path() / file;
+  std::ifstream in(file);
+  if (!in) b.fail("file", fmt::format("cannot read {}", file.string()));
+  ParticleInput p;
+  std::string line;
+  double rmin = kInf, rmax = 0.0;
+  std::array<double, 3> lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+  for (long long ln = 1; std::getline(in, line); ++ln) {
+    line = line.substr(0, line.find('#'));
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream ss(line);
+    double c[4];
+    int got = 0;
+    while (got < D + 1 && ss >> c[got]) ++got;
+    std::string rest;
+    if (got != D + 1 || (ss >> rest))
+      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m), got '{}'", file.string(), ln, D + 1, D == 2 ? "x y" : "x y z", line));
+    const double r = c[D];
+    if (!(r > 0) || !std::isfinite(r)) b.fail("file", fmt::format("{}:{}: radius {:g} m must be > 0", file.string(), ln, r));
+    for (int d = 0; d < D; ++d) {
+      if (!std::isfinite(c[d]) || c[d] < ec.domain_lo[d] || c[d] > ec.domain_hi[d])
+        b.fail("file", fmt::format("{}:{}: the particle's centre (axis {}: {:g} m) lies outside the domain [{:g}, {:g}] m", file.string(), ln, d,
+                                   c[d], ec.domain_lo[d], ec.domain_hi[d]));
+      p.x.push_back(c[d]);
+      lo[d] = std::min(lo[d], c[d] - r);
+      hi[d] = std::max(hi[d], c[d] + r);
+    }
+    p.radius.push_back(r);
+    p.material.push_back(g.material);
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  if (p.radius.empty()) b.fail("file", fmt::format("{} holds no particles", file.string()));
+  g.count = static_cast<long long>(p.radius.size());
+  g.nclasses = 1;
+  g.class_lo[0] = rmin;
+  g.class_hi[0] = rmax;
+  g.cum[0] = 1.0;
+  g.lo = lo;
+  g.hi = hi;
+  return p;
+}
+
 ContactParams parse_contact(Node& c, int dim) {
   ContactParams p;
   const std::string model = c.string("model", {"linear", "rolling", "hertz_mindlin"});
@@ -266,9 +315,12 @@ std::string specimen_text(const std::string& text, const std::string& path) {
 std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value) {
   toml::value root = parse_toml(text, path);
   toml::value parsed;
+  const bool remove = value.empty();
   try {
-    std::istringstream in("v = " + value);
-    parsed = toml::find(toml::parse(in, key), "v");
+    if (!remove) {
+      std::istringstream in("v = " + value);
+      parsed = toml::find(toml::parse(in, key), "v");
+    }
   } catch (const std::exception& e) {
     throw SceneError(fmt::format("{}: sweep value '{}' for key '{}' is not a TOML value (a number, a string in quotes, a bool or an array)",
                                  path, value, key));
@@ -292,7 +344,8 @@ std::string set_scene_key(const std::string& text, const std::string& path, cons
     auto& tab = cur->as_table();
     const bool last = dot == std::string::npos;
     if (last && index < 0) {
-      tab[part] = parsed;
+      if (remove) tab.erase(part);
+      else tab[part] = parsed;
       break;
     }
     if (!tab.count(part)) throw SceneError(fmt::format("{}: sweep key '{}': the scene has no '{}'", path, key, part));
@@ -379,6 +432,16 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     const std::string type = w.string("type", D == 2 ? std::vector<std::string>{"plane", "segment"} : std::vector<std::string>{"plane"});
     ws.material = material_index(w, "material", s.materials);
     ws.velocity = w.vec_or("velocity", D, {0, 0, 0}, "m/s");
+    if (w.has("amplitude") || w.has("frequency") || w.has("at_bed_top") || w.has("phase")) {
+      WallMotion m;
+      m.wall = static_cast<int>(ec.walls.size());
+      m.amplitude = w.number("amplitude", 0.0, kInf, "m");
+      m.frequency = w.number("frequency", 0.0, kInf, "Hz", true);
+      m.phase = w.number_or("phase", 0.0, -2.0 * M_PI, 2.0 * M_PI, "rad");
+      m.at_bed_top = w.boolean_or("at_bed_top", false);
+      if (type != "plane" && m.at_bed_top) w.fail("at_bed_top", "only a plane can be placed at the bed's top");
+      s.wall_motions.push_back(m);
+    }
     if (type == "plane") {
       ws.type = WallSpec::Type::plane;
       ws.point = w.vec("point", D, "m");
@@ -389,10 +452,23 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       if (len == 0) w.fail("normal", "must not be zero");
       for (int d = 0; d < D; ++d) ws.normal[d] = n[d] / len;
     } else {
+      if (!s.wall_motions.empty() && s.wall_motions.back().wall == static_cast<int>(ec.walls.size()) && !w.has("direction"))
+        w.fail("direction", "an oscillating segment needs its direction of motion");
       ws.type = WallSpec::Type::segment;
       ws.point = w.vec("p0", D, "m");
       ws.point2 = w.vec("p1", D, "m");
       if (ws.point == ws.point2) w.fail("p1", "a segment needs two different end points");
+    }
+    if (!s.wall_motions.empty() && s.wall_motions.back().wall == static_cast<int>(ec.walls.size())) {
+      WallMotion& m = s.wall_motions.back();
+      // default: along the plane's normal, towards the particles (the plate first presses into the bed)
+      auto dir = w.vec_or("direction", D, ws.normal, "-");
+      double len = 0;
+      for (int d = 0; d < D; ++d) len += dir[d] * dir[d];
+      if (!(len > 0)) w.fail("direction", "must not be zero");
+      for (int d = 0; d < D; ++d) m.direction[d] = dir[d] / std::sqrt(len);
+      if (m.at_bed_top && std::fabs(ws.normal[D - 1]) < 0.99)
+        w.fail("at_bed_top", "the plane must face down (normal along minus the last axis) to rest on the bed");
     }
     w.finish();
     ec.walls.push_back(ws);
@@ -404,6 +480,13 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   for (auto& b : blocks) {
     GenerationSpec g;
     g.material = material_index(b, "material", s.materials);
+    if (b.has("file")) {
+      if (blocks.size() > 1) b.fail("file", "a packing read from a file must be the only [[particles]] block");
+      s.packing = read_packing(b, path, ec, g);
+      b.finish();
+      ec.blocks.push_back(g);
+      continue;
+    }
     g.lo = b.vec("region_lo", D, "m");
     g.hi = b.vec("region_hi", D, "m");
     for (int d = 0; d < D; ++d) {

@@ -64,9 +64,23 @@ struct LayersSpec {
   double column_width = 0.0;  // m: the top is the mean over columns of this width of their highest particle top
 };
 
+// A wall that oscillates about its place during the run phase (a tamping plate; the peers' wiggle):
+// position(t) = p0 + amplitude sin(2 pi frequency (t - t0) + phase) direction, t0 the start of the run phase.
+// LAMMPS's fix wall/gran wiggle, lo + A (1 - cos(omega t)), is phase = -pi/2 with the wall starting at lo.
+struct WallMotion {
+  int wall = 0;
+  double amplitude = 0.0, frequency = 0.0, phase = 0.0;  // m, Hz, rad
+  std::array<double, 3> direction{};        // unit vector
+  bool at_bed_top = false;  // a plane starting (at t0) at the bed's highest particle top (last axis)
+};
+
 struct Scene {
   std::string path, text, name;
   EngineConfig engine;
+  // [[particles]] file = ...: a packing read from a text file (engine.blocks then holds one block with its count
+  // and radius range, for the time step and skin estimates); the engine takes it instead of generating.
+  std::optional<ParticleInput> packing;
+  std::vector<WallMotion> wall_motions;
   std::vector<std::string> materials;
   DepositionSpec deposition;
   double run_time = 0.0;            // s, after deposition
@@ -96,8 +110,8 @@ Scene load_scene(const std::string& path);
 // precision): scenes with the same specimen text deposit bitwise identical beds.
 std::string specimen_text(const std::string& text, const std::string& path);
 // The text with one key set: key "roller.frequency" or "contact[1].mu", value in TOML ("25.0", "\"free\"").
-// The result is re-serialised TOML (comments dropped). SceneError naming the key if a table on its path is
-// missing.
+// An empty value removes the key. The result is re-serialised TOML (comments dropped). SceneError naming the key
+// if a table on its path is missing.
 std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value);
 std::uint64_t fnv1a64(const std::string& s);
 

@@ -115,8 +115,69 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
 
 Simulation::~Simulation() = default;
 
+namespace {
+// Adds the wall time of its scope to `slot` when profiling.
+class PhaseTimer {
+ public:
+  PhaseTimer(bool on, double& slot) : slot_(on ? &slot : nullptr), t0_(on ? wall_now() : 0.0) {}
+  ~PhaseTimer() {
+    if (slot_) *slot_ += wall_now() - t0_;
+  }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double* slot_;
+  double t0_;
+};
+}  // namespace
+
+PhaseSeconds Simulation::phases_now() const {
+  PhaseSeconds p = phases_;
+  const PhaseTimes e = engine_->phase_times();
+  p.neighbor = e.neighbor;
+  p.pair = e.pair;
+  p.gather = e.gather;
+  p.integrate = e.integrate;
+  return p;
+}
+
+void Simulation::start_wall_motions() {
+  motions_.clear();
+  const EngineConfig& ec = engine_->config();
+  const int V = ec.dim - 1;
+  for (const WallMotion& m : scene_.wall_motions) {
+    MotionState st;
+    st.p0 = ec.walls[m.wall].point;
+    st.t0 = engine_->time();
+    if (m.at_bed_top) {
+      Box all;
+      all.lo = ec.domain_lo;
+      all.hi = ec.domain_hi;
+      // the wall starts at the top: p0 is the centre of its motion
+      st.p0[V] = engine_->box_stats({all}, true)[0].top - m.amplitude * std::sin(m.phase) * m.direction[V];
+    }
+    motions_.push_back(st);
+  }
+  move_walls();
+}
+
+void Simulation::move_walls() {
+  for (std::size_t k = 0; k < motions_.size(); ++k) {
+    const WallMotion& m = scene_.wall_motions[k];
+    const double om = 2.0 * M_PI * m.frequency, ph = om * (engine_->time() - motions_[k].t0) + m.phase;
+    std::array<double, 3> pos = motions_[k].p0, vel{};
+    for (int d = 0; d < 3; ++d) {
+      pos[d] += m.amplitude * std::sin(ph) * m.direction[d];
+      vel[d] = m.amplitude * om * std::cos(ph) * m.direction[d];
+    }
+    engine_->set_wall_state(m.wall, pos, vel, {0, 0, 0});
+  }
+}
+
 void Simulation::record(const char* phase) {
   if (!out_) return;
+  PhaseTimer timer(opt_.profile, phases_.measure);
   const EnergyReport e = engine_->energies();
   const std::vector<double> wf = engine_->wall_forces();
   std::vector<double> row = {engine_->time(),
@@ -268,7 +329,7 @@ void Simulation::progress(const char* phase, double t_end, bool force) {
 }
 
 void Simulation::steps(long long n) {
-  if (!roller_) {
+  if (!roller_ && motions_.empty()) {
     // Wall forces are only read at the end of a chunk (series rows): record them on its last step only.
     if (n > 1) {
       engine_->set_record_wall_forces(false);
@@ -280,11 +341,23 @@ void Simulation::steps(long long n) {
   }
   for (long long k = 0; k < n; ++k) {
     engine_->step_begin();
-    roller_->pre_force(*engine_);
+    {
+      PhaseTimer t(opt_.profile, phases_.machine);
+      move_walls();
+      if (roller_) roller_->pre_force(*engine_);
+    }
     engine_->step_forces();
-    roller_->post_force(*engine_);
+    if (roller_) {
+      PhaseTimer t(opt_.profile, phases_.machine);
+      roller_->post_force(*engine_);
+      const RollerRecord& r = roller_->record();
+      if (roller_->schedule(r.t - roller_t0_).vibrating) {
+        vz2_ += r.vz * r.vz * scene_.engine.dt;
+        vz_time_ += scene_.engine.dt;
+      }
+    }
     engine_->step_end();
-    if (roller_->record().pass != pass_start_.pass) pass_summary();
+    if (roller_ && roller_->record().pass != pass_start_.pass) pass_summary();
   }
 }
 
@@ -373,8 +446,12 @@ void Simulation::write_checkpoint(long long target) {
                {"pass_start.w_exc", pass_start_.w_exc},
                {"pass_start.w_drive", pass_start_.w_drive},
                {"pass_start.w_grav", pass_start_.w_grav},
-               {"pass_start.dissipated", pass_start_.dissipated}};
+               {"pass_start.dissipated", pass_start_.dissipated},
+               {"vz2", vz2_},
+               {"vz_time", vz_time_}};
   if (roller_) st.arrays["roller"] = roller_->state();
+  std::vector<double>& mv = st.arrays["wall_motions"];
+  for (const MotionState& m : motions_) mv.insert(mv.end(), {m.p0[0], m.p0[1], m.p0[2], m.t0});
   std::vector<double>& boxes = st.arrays["settlement_layers"];
   for (const Box& b : layers_) {
     boxes.insert(boxes.end(), b.lo.begin(), b.lo.end());
@@ -397,6 +474,7 @@ std::vector<double> Simulation::settlement_now() {
 
 void Simulation::snapshot() {
   if (!out_) return;
+  PhaseTimer timer(opt_.profile, phases_.output);
   const HostSnapshot h = engine_->snapshot();
   const auto n = static_cast<std::size_t>(h.n), d = static_cast<std::size_t>(h.dim);
   std::vector<io::Field> f = {{"position", "m", h.x.data(), nullptr, nullptr, n, d},
@@ -463,11 +541,15 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
       record(phase);
       // a run killed at any moment keeps everything up to the last flush, at most flush_interval old
       if (out_ && wall_now() - last_flush_ > scene_.flush_interval) {
+        PhaseTimer t(opt_.profile, phases_.output);
         out_->h5->flush();
         last_flush_ = wall_now();
       }
     }
-    if (now % check_every_ == 0) check_stability();
+    if (now % check_every_ == 0) {
+      PhaseTimer t(opt_.profile, phases_.measure);
+      check_stability();
+    }
     if (!deposition && opt_.checkpoint_at >= 0.0 && !checkpointed_ && engine_->time() >= opt_.checkpoint_at && now % series_every_ == 0) {
       write_checkpoint(target);
       checkpointed_ = true;
@@ -555,10 +637,17 @@ RunSummary Simulation::run() {
       throw SceneError(fmt::format("{}: the saved {} ({}) is not the one scene {} describes ({}): {}", file, resumed ? "run" : "specimen",
                                    saved.specimen_hash, scene_.path, expect,
                                    resumed ? "a checkpoint resumes the same scene text only" : "a key that shapes the bed differs"));
-    engine_->load_state(saved.engine);
+    try {
+      engine_->load_state(saved.engine);
+    } catch (const std::runtime_error& e) {  // e.g. saved by a build of the same commit with other engine state
+      throw SceneError(fmt::format("{}: {}: prepare the specimen again", file, e.what()));
+    }
+  } else if (scene_.packing) {
+    engine_->set_particles(*scene_.packing);
   } else {
     engine_->generate();
   }
+  engine_->set_profiling(opt_.profile);
   engine_->set_record_wall_forces(true);
   const EngineConfig& ec = engine_->config();
   if (opt_.write_output) {
@@ -647,6 +736,7 @@ RunSummary Simulation::run() {
     if (!resumed) sum.deposition_time = saved.values.at("deposition_time");
     settled_ = true;
   } else {
+    engine_->run(0);  // forces at the start, so that a packing's stored elastic energy counts as energy put in
     const EnergyReport e0 = engine_->energies();
     e_input_ref_ = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + e0.gravity_potential;
   }
@@ -694,10 +784,17 @@ RunSummary Simulation::run() {
   if (opt_.prepare_only) return finish(sum, "prepared");
   engine_->set_local_damping(ec.local_damping);
   double run_time = scene_.run_time;
+  run_mark_ = phases_now();
+  run_wall_mark_ = wall_now();
+  run_step_mark_ = engine_->steps_done();
+  engine_->run(0);  // the pair list and forces of the present state (a no-op when a step has built them)
+  sum.run_contacts_start = engine_->count_contacts();
   if (resumed) {
     // the run state of the checkpoint; the engine's (reference positions included) came with its state
     const auto& v = saved.values;
     roller_t0_ = v.at("roller_t0");
+    vz2_ = v.at("vz2");
+    vz_time_ = v.at("vz_time");
     passes_done_ = static_cast<int>(v.at("passes_done"));
     settlement_top_ = v.at("settlement_top");
     pass_start_ = {static_cast<int>(v.at("pass_start.pass")), v.at("pass_start.t"),         v.at("pass_start.w_exc"),
@@ -706,6 +803,10 @@ RunSummary Simulation::run() {
       roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
       roller_->set_state(saved.arrays.at("roller"));
       declare_machine_series();
+    }
+    if (!scene_.wall_motions.empty()) {
+      const std::vector<double>& mv = saved.arrays.at("wall_motions");
+      for (std::size_t k = 0; k + 4 <= mv.size(); k += 4) motions_.push_back({{mv[k], mv[k + 1], mv[k + 2]}, mv[k + 3]});
     }
     const std::vector<double>& boxes = saved.arrays.at("settlement_layers");
     for (std::size_t k = 0; k + 6 <= boxes.size(); k += 6) {
@@ -738,6 +839,7 @@ RunSummary Simulation::run() {
       roller_t0_ = engine_->time();
       declare_machine_series();
     }
+    start_wall_motions();
     advance(run_time, "run", false);
   }
   if (roller_ && !stopped_) {
@@ -762,6 +864,11 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   sum.complete = !stopped_;
   sum.passes = passes_done_;
   sum.pass_wall_seconds = pass_wall_;
+  if (run_wall_mark_ > 0.0) {  // the run phase was reached
+    sum.run_steps = engine_->steps_done() - run_step_mark_;
+    sum.run_wall_seconds = wall_now() - run_wall_mark_;
+    sum.run_phases = phases_now() - run_mark_;
+  }
   if (scene_.settlement && !layers_.empty()) {
     sum.settlement_depths = scene_.settlement->depths;
     sum.settlement = settlement_now();
@@ -787,6 +894,8 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   }
   if (roller_) {
     const RollerRecord& r = roller_->record();
+    if (vz_time_ > 0.0 && scene_.roller->frequency > 0.0)
+      sum.drum_amplitude = std::sqrt(2.0 * vz2_ / vz_time_) / (2.0 * M_PI * scene_.roller->frequency);
     sum.work_excitation = r.work_excitation;
     sum.work_drive = r.work_drive;
     sum.sinkage = r.sinkage;

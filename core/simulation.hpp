@@ -38,6 +38,17 @@ struct RunOptions {
   // uninterrupted one; its output file starts at the checkpoint.
   double checkpoint_at = -1.0;
   std::string checkpoint_file, resume;
+  bool profile = false;  // fence the engine's phases and time every phase of the run (RunSummary::run_phases)
+};
+
+// Wall-clock seconds by phase (RunOptions::profile): the engine's (neighbour list, pair forces, gather of forces
+// with walls, integration) and the orchestration's (machine and moving walls, measurements and series rows,
+// snapshots and flushes).
+struct PhaseSeconds {
+  double neighbor = 0, pair = 0, gather = 0, integrate = 0, machine = 0, measure = 0, output = 0;
+  PhaseSeconds operator-(const PhaseSeconds& o) const {
+    return {neighbor - o.neighbor, pair - o.pair, gather - o.gather, integrate - o.integrate, machine - o.machine, measure - o.measure, output - o.output};
+  }
 };
 
 struct RunSummary {
@@ -58,6 +69,14 @@ struct RunSummary {
   double layer_top = 0.0;              // m, the moving top at the end
   // the machine over the whole roller phase: works (J), mean power (W) and final sinkage (m)
   double work_excitation = 0, work_drive = 0, power = 0, sinkage = 0;
+  // the run phase alone (after deposition or from a prepared bed): steps, wall time and, when profiled, its phases
+  long long run_steps = 0;
+  double run_wall_seconds = 0;
+  PhaseSeconds run_phases;
+  long long run_contacts_start = 0;  // particle-particle contacts when the run phase started
+  // the drum's vertical vibration amplitude while the excitation is on: sqrt(2) RMS(v_z) / (2 pi f) (m), the
+  // amplitude of the sinusoid with the same mean square velocity; 0 without a vibrating roller
+  double drum_amplitude = 0;
 };
 
 // Seed 001 eq. 9, both ways: n_2d = 0.42 n_3d^2 + 0.25 n_3d.
@@ -90,6 +109,19 @@ class Simulation {
   void record(const char* phase);
   void snapshot();
   void steps(long long n);  // particle steps, with the roller in lockstep when there is one
+  void start_wall_motions();
+  void move_walls();  // the oscillating walls at the engine's present time
+  struct MotionState {
+    std::array<double, 3> p0{};
+    double t0 = 0.0;
+  };
+  std::vector<MotionState> motions_;
+  double vz2_ = 0.0, vz_time_ = 0.0;  // integral of the drum's v_z^2 over the vibrating time (m^2/s), and that time (s)
+  PhaseSeconds phases_now() const;
+  PhaseSeconds phases_;  // the orchestration's part (machine, measure, output) when profiled
+  PhaseSeconds run_mark_;
+  double run_wall_mark_ = 0.0;
+  long long run_step_mark_ = 0;
   void check_stability();
   std::vector<RegionStats> measure_regions();
   // [layers]: the moving top, then the porosity of each band

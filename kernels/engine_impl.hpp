@@ -64,6 +64,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   using VWR = Kokkos::View<double** [R], Kokkos::LayoutRight, Mem>;
   using VAcc = Kokkos::View<double* [6], Kokkos::LayoutRight, Mem>;  // normal, shear, friction, rolling, local, wall work
   using VAux = Kokkos::View<double* [5], Kokkos::LayoutRight, Mem>;  // pair losses (4) and stored energy
+  // per pair: force on the owner (D), torques on owner and partner (R each), in one row so that the gather
+  // reads one or two cache lines per contact instead of three
+  using VPR = Kokkos::View<double* [D + 2 * R], Kokkos::LayoutRight, Mem>;
+  static constexpr int kTi = D, kTj = D + R;  // column offsets of the torques in a VPR row
   using Policy = Kokkos::RangePolicy<Space>;
 
   Engine(const EngineConfig& cfg, std::string kernel) : cfg_(cfg), kernel_(std::move(kernel)) {
@@ -248,7 +252,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     });
     // per pair in contact: contact count of endpoints inside, stress of contact points inside
     auto own = owner_, par = partner_;
-    auto pf = pair_f_;
+    auto pf = pair_r_;
     constexpr int KC = kMaxBoxes * (1 + D * D);
     const auto sc = bsum_.template sum<KC>("rd::region_contacts", npairs_, KOKKOS_LAMBDA(const long long k, double* acc) {
       const int i = own(k), j = par(k);
@@ -569,6 +573,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     fn("t", t_);
     fn("radius", radius_);
     fn("mass", mass_);
+    fn("inv_mass", inv_mass_);
     fn("inertia", inertia_);
     fn("material", mat_);
     fn("flags", flags_);
@@ -595,11 +600,9 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     fn("old_partner_id", old_partner_id_);
     fn("hist_s", hist_s_);
     fn("old_hist_s", old_hist_s_);
-    fn("pair_f", pair_f_);
+    fn("pair_r", pair_r_);
     fn("hist_r", hist_r_);
     fn("old_hist_r", old_hist_r_);
-    fn("pair_ti", pair_ti_);
-    fn("pair_tj", pair_tj_);
     fn("pair_aux", pair_aux_);
   }
 
@@ -671,7 +674,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto rad = radius_;
     auto id = id_;
     auto own = owner_, par = partner_;
-    auto pf = pair_f_;
+    auto pf = pair_r_;
     V1<long long> slot("rd::contact_slot", npairs_ + 1);
     long long m = 0;
     Kokkos::parallel_scan(
@@ -936,6 +939,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     t_ = VR("rd::t", n);
     radius_ = V1<double>("rd::radius", n);
     mass_ = V1<double>("rd::mass", n);
+    inv_mass_ = V1<double>("rd::inv_mass", n);
     inertia_ = V1<double>("rd::inertia", n);
     mat_ = V1<int>("rd::material", n);
     flags_ = V1<unsigned>("rd::flags", n);
@@ -961,7 +965,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // Masses, ids, flags, then the grid.
   void finish_setup() {
     auto id = id_;
-    auto rad = radius_, mass = mass_, inertia = inertia_;
+    auto rad = radius_, mass = mass_, inertia = inertia_, inv_mass = inv_mass_;
     auto mat = mat_;
     auto dens = density_;
     auto flags = flags_;
@@ -980,6 +984,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             mass(i) = rho * (4.0 / 3.0) * 3.14159265358979323846 * r * r * r;
             inertia(i) = 0.4 * mass(i) * r * r;
           }
+          // the pair kernel's 1 / m (0: translation prescribed), the same value it computed each step before
+          inv_mass(i) = (flags(i) & kFlagFixed) ? 0.0 : 1.0 / mass(i);
           if (locked) flags(i) |= kFlagNoRotation;
           if (flags(i) & kFlagNoRotation)
             for (int c = 0; c < R; ++c) w(i, c) = 0.0;
@@ -1130,6 +1136,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     permute_view(t_);
     permute_view(radius_);
     permute_view(mass_);
+    permute_view(inv_mass_);
     permute_view(inertia_);
     permute_view(mat_);
     permute_view(flags_);
@@ -1199,9 +1206,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     fit(hist_r_, m, cap);
     fit(partner_, m, cap);
     fit(owner_, m, cap);
-    fit(pair_f_, m, cap);
-    fit(pair_ti_, m, cap);
-    fit(pair_tj_, m, cap);
+    fit(pair_r_, m, cap);
     fit(pair_aux_, m, cap);
     fit(inc_, 2 * m, 2 * cap);
     auto par = partner_;
@@ -1271,14 +1276,20 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     const bool have_old = old_npairs_ > 0 && opid.extent(0) > 0;
     Kokkos::parallel_for(
         "rd::history_transfer", Policy(0, npairs_), KOKKOS_LAMBDA(const long long k) {
+          (void)hs;  // see integrate_first_half
+          (void)ohs;
+          (void)hr;
+          (void)ohr;
           int found = -1;
           if (have_old) {
             const int i = own(k);
             const int oi = permuted ? perm(i) : i;
             found = find_in_row(opid, orp(oi), orp(oi + 1), pid(k));
           }
-          for (int d = 0; d < D; ++d) hs(k, d) = found >= 0 ? ohs(found, d) : 0.0;
-          for (int d = 0; d < R; ++d) hr(k, d) = found >= 0 ? ohr(found, d) : 0.0;
+          if constexpr (F::history)
+            for (int d = 0; d < D; ++d) hs(k, d) = found >= 0 ? ohs(found, d) : 0.0;
+          if constexpr (F::rolling)
+            for (int d = 0; d < R; ++d) hr(k, d) = found >= 0 ? ohr(found, d) : 0.0;
         });
   }
 
@@ -1356,14 +1367,12 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void pair_forces(double dt) {
     auto x = x_, v = v_;
     auto w = w_;
-    auto rad = radius_, mass = mass_;
+    auto rad = radius_, mass = mass_, inv_mass = inv_mass_;
     auto mat = mat_;
-    auto flags = flags_;
     auto own = owner_, par = partner_;
     auto hs = hist_s_;
     auto hr = hist_r_;
-    auto pf = pair_f_;
-    auto pti = pair_ti_, ptj = pair_tj_;
+    auto pr = pair_r_;
     auto aux = pair_aux_;
     auto table = table_;
     const int nmat = nmat_;
@@ -1372,17 +1381,22 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     Kokkos::parallel_for(
         "rd::pair_forces", Policy(0, npairs_), KOKKOS_LAMBDA(const long long k) {
           (void)w;  // see integrate_first_half
+          (void)hs;
+          (void)hr;
           const int i = own(k), j = par(k);
           Vec<D> dx;
           for (int d = 0; d < D; ++d) dx[d] = x(j, d) - x(i, d);
           const double dist2 = norm2(dx);
           const double rs = rad(i) + rad(j);
           if (dist2 >= rs * rs) {
-            store<D>(pf, k, Vec<D>::zero());
-            store<R>(pti, k, Vec<R>::zero());
-            store<R>(ptj, k, Vec<R>::zero());
-            store<D>(hs, k, Vec<D>::zero());
-            store<R>(hr, k, Vec<R>::zero());
+            store<D>(pr, k, Vec<D>::zero());
+            if constexpr (F::rotation) {
+              store_at<R, kTi>(pr, k, Vec<R>::zero());
+              store_at<R, kTj>(pr, k, Vec<R>::zero());
+            }
+            // the history arrays of features a kernel lacks stay zero: they are never written
+            if constexpr (F::history) store<D>(hs, k, Vec<D>::zero());
+            if constexpr (F::rolling) store<R>(hr, k, Vec<R>::zero());
             if (energy)
               for (int c = 0; c < 5; ++c) aux(k, c) = 0.0;
             return;
@@ -1393,8 +1407,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           g.overlap = rs - dist;
           g.r_i = rad(i);
           g.r_j = rad(j);
-          const double inv_i = (flags(i) & kFlagFixed) ? 0.0 : 1.0 / mass(i);
-          const double inv_j = (flags(j) & kFlagFixed) ? 0.0 : 1.0 / mass(j);
+          const double inv_i = inv_mass(i), inv_j = inv_mass(j);
           // two fixed particles: their relative motion is prescribed, but the dashpot still needs a finite mass
           g.m_c = inv_i + inv_j > 0.0 ? 1.0 / (inv_i + inv_j) : mass(i) * mass(j) / (mass(i) + mass(j));
           g.vrel = load<D>(v, j) - load<D>(v, i);
@@ -1408,11 +1421,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           h.shear = load<D>(hs, k);
           h.rolling = load<R>(hr, k);
           const auto res = contact::evaluate<D, F>(pick(table, nmat, mat(i), mat(j)), g, h, thick, dt);
-          store<D>(pf, k, res.f_i);
-          store<R>(pti, k, res.t_i);
-          store<R>(ptj, k, res.t_j);
-          store<D>(hs, k, res.hist.shear);
-          store<R>(hr, k, res.hist.rolling);
+          store<D>(pr, k, res.f_i);
+          if constexpr (F::rotation) {
+            store_at<R, kTi>(pr, k, res.t_i);
+            store_at<R, kTj>(pr, k, res.t_j);
+          }
+          if constexpr (F::history) store<D>(hs, k, res.hist.shear);
+          if constexpr (F::rolling) store<R>(hr, k, res.hist.rolling);
           if (energy) {
             aux(k, 0) = res.loss_normal;
             aux(k, 1) = res.loss_shear;
@@ -1431,8 +1446,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto flags = flags_;
     auto ip = inc_ptr_;
     auto inc = inc_;
-    auto pf = pair_f_;
-    auto pti = pair_ti_, ptj = pair_tj_;
+    auto pr = pair_r_;
     auto aux = pair_aux_;
     auto acc = acc_;
     auto we = wall_e_;
@@ -1457,11 +1471,11 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             const int e = inc(s);
             const int k = e >> 1;
             if (e & 1) {
-              fs -= load<D>(pf, k);
-              ts += load<R>(ptj, k);
+              fs -= load<D>(pr, k);
+              if constexpr (F::rotation) ts += load_at<R, kTj>(pr, k);
             } else {
-              fs += load<D>(pf, k);
-              ts += load<R>(pti, k);
+              fs += load<D>(pr, k);
+              if constexpr (F::rotation) ts += load_at<R, kTi>(pr, k);
             }
             if (energy)
               for (int c = 0; c < 4; ++c) loss[c] += 0.5 * aux(k, c);
@@ -1623,7 +1637,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   V1<long long> id_;
   VD x_, v_, f_, xref_;
   VR w_, t_;
-  V1<double> radius_, mass_, inertia_;
+  V1<double> radius_, mass_, inertia_, inv_mass_;
   V1<int> mat_;
   V1<unsigned> flags_;
   VAcc acc_;
@@ -1639,8 +1653,9 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   V1<int> cell_of_, cell_start_, cell_fill_, cell_list_, perm_;
   V1<int> row_ptr_, old_row_ptr_, partner_, owner_, inc_ptr_, inc_;
   V1<long long> partner_id_, old_partner_id_;
-  VD hist_s_, old_hist_s_, pair_f_;
-  VR hist_r_, old_hist_r_, pair_ti_, pair_tj_;
+  VD hist_s_, old_hist_s_;
+  VR hist_r_, old_hist_r_;
+  VPR pair_r_;
   VAux pair_aux_;
   long long npairs_ = 0, old_npairs_ = 0;
 };

@@ -68,9 +68,9 @@ template <int D> struct WallHit {
 // Angle convention: a body point with body-frame coordinates (u, w) in the (x, vertical) plane sits at
 // a = cos u - s sin w, b = s sin u + cos w from the centre, with s = +1 in 2D (rotation about +z) and s = -1 in
 // 3D (rotation about +y turns z towards x), so that d(a, b)/dt = omega x r for the axis component of omega.
-template <int D> KOKKOS_INLINE_FUNCTION constexpr double axis_sign() { return D == 2 ? 1.0 : -1.0; }
+template <int D> KOKKOS_FORCEINLINE_FUNCTION constexpr double axis_sign() { return D == 2 ? 1.0 : -1.0; }
 
-template <int D> KOKKOS_INLINE_FUNCTION WallHit<D> wall_hit(const WallDev& W, const Vec<D>& xp, double tau) {
+template <int D> KOKKOS_FORCEINLINE_FUNCTION WallHit<D> wall_hit(const WallDev& W, const Vec<D>& xp, double tau) {
   WallHit<D> h;
   for (int d = 0; d < D; ++d) h.vw[d] = W.vel[d];
   h.cen = Vec<D>::zero();

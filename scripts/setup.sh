@@ -49,7 +49,7 @@ KOKKOS_VERSION="3.4.01"           # the Kokkos inside Debian 12's trilinos 13.2 
 DEBSRC_FILE=/etc/apt/sources.list.d/rollerdem-deb-src.sources
 # Bump a recipe number to force a rebuild of that Kokkos variant.
 OPENMP_RECIPE="kokkos-${KOKKOS_VERSION} openmp+serial release c++17 pic recipe=1"
-CUDA_RECIPE="kokkos-${KOKKOS_VERSION} cuda+serial ampere80 lambda release c++17 cuda13-patches recipe=1"
+CUDA_RECIPE="kokkos-${KOKKOS_VERSION} cuda+serial ampere80+sm_90 lambda release c++17 cuda13-patches recipe=2"
 STAMP_NAME=.rollerdem-kokkos-stamp
 
 log() { printf '\n==> %s\n' "$*"; }
@@ -291,7 +291,7 @@ find_nvcc() {
     fi
 }
 
-# The three changes that make Kokkos 3.4.01 build with CUDA 13 (see shared notes); each idempotent.
+# The changes that make Kokkos 3.4.01 build with CUDA 13 (see shared notes) and run on Hopper; each idempotent.
 patch_kokkos_for_cuda13() {
     local tree="$1"
     # (1) nvcc_wrapper's default arch: CUDA 13 refuses sm_35, and CMake's compiler check runs before
@@ -300,6 +300,14 @@ patch_kokkos_for_cuda13() {
     sed -i -E 's/^([[:space:]]*default_arch=)"sm_[0-9]+"/\1"sm_90"/' "$wrapper"
     grep -Eq '^[[:space:]]*default_arch="sm_90"' "$wrapper" || die "could not set default_arch in $wrapper"
     # (2) -DKOKKOS_IMPL_HALF_TYPE_DEFINED goes into CMAKE_CXX_FLAGS at configure time (no file change).
+    # (4, not for CUDA 13 but for Hopper) Kokkos 3.4 knows no HOPPER90: AMPERE80 emits sm_80 SASS and compute_80
+    #     PTX, which an H100/H200 would JIT-compile for minutes at start. One -gencode (nvcc_wrapper accepts one
+    #     arch flag) adds sm_90 SASS to every kernel of Kokkos and of every program built on it.
+    local arch="$tree/cmake/kokkos_arch.cmake"
+    grep -q 'rollerdem: sm_90' "$arch" || sed -i \
+        's|GLOBAL_APPEND(\(KOKKOS_[A-Z]*_OPTIONS\) "${CUDA_ARCH_FLAG}=${FLAG}")|IF(FLAG STREQUAL "sm_80" AND CUDA_ARCH_FLAG STREQUAL "-arch")  # rollerdem: sm_90\n        GLOBAL_APPEND(\1 "-gencode=arch=compute_80,code=[sm_80,sm_90,compute_80]")\n      ELSE()\n        GLOBAL_APPEND(\1 "${CUDA_ARCH_FLAG}=${FLAG}")\n      ENDIF()|' \
+        "$arch"
+    grep -q 'code=\[sm_80,sm_90,compute_80\]' "$arch" || die "could not add sm_90 code to $arch"
     # (3) cudaMemPrefetchAsync takes a cudaMemLocation and a flags argument since CUDA 13.
     local space="$tree/core/src/Cuda/Kokkos_CudaSpace.cpp"
     python3 - "$space" <<'PY'
@@ -386,7 +394,7 @@ setup_kokkos_cuda() {
     rm -rf "$prefix" "$bld"
     local t0
     t0=$(date +%s)
-    note "configuring Kokkos $KOKKOS_VERSION (CUDA+Serial, sm_80, Release, C++17) with $NVCC"
+    note "configuring Kokkos $KOKKOS_VERSION (CUDA+Serial, sm_80 + sm_90 code, Release, C++17) with $NVCC"
     PATH="$(dirname "$NVCC"):$PATH" cmake -S "$src" -B "$bld" \
         -DCMAKE_BUILD_TYPE=Release \
         -DCMAKE_INSTALL_PREFIX="$prefix" \

@@ -7,8 +7,9 @@ file(GLOB ROLLERDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/t
 add_executable(rollerdem_tests main.cpp ${ROLLERDEM_TEST_SOURCES})
 target_link_libraries(rollerdem_tests PRIVATE rollerdem_core Catch2::Catch2)
 target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                   ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>")
-add_dependencies(rollerdem_tests rollerdem)
+                                                   ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>"
+                                                   ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")
+add_dependencies(rollerdem_tests rollerdem rollerdem_bench)
 rollerdem_warnings(rollerdem_tests)
 catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")

@@ -1,5 +1,7 @@
 // Bad scene input is refused before the run starts, with the file, the key and the allowed range named.
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/scene.hpp"
@@ -130,4 +132,88 @@ TEST_CASE("a scene with no particle block or a TOML syntax error is refused", "[
   CHECK(msg.find("'particles' is missing") != std::string::npos);
   const std::string syntax = error_of(replace(kGood, "[domain]", "[domain"));
   CHECK(syntax.find("not valid TOML") != std::string::npos);
+}
+
+namespace {
+// kGood with its generation block replaced by a packing file holding `lines`.
+std::string with_packing(const std::string& lines, const std::string& name = "packing.xyr") {
+  const std::string file = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream(file) << lines;
+  const auto p0 = kGood.find("[[particles]]"), p1 = kGood.find("[run]");
+  return kGood.substr(0, p0) + "[[particles]]\nmaterial = \"sand\"\nfile = \"" + file + "\"\n\n" + kGood.substr(p1);
+}
+}  // namespace
+
+TEST_CASE("a packing file gives the particles, their radius range and count; bad lines are named", "[scene]") {
+  const Scene s = parse_scene(with_packing("# x y r\n0.2 0.1 0.01\n\n0.4 0.1 0.02  # big\n0.6 0.1 0.015\n"), "good.toml");
+  REQUIRE(s.packing);
+  CHECK(s.packing->radius == std::vector<double>{0.01, 0.02, 0.015});
+  CHECK(s.packing->x == std::vector<double>{0.2, 0.1, 0.4, 0.1, 0.6, 0.1});
+  CHECK(s.engine.blocks.at(0).count == 3);
+  CHECK(s.engine.blocks[0].rmin() == 0.01);
+  CHECK(s.engine.blocks[0].rmax() == 0.02);
+  CHECK(s.engine.skin == Approx(0.2 * 0.01));  // from the file's smallest radius
+  // the run starts from the file's positions
+  RunOptions o;
+  o.quiet = true;
+  o.write_output = false;
+  Simulation sim(s, o);
+  sim.run();
+  CHECK(sim.engine().num_particles() == 3);
+
+  CHECK(error_of(with_packing("0.2 0.1\n")).find("packing.xyr:1: expected 3 numbers") != std::string::npos);
+  CHECK(error_of(with_packing("0.2 0.1 0.01\n0.2 0.1 -0.01\n")).find("packing.xyr:2: radius") != std::string::npos);
+  CHECK(error_of(with_packing("0.2 1.5 0.01\n")).find("outside the domain") != std::string::npos);
+  CHECK(error_of(with_packing("0.2 0.1 0.01 7\n")).find("expected 3 numbers") != std::string::npos);
+  CHECK(error_of(with_packing("# nothing\n")).find("holds no particles") != std::string::npos);
+  const std::string two = replace(with_packing("0.2 0.1 0.01\n"), "[run]", std::string(kGood.substr(kGood.find("[[particles]]"), kGood.find("[run]") - kGood.find("[[particles]]"))) + "[run]");
+  CHECK(error_of(two).find("must be the only [[particles]] block") != std::string::npos);
+}
+
+TEST_CASE("oscillating wall keys are checked", "[scene]") {
+  const std::string plate = "[[wall]]\ntype = \"plane\"\npoint = [0.0, 0.95]\nnormal = [0.0, -1.0]\nmaterial = \"sand\"\n";
+  const Scene s = parse_scene(replace(kGood, "[[particles]]", plate + "amplitude = 0.002\nfrequency = 25.0\nat_bed_top = true\n[[particles]]"), "good.toml");
+  REQUIRE(s.wall_motions.size() == 1);
+  CHECK(s.wall_motions[0].wall == 1);
+  CHECK(s.wall_motions[0].direction[1] == -1.0);  // along the normal by default
+  CHECK(s.wall_motions[0].at_bed_top);
+  CHECK(error_of(replace(kGood, "[[particles]]", plate + "amplitude = 0.002\n[[particles]]")).find("wall[1].frequency") != std::string::npos);
+  CHECK(error_of(replace(kGood, "[[particles]]", plate + "amplitude = -1\nfrequency = 25.0\n[[particles]]")).find("wall[1].amplitude") !=
+        std::string::npos);
+  const std::string side = "[[wall]]\ntype = \"plane\"\npoint = [0.0, 0.0]\nnormal = [1.0, 0.0]\nmaterial = \"sand\"\n";
+  CHECK(error_of(replace(kGood, "[[particles]]", side + "amplitude = 0.002\nfrequency = 25.0\nat_bed_top = true\n[[particles]]"))
+            .find("must face down") != std::string::npos);
+}
+
+TEST_CASE("set_scene_key with an empty value removes the key", "[scene]") {
+  const std::string t = set_scene_key(kGood, "good.toml", "contact[0].beta_n", "");
+  CHECK(parse_scene(t, "good.toml").engine.table[0].beta_n == 0.0);
+  CHECK(parse_scene(kGood, "good.toml").engine.table[0].beta_n == 0.1);
+}
+
+TEST_CASE("a plate placed at the bed's top oscillates as A sin(2 pi f t); a profiled run times its phases", "[scene]") {
+  const std::string plate =
+      "[[wall]]\ntype = \"plane\"\npoint = [0.0, 0.95]\nnormal = [0.0, -1.0]\nmaterial = \"sand\"\namplitude = 0.002\nfrequency = 25.0\n"
+      "at_bed_top = true\n";
+  const std::string text = replace(with_packing("0.2 0.1 0.01\n0.4 0.1 0.02\n0.6 0.1 0.015\n", "plate.xyr"), "[[particles]]", plate + "[[particles]]");
+  RunOptions o;
+  o.quiet = true;
+  o.write_output = false;
+  o.profile = true;
+  Simulation sim(parse_scene(text, "plate.toml"), o);
+  const RunSummary s = sim.run();
+  const double t = sim.engine().time();
+  CHECK(sim.engine().wall_position(1)[1] == Approx(0.12 - 0.002 * std::sin(2 * M_PI * 25.0 * t)).margin(1e-12));
+  CHECK(s.run_steps == sim.engine().steps_done());
+  const PhaseSeconds& p = s.run_phases;
+  CHECK(p.pair > 0.0);
+  CHECK(p.integrate > 0.0);
+  CHECK(p.machine > 0.0);  // the plate is moved every step
+  CHECK(p.neighbor + p.pair + p.gather + p.integrate + p.machine + p.measure + p.output <= s.run_wall_seconds);
+
+  // LAMMPS's wiggle, lo + A (1 - cos(omega t)) downwards: phase -pi/2, starting at the top
+  Simulation lmp(parse_scene(replace(text, "frequency = 25.0", "frequency = 25.0\nphase = -1.5707963267948966"), "plate.toml"), o);
+  lmp.run();
+  const double t2 = lmp.engine().time();
+  CHECK(lmp.engine().wall_position(1)[1] == Approx(0.12 - 0.002 * (1.0 - std::cos(2 * M_PI * 25.0 * t2))).margin(1e-12));
 }

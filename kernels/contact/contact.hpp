@@ -36,7 +36,7 @@ template <int D> struct Result {
 };
 
 template <int D, class F>
-KOKKOS_INLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt) {
+KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt) {
   constexpr int R = rot_dim(D);
   Result<D> out;
   const double r_bar = g.r_j > 0.0 ? g.r_i * g.r_j / (g.r_i + g.r_j) : g.r_i;

@@ -6,7 +6,7 @@
 
 namespace rd::contact {
 
-KOKKOS_INLINE_FUNCTION NormalResult hertz_normal(const ContactParams& p, double r_eff, double m_c, double overlap, double overlap_rate,
+KOKKOS_FORCEINLINE_FUNCTION NormalResult hertz_normal(const ContactParams& p, double r_eff, double m_c, double overlap, double overlap_rate,
                                                  double& kt) {
   NormalResult r;
   const double a = compat::sqrt(r_eff * overlap);  // contact radius

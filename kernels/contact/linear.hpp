@@ -7,8 +7,8 @@
 
 namespace rd::contact {
 
-KOKKOS_INLINE_FUNCTION bool no_tension(const ContactParams& p) { return (p.dashpot_mode & 1) != 0; }
-KOKKOS_INLINE_FUNCTION bool no_shear_dashpot_sliding(const ContactParams& p) { return (p.dashpot_mode & 2) != 0; }
+KOKKOS_FORCEINLINE_FUNCTION bool no_tension(const ContactParams& p) { return (p.dashpot_mode & 1) != 0; }
+KOKKOS_FORCEINLINE_FUNCTION bool no_shear_dashpot_sliding(const ContactParams& p) { return (p.dashpot_mode & 2) != 0; }
 
 struct NormalResult {
   double f_elastic;  // spring part, N (>= 0)
@@ -19,13 +19,13 @@ struct NormalResult {
 
 // Contact-plane geometry for PFC's deformability rule: 2D A = 2 min(R1,R2) t, 3D A = pi min(R1,R2)^2;
 // L = R1 + R2 (pair) or R (wall, pass r_j = 0).
-template <int D> KOKKOS_INLINE_FUNCTION void modulus_geometry(double r_i, double r_j, double thickness, double& A, double& L) {
+template <int D> KOKKOS_FORCEINLINE_FUNCTION void modulus_geometry(double r_i, double r_j, double thickness, double& A, double& L) {
   const double rmin = (r_j > 0.0 && r_j < r_i) ? r_j : r_i;
   A = (D == 2) ? 2.0 * rmin * thickness : 3.14159265358979323846 * rmin * rmin;
   L = r_i + r_j;
 }
 
-KOKKOS_INLINE_FUNCTION void linear_stiffness(const ContactParams& p, double A, double L, double& kn, double& ks) {
+KOKKOS_FORCEINLINE_FUNCTION void linear_stiffness(const ContactParams& p, double A, double L, double& kn, double& ks) {
   if (p.stiffness_from_modulus) {
     kn = A * p.emod / L;
     ks = kn / p.kappa;
@@ -36,13 +36,13 @@ KOKKOS_INLINE_FUNCTION void linear_stiffness(const ContactParams& p, double A, d
 }
 
 // Dashpot coefficient c (N s/m) for stiffness k and effective mass m_c.
-KOKKOS_INLINE_FUNCTION double dashpot_coefficient(const ContactParams& p, bool normal, double k, double m_c) {
+KOKKOS_FORCEINLINE_FUNCTION double dashpot_coefficient(const ContactParams& p, bool normal, double k, double m_c) {
   if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * m_c;
   return 2.0 * (normal ? p.beta_n : p.beta_s) * compat::sqrt(m_c * k);
 }
 
 // overlap > 0, overlap_rate = d(overlap)/dt (> 0 approaching).
-KOKKOS_INLINE_FUNCTION NormalResult linear_normal(const ContactParams& p, double kn, double m_c, double overlap, double overlap_rate) {
+KOKKOS_FORCEINLINE_FUNCTION NormalResult linear_normal(const ContactParams& p, double kn, double m_c, double overlap, double overlap_rate) {
   NormalResult r;
   r.f_elastic = kn * overlap;
   r.k_tangent = kn;
@@ -64,12 +64,12 @@ template <int D> struct ShearResult {
 // Energy lost in one step by an incremental spring whose new value was capped: the work put in over the
 // step, (F_old + F_new)/2 . (displacement step), minus the change of stored energy; zero when not capped.
 // (The trial value's energy would over-count: the capped force, not the trial one, does the work.)
-template <int N> KOKKOS_INLINE_FUNCTION double capped_spring_loss(const Vec<N>& old, const Vec<N>& capped, const Vec<N>& step, double k) {
+template <int N> KOKKOS_FORCEINLINE_FUNCTION double capped_spring_loss(const Vec<N>& old, const Vec<N>& capped, const Vec<N>& step, double k) {
   return (dot(old + capped, step) - norm2(capped) + norm2(old)) / (2.0 * k);
 }
 
 // Rotate a stored tangential vector into the current contact plane, keeping its magnitude (LAMMPS/PFC).
-template <int D> KOKKOS_INLINE_FUNCTION Vec<D> rotate_into_plane(const Vec<D>& s, const Vec<D>& n) {
+template <int D> KOKKOS_FORCEINLINE_FUNCTION Vec<D> rotate_into_plane(const Vec<D>& s, const Vec<D>& n) {
   const double before = norm2(s);
   if (before == 0.0) return s;
   Vec<D> r = s - dot(s, n) * n;
@@ -80,7 +80,7 @@ template <int D> KOKKOS_INLINE_FUNCTION Vec<D> rotate_into_plane(const Vec<D>& s
 // Incremental shear spring with Coulomb limit: spring_old is the stored force on the owner; vt the
 // tangential velocity of the partner relative to the owner at the contact point; limit = mu x normal force.
 template <int D>
-KOKKOS_INLINE_FUNCTION ShearResult<D> shear_spring(const ContactParams& p, const Vec<D>& spring_old, const Vec<D>& n, const Vec<D>& vt,
+KOKKOS_FORCEINLINE_FUNCTION ShearResult<D> shear_spring(const ContactParams& p, const Vec<D>& spring_old, const Vec<D>& n, const Vec<D>& vt,
                                                    double ks, double m_c, double limit, double dt) {
   ShearResult<D> r;
   const Vec<D> old = rotate_into_plane(spring_old, n);
@@ -105,7 +105,7 @@ KOKKOS_INLINE_FUNCTION ShearResult<D> shear_spring(const ContactParams& p, const
 
 // Without tangential history: a viscous tangential force capped by Coulomb (LAMMPS gran/hooke).
 template <int D>
-KOKKOS_INLINE_FUNCTION ShearResult<D> shear_viscous(const ContactParams& p, const Vec<D>& vt, double ks, double m_c, double limit, double dt) {
+KOKKOS_FORCEINLINE_FUNCTION ShearResult<D> shear_viscous(const ContactParams& p, const Vec<D>& vt, double ks, double m_c, double limit, double dt) {
   ShearResult<D> r;
   Vec<D> f = dashpot_coefficient(p, false, ks, m_c) * vt;
   const double f2 = norm2(f);

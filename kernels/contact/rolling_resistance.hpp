@@ -13,7 +13,7 @@ template <int R> struct RollingResult {
 
 // wrel_bend = bending part of (w_partner - w_owner); n the contact normal (used in 3D only).
 template <int D, int R>
-KOKKOS_INLINE_FUNCTION RollingResult<R> rolling_spring(const Vec<R>& moment_old, const Vec<D>& n, const Vec<R>& wrel_bend, double ks,
+KOKKOS_FORCEINLINE_FUNCTION RollingResult<R> rolling_spring(const Vec<R>& moment_old, const Vec<D>& n, const Vec<R>& wrel_bend, double ks,
                                                        double r_bar, double mu_r, double f_elastic, double dt) {
   RollingResult<R> r;
   const double kr = ks * r_bar * r_bar;
