@@ -736,7 +736,9 @@ RunSummary Simulation::run() {
     if (!resumed) sum.deposition_time = saved.values.at("deposition_time");
     settled_ = true;
   } else {
-    engine_->run(0);  // forces at the start, so that a packing's stored elastic energy counts as energy put in
+    // a packing may start with overlaps: its stored elastic energy counts as energy put in (a generated bed has
+    // none, and its first force evaluation must wait for the deposition's damping and contact table)
+    if (scene_.packing) engine_->run(0);
     const EnergyReport e0 = engine_->energies();
     e_input_ref_ = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + e0.gravity_potential;
   }
