@@ -2,7 +2,7 @@
 """Run time against error (issue 5): what the time step, the neighbour skin and stiffness softening cost in the
 observables users read, judged against the spread of an ensemble of converged reference runs.
 
-    python3 perf/accuracy.py [--scene s2d-drum|roundtrip|all] [--seeds 3] [--jobs 2] [--out DIR] [--rollerdem BIN]
+    python3 perf/accuracy.py [--scene s2d-drum|roundtrip|all|none] [--seeds 3] [--jobs 2] [--out DIR] [--frequency]
 
 Scenes: s2d-drum (the harness's S2D with a 25 Hz drum, CI size: 2000 discs, rollerdem_bench --write-scene) and
 roundtrip (apps/scenes/seed001_roundtrip_ci.toml). Every variant runs once per random seed (scene.seed: a
@@ -56,6 +56,38 @@ def variants(name, base_text):
     return out
 
 
+def frequency_sweep(a, seeds):
+    """Seed 001's frequency sweep on the CI roundtrip at full and at quarter stiffness: softening by 4 should halve
+    the bed's natural frequencies (sqrt(k)), and with them the resonance (largest drum amplitude) and the optimum
+    (largest settlement)."""
+    base = open(os.path.join(ROOT, "apps/scenes/seed001_roundtrip_ci.toml")).read()
+    base += "\n[settlement]\nx = [0.8, 1.2]\ndepths = [0.0, 0.06]\nthickness = 0.03\n"
+    freqs = "roller.frequency=8,12,16,20,25,30"
+    md = ["\n### frequency sweep (roundtrip, %d seeds per point): mean over seeds\n" % a.seeds,
+          "| stiffness | f (Hz) | drum_amplitude (m) | settlement_0mm (m) | sinkage (m) |", "|---|---|---|---|---|"]
+    peaks = []
+    for label, text in (("E* = 10 MPa", base), ("E* / 4", soften(base, 4))):
+        spath = os.path.join(a.out, "freq_%s.toml" % ("k" if text is base else "k4"))
+        open(spath, "w").write(text)
+        print("frequency sweep: %s ..." % label, flush=True)
+        cases = sweep(a.rollerdem, spath, [freqs, seeds], spath[:-5], a.jobs)
+        by_f = {}
+        for c in cases:
+            by_f.setdefault(float(c["roller.frequency"]), []).append(c)
+        best = {"drum_amplitude": (0, 0), "settlement_0mm": (0, 0)}
+        for f in sorted(by_f):
+            m = {o: statistics.mean(float(c[o]) for c in by_f[f]) for o in ("drum_amplitude", "settlement_0mm", "sinkage")}
+            md.append("| %s | %g | %.4g | %.4g | %.4g |" % (label, f, m["drum_amplitude"], m["settlement_0mm"], m["sinkage"]))
+            for o in best:
+                if m[o] > best[o][0]:
+                    best[o] = (m[o], f)
+        peaks.append((label, best["drum_amplitude"][1], best["settlement_0mm"][1]))
+    md.append("")
+    for label, fa, fs in peaks:
+        md.append("- %s: largest drum amplitude at %g Hz, largest surface settlement at %g Hz" % (label, fa, fs))
+    return md
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scene", default="all")
@@ -64,9 +96,10 @@ def main():
     ap.add_argument("--out", default="out/accuracy")
     ap.add_argument("--rollerdem", default=os.path.join(ROOT, "build/apps/rollerdem"))
     ap.add_argument("--bench", default=os.path.join(ROOT, "build/perf/rollerdem_bench"))
+    ap.add_argument("--frequency", action="store_true", help="also the frequency sweep at full and quarter stiffness")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    scenes = ["s2d-drum", "roundtrip"] if a.scene == "all" else [a.scene]
+    scenes = ["s2d-drum", "roundtrip"] if a.scene == "all" else [] if a.scene == "none" else [a.scene]
     seeds = "scene.seed=" + ",".join(str(k + 1) for k in range(a.seeds))
     rows, md = [], []
     for sc in scenes:
@@ -120,10 +153,13 @@ def main():
         for label, t, wk, e, cells in table:
             pareto = not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for _, t2, _, e2, _ in table)
             md.append("| %s | %.2f | %.2f | %.2f | %s | %s |" % (label, t, wk, e, " | ".join(cells), "yes" if pareto else ""))
-    with open(os.path.join(a.out, "accuracy.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    if rows:
+        with open(os.path.join(a.out, "accuracy.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+            w.writeheader()
+            w.writerows(rows)
+    if a.frequency:
+        md += frequency_sweep(a, seeds)
     open(os.path.join(a.out, "accuracy.md"), "w").write("\n".join(md) + "\n")
     print("\n".join(md))
 
