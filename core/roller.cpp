@@ -334,6 +334,10 @@ void Roller::post_force(IEngine& e) {
   if (frame) vf_ += 0.5 * dt_ * ff_ / spec_.frame_mass;
   if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
   rec_.t = e.time();
+  if (schedule(rec_.t - t0_).vibrating) {  // for the amplitude of the vibration (RunSummary::drum_amplitude)
+    rec_.vz2_integral += vz_ * vz_ * dt_;
+    rec_.vibrating_time += dt_;
+  }
   rec_.x = x_;
   rec_.z = z_;
   rec_.az = (vz_ - vz_half) * 2.0 / dt_;

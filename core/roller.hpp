@@ -81,6 +81,7 @@ struct RollerRecord {
   double angle = 0;    // rad, about the axis
   double f_support_x = 0, f_support_z = 0;                // N: force of the supports on the machine
   double support_energy = 0, support_dissipated = 0;      // J: spring energy now, cumulative dissipation
+  double vz2_integral = 0, vibrating_time = 0;  // integral of v_z^2 dt (m^2/s) and its time (s) while the excitation is on
   int pass = 0;
 };
 

@@ -350,11 +350,6 @@ void Simulation::steps(long long n) {
     if (roller_) {
       PhaseTimer t(opt_.profile, phases_.machine);
       roller_->post_force(*engine_);
-      const RollerRecord& r = roller_->record();
-      if (roller_->schedule(r.t - roller_t0_).vibrating) {
-        vz2_ += r.vz * r.vz * scene_.engine.dt;
-        vz_time_ += scene_.engine.dt;
-      }
     }
     engine_->step_end();
     if (roller_ && roller_->record().pass != pass_start_.pass) pass_summary();
@@ -446,9 +441,7 @@ void Simulation::write_checkpoint(long long target) {
                {"pass_start.w_exc", pass_start_.w_exc},
                {"pass_start.w_drive", pass_start_.w_drive},
                {"pass_start.w_grav", pass_start_.w_grav},
-               {"pass_start.dissipated", pass_start_.dissipated},
-               {"vz2", vz2_},
-               {"vz_time", vz_time_}};
+               {"pass_start.dissipated", pass_start_.dissipated}};
   if (roller_) st.arrays["roller"] = roller_->state();
   std::vector<double>& mv = st.arrays["wall_motions"];
   for (const MotionState& m : motions_) mv.insert(mv.end(), {m.p0[0], m.p0[1], m.p0[2], m.t0});
@@ -795,8 +788,6 @@ RunSummary Simulation::run() {
     // the run state of the checkpoint; the engine's (reference positions included) came with its state
     const auto& v = saved.values;
     roller_t0_ = v.at("roller_t0");
-    vz2_ = v.at("vz2");
-    vz_time_ = v.at("vz_time");
     passes_done_ = static_cast<int>(v.at("passes_done"));
     settlement_top_ = v.at("settlement_top");
     pass_start_ = {static_cast<int>(v.at("pass_start.pass")), v.at("pass_start.t"),         v.at("pass_start.w_exc"),
@@ -896,8 +887,8 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   }
   if (roller_) {
     const RollerRecord& r = roller_->record();
-    if (vz_time_ > 0.0 && scene_.roller->frequency > 0.0)
-      sum.drum_amplitude = std::sqrt(2.0 * vz2_ / vz_time_) / (2.0 * M_PI * scene_.roller->frequency);
+    if (r.vibrating_time > 0.0 && scene_.roller->frequency > 0.0)
+      sum.drum_amplitude = std::sqrt(2.0 * r.vz2_integral / r.vibrating_time) / (2.0 * M_PI * scene_.roller->frequency);
     sum.work_excitation = r.work_excitation;
     sum.work_drive = r.work_drive;
     sum.sinkage = r.sinkage;

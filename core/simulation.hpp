@@ -116,7 +116,6 @@ class Simulation {
     double t0 = 0.0;
   };
   std::vector<MotionState> motions_;
-  double vz2_ = 0.0, vz_time_ = 0.0;  // integral of the drum's v_z^2 over the vibrating time (m^2/s), and that time (s)
   PhaseSeconds phases_now() const;
   PhaseSeconds phases_;  // the orchestration's part (machine, measure, output) when profiled
   PhaseSeconds run_mark_;

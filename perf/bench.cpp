@@ -129,14 +129,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw SceneError("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 struct Options {
   std::string scene = "s2d-gravity", size = "ci", bed, tsv = "perf-results.tsv", cache = "perf-cache", kernel = "auto", write_scene;
   long long steps = 0;
@@ -147,7 +139,7 @@ struct Options {
 
 // The scene text of one benchmark case, and the number of steps to time (0: the scene's own run time).
 std::pair<std::string, long long> case_text(const BenchScene& b, const Options& o) {
-  std::string text = read_text(std::string(ROLLERDEM_SOURCE_DIR) + "/" + b.file);
+  std::string text = load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/" + b.file).text;
   const std::string where = b.file;
   if (!o.bed.empty()) {  // the packing replaces the generation block and the deposition
     const auto a = text.find("# bench:particles-begin"), e = text.find("# bench:particles-end");

@@ -119,6 +119,17 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   CHECK(bottom.back() > 0.1);
   CHECK(bottom.back() < 0.3);
   CHECK(upper.back() > bottom.back());  // the surface band reaches into the bumps of the top
+  // the summary's vibration amplitude, sqrt(2) RMS(v_z) / (2 pi f) while vibrating, from the machine series' rows
+  const auto vz = read_series(sum.h5_path, "/series/machine/vz"), exc = read_series(sum.h5_path, "/series/machine/excitation");
+  double v2 = 0.0;
+  int rows = 0;
+  for (std::size_t k = 0; k < vz.size(); ++k)
+    if (exc[k] != 0.0) {
+      v2 += vz[k] * vz[k];
+      ++rows;
+    }
+  REQUIRE(rows > 100);
+  CHECK(sum.drum_amplitude == Approx(std::sqrt(2.0 * v2 / rows) / (2.0 * M_PI * 15.0)).epsilon(0.05));
   const RollerRecord& m = sim.roller()->record();
   // the bed's energy at t = 0: the same generation, before any step (generation is deterministic)
   EngineConfig c = s.engine;
