@@ -38,7 +38,17 @@ include(cmake/RollerdemKernelMenu.cmake)
 
 # ---- kernels: everything that runs on a device, one object per (menu entry x dimension) -----------------
 rollerdem_generate_menu(ROLLERDEM_GENERATED_SOURCES)
+# Per-pair data (tangential and rolling springs, per-pair results and losses) in float; the contact law and
+# every sum stay double, and so do positions and velocities. Its cost in error: perf/README.md.
+set(ROLLERDEM_PAIR_PRECISION "double" CACHE STRING "precision of the per-pair data: double or float")
+set_property(CACHE ROLLERDEM_PAIR_PRECISION PROPERTY STRINGS double float)
+if(NOT ROLLERDEM_PAIR_PRECISION MATCHES "^(double|float)$")
+  message(FATAL_ERROR "ROLLERDEM_PAIR_PRECISION is '${ROLLERDEM_PAIR_PRECISION}': use double or float")
+endif()
 add_library(rollerdem_kernels STATIC ${ROLLERDEM_GENERATED_SOURCES} backends/factory.cpp kernels/engine.cpp)
+if(ROLLERDEM_PAIR_PRECISION STREQUAL "float")
+  target_compile_definitions(rollerdem_kernels PUBLIC ROLLERDEM_PAIR_FLOAT=1)
+endif()
 target_include_directories(rollerdem_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rollerdem_kernels PUBLIC Kokkos::kokkos)
 rollerdem_warnings(rollerdem_kernels)
@@ -66,6 +76,10 @@ set(ROLLERDEM_GIT_REVISION "unknown")
 if(GIT_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/.git)
   execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                   OUTPUT_VARIABLE ROLLERDEM_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+# a float-pair build is another build: its saved states and sweep cases are not mixed with a double one's
+if(ROLLERDEM_PAIR_PRECISION STREQUAL "float")
+  string(APPEND ROLLERDEM_GIT_REVISION "+pair-float")
 endif()
 configure_file(core/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/rollerdem_version.hpp @ONLY)
 

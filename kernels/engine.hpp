@@ -246,6 +246,7 @@ class IEngine {
   virtual NeighborStats neighbor_stats() const = 0;
   virtual PhaseTimes phase_times() const = 0;
   virtual void set_profiling(bool on) = 0;     // fence and time each phase
+  virtual void set_wall_culling(bool on) = 0;  // tests: off tests every particle against every wall (same results)
   virtual std::string kernel_name() const = 0;
   virtual std::string space_name() const = 0;
   virtual const EngineConfig& config() const = 0;

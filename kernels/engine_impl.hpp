@@ -58,15 +58,23 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   static constexpr int R = rot_dim(D);
   using Mem = typename Space::memory_space;
   template <class T> using V1 = Kokkos::View<T*, Mem>;
+  // per-pair data (springs, results, losses): ROLLERDEM_PAIR_PRECISION; always computed and summed in double
+#if defined(ROLLERDEM_PAIR_FLOAT)
+  using PairReal = float;
+#else
+  using PairReal = double;
+#endif
+  using VPD = Kokkos::View<PairReal* [D], Kokkos::LayoutRight, Mem>;
+  using VPRot = Kokkos::View<PairReal* [R], Kokkos::LayoutRight, Mem>;
   using VD = Kokkos::View<double* [D], Kokkos::LayoutRight, Mem>;
   using VR = Kokkos::View<double* [R], Kokkos::LayoutRight, Mem>;
   using VWD = Kokkos::View<double** [D], Kokkos::LayoutRight, Mem>;
   using VWR = Kokkos::View<double** [R], Kokkos::LayoutRight, Mem>;
   using VAcc = Kokkos::View<double* [6], Kokkos::LayoutRight, Mem>;  // normal, shear, friction, rolling, local, wall work
-  using VAux = Kokkos::View<double* [5], Kokkos::LayoutRight, Mem>;  // pair losses (4) and stored energy
+  using VAux = Kokkos::View<PairReal* [5], Kokkos::LayoutRight, Mem>;  // pair losses (4) and stored energy
   // per pair: force on the owner (D), torques on owner and partner (R each), in one row so that the gather
   // reads one or two cache lines per contact instead of three
-  using VPR = Kokkos::View<double* [D + 2 * R], Kokkos::LayoutRight, Mem>;
+  using VPR = Kokkos::View<PairReal* [D + 2 * R], Kokkos::LayoutRight, Mem>;
   static constexpr int kTi = D, kTj = D + R;  // column offsets of the torques in a VPR row
   using Policy = Kokkos::RangePolicy<Space>;
 
@@ -447,6 +455,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   const EngineConfig& config() const override { return cfg_; }
   PhaseTimes phase_times() const override { return times_; }
   void set_profiling(bool on) override { profiling_ = on; }
+  void set_wall_culling(bool on) override {
+    wall_culling_ = on;
+    near_valid_ = false;
+  }
   NeighborStats neighbor_stats() const override {
     NeighborStats s;
     s.pairs = npairs_;
@@ -654,6 +666,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         std::memcpy(&m, b.bytes.data(), sizeof(T));
       }
     });
+    wall_near_ = V1<unsigned>("rd::wall_near", n_);
+    near_valid_ = false;
     // keep walls_h_ the mirror of walls_ (the same memory on a host space)
     const auto loaded = walls_h_;
     walls_ = V1<WallDev>("rd::walls", loaded.extent(0));
@@ -951,6 +965,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     wall_f_ = VWD("rd::wall_force", n, nw);
     wall_t_ = VWR("rd::wall_torque", n, nw);
     wall_mask_ = V1<unsigned>("rd::wall_mask", n);
+    wall_near_ = V1<unsigned>("rd::wall_near", n);
+    near_valid_ = false;
     row_ptr_ = V1<int>("rd::row_ptr", n + 1);
     old_row_ptr_ = V1<int>("rd::old_row_ptr", n + 1);
     inc_ptr_ = V1<int>("rd::inc_ptr", n + 1);
@@ -1226,6 +1242,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         });
     build_incidence();
     transfer_history(permuted);
+    near_valid_ = false;
     Kokkos::deep_copy(xref_, x_);
     ++rebuilds_;
     return 0.0;
@@ -1361,7 +1378,67 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // gravity and local damping. dt_hist = 0 evaluates forces without advancing the springs.
   void compute_forces(double dt_hist) {
     timed(times_.pair, [&] { return pair_forces(dt_hist), 0.0; });
-    timed(times_.gather, [&] { return gather(dt_hist), 0.0; });
+    timed(times_.gather, [&] { return update_wall_near(), gather(dt_hist), 0.0; });
+  }
+
+  // ---- which walls each particle may touch -----------------------------------------------------------
+  // The gather evaluates only the walls of a particle's "near" mask (and those it touched last time). The mask
+  // holds the walls within 1.5 skin of the particle when it was made: since then the particle has moved at most
+  // one skin (half a skin since the list build, which it may postdate by half a skin) and each wall at most half
+  // a skin (else the mask is made again), so no contact is missed. A far wall contributed nothing before either:
+  // results are unchanged, only the per-step test of every particle against every wall is gone.
+  void wall_pose(int w, double pos[3], double& angle) const {
+    const WallDev& W = walls_h_(w);
+    const double tau = time_ - W.t_ref;
+    for (int c = 0; c < 3; ++c) pos[c] = W.p[c] + W.vel[c] * tau;
+    angle = W.angle + W.omega[D == 2 ? 2 : 1] * tau;
+  }
+  // Upper bound of how far any point of wall w has moved since the mask was made.
+  double wall_travel(int w) const {
+    const WallDev& W = walls_h_(w);
+    double pos[3], angle;
+    wall_pose(w, pos, angle);
+    double dp[3], along = 0.0, len2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      dp[c] = pos[c] - near_pos_[w][c];
+      along += dp[c] * W.n[c];
+      len2 += dp[c] * dp[c];
+    }
+    if (W.type == 0) return std::fabs(along);  // a plane only moves along its normal
+    const bool round = W.nvert == 1 && W.vert[0] == 0.0 && W.vert[1] == 0.0;  // a drum: turning leaves it in place
+    return std::sqrt(len2) + (W.type >= 2 && !round ? W.bound * std::fabs(angle - near_angle_[w]) : 0.0);
+  }
+  void update_wall_near() {
+    if (near_valid_) {
+      bool moved = false;
+      for (int w = 0; w < nwall_ && !moved; ++w) moved = wall_travel(w) > 0.5 * cfg_.skin;
+      if (!moved) return;
+    }
+    for (int w = 0; w < nwall_; ++w) wall_pose(w, near_pos_[w], near_angle_[w]);
+    auto x = x_;
+    auto rad = radius_;
+    auto near = wall_near_;
+    auto walls = walls_;
+    const int nw = nwall_;
+    const double now = time_, margin = wall_culling_ ? 1.5 * cfg_.skin : std::numeric_limits<double>::infinity();
+    Kokkos::parallel_for(
+        "rd::wall_near", Policy(0, n_), KOKKOS_LAMBDA(const long long p) {
+          const Vec<D> xp = load<D>(x, p);
+          const double r = rad(p);
+          unsigned m = 0;
+          for (int iw = 0; iw < nw; ++iw) {
+            const WallDev& W = walls(iw);
+            const double tau = now - W.t_ref;
+            if (W.type >= 2) {
+              double d2 = 0.0;
+              for (int d = 0; d < D; ++d) d2 += (xp[d] - W.p[d] - W.vel[d] * tau) * (xp[d] - W.p[d] - W.vel[d] * tau);
+              if (d2 > (W.bound + r + margin) * (W.bound + r + margin)) continue;
+            }
+            if (wall_hit<D>(W, xp, tau).dist - r < margin) m |= 1u << iw;
+          }
+          near(p) = m;
+        });
+    near_valid_ = true;
   }
 
   void pair_forces(double dt) {
@@ -1420,7 +1497,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           contact::History<D> h;
           h.shear = load<D>(hs, k);
           h.rolling = load<R>(hr, k);
-          const auto res = contact::evaluate<D, F>(pick(table, nmat, mat(i), mat(j)), g, h, thick, dt);
+          const auto res = contact::evaluate<D, F>(pick(table, nmat, mat(i), mat(j)), g, h, thick, dt, energy);
           store<D>(pr, k, res.f_i);
           if constexpr (F::rotation) {
             store_at<R, kTi>(pr, k, res.t_i);
@@ -1457,7 +1534,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto wmask = wall_mask_;
     auto walls = walls_;
     auto table = table_;
-    const int nmat = nmat_, nw = nwall_;
+    auto near = wall_near_;
+    const int nmat = nmat_;
     const double thick = cfg_.thickness, now = time_, alpha = alpha_;
     const double g0 = gravity_[0], g1 = gravity_[1], g2 = gravity_[2];
     const bool energy = cfg_.track_energy, record = record_walls_;
@@ -1485,7 +1563,9 @@ template <int D, class Space, class F> class Engine final : public IEngine {
           const double r = rad(p);
           double wall_energy = 0.0;
           unsigned touching = wmask(p);  // walls this particle touched at the last evaluation
-          for (int iw = 0; iw < nw; ++iw) {
+          // the walls it may touch, in their fixed order
+          for (unsigned todo = near(p) | touching, iw = 0; todo != 0; todo >>= 1, ++iw) {
+            if (!(todo & 1u)) continue;
             const WallDev& W = walls(iw);
             const unsigned bit = 1u << iw;
             const double tau = now - W.t_ref;
@@ -1529,7 +1609,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
             contact::History<D> h;
             for (int d = 0; d < D; ++d) h.shear[d] = whs(p, iw, d);
             for (int d = 0; d < R; ++d) h.rolling[d] = whr(p, iw, d);
-            const auto res = contact::evaluate<D, F>(pick(table, nmat, W.material, mat(p)), g, h, thick, dt);
+            const auto res = contact::evaluate<D, F>(pick(table, nmat, W.material, mat(p)), g, h, thick, dt, energy);
             for (int d = 0; d < D; ++d) whs(p, iw, d) = res.hist.shear[d];
             for (int d = 0; d < R; ++d) whr(p, iw, d) = res.hist.rolling[d];
             fs += res.f_i;
@@ -1652,9 +1732,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   long long nlarge_ = 0, rebuilds_ = 0;
   V1<int> cell_of_, cell_start_, cell_fill_, cell_list_, perm_;
   V1<int> row_ptr_, old_row_ptr_, partner_, owner_, inc_ptr_, inc_;
+  // derived, not saved: the walls each particle may touch (update_wall_near) and the wall poses it was made at
+  V1<unsigned> wall_near_;
+  bool near_valid_ = false, wall_culling_ = true;
+  double near_pos_[kMaxWalls][3] = {}, near_angle_[kMaxWalls] = {};
   V1<long long> partner_id_, old_partner_id_;
-  VD hist_s_, old_hist_s_;
-  VR hist_r_, old_hist_r_;
+  VPD hist_s_, old_hist_s_;
+  VPRot hist_r_, old_hist_r_;
   VPR pair_r_;
   VAux pair_aux_;
   long long npairs_ = 0, old_npairs_ = 0;

@@ -3,6 +3,12 @@
 observables users read, judged against the spread of an ensemble of converged reference runs.
 
     python3 perf/accuracy.py [--scene s2d-drum|roundtrip|all|none] [--seeds 3] [--jobs 2] [--out DIR] [--frequency]
+                             [--float-rollerdem BUILD/apps/rollerdem] [--only LABEL,...]
+
+Precision: --float-rollerdem names the rollerdem of a build configured with -DROLLERDEM_PAIR_PRECISION=float (the
+per-pair springs, results and losses stored in float; the contact law and all sums in double; positions and
+velocities double). It adds the variant "pair data float": the default scene run by that build. --only keeps the
+reference, the default and the variants whose labels start with one of the given words (e.g. --only pair).
 
 Scenes: s2d-drum (the harness's S2D with a 25 Hz drum, CI size: 2000 discs, rollerdem_bench --write-scene) and
 roundtrip (apps/scenes/seed001_roundtrip_ci.toml). Every variant runs once per random seed (scene.seed: a
@@ -97,6 +103,8 @@ def main():
     ap.add_argument("--rollerdem", default=os.path.join(ROOT, "build/apps/rollerdem"))
     ap.add_argument("--bench", default=os.path.join(ROOT, "build/perf/rollerdem_bench"))
     ap.add_argument("--frequency", action="store_true", help="also the frequency sweep at full and quarter stiffness")
+    ap.add_argument("--float-rollerdem", default="", help="rollerdem of a -DROLLERDEM_PAIR_PRECISION=float build: adds that variant")
+    ap.add_argument("--only", default="", help="comma-separated label prefixes of the variants to run besides reference and default")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     scenes = ["s2d-drum", "roundtrip"] if a.scene == "all" else [] if a.scene == "none" else [a.scene]
@@ -113,11 +121,17 @@ def main():
         if sc == "roundtrip":  # the settlement under the lane, as the full scenes record it
             base += "\n[settlement]\nx = [0.8, 1.2]\ndepths = [0.0, 0.06]\nthickness = 0.03\n"
         results = []
-        for k, (label, text, axes) in enumerate(variants(sc, base)):
+        vs = [v + (a.rollerdem,) for v in variants(sc, base)]
+        if a.float_rollerdem:
+            vs.append(("pair data float", base, [], a.float_rollerdem))
+        if a.only:
+            keep = tuple(w.strip() for w in a.only.split(","))
+            vs = vs[:2] + [v for v in vs[2:] if v[0].startswith(keep)]
+        for k, (label, text, axes, bin_) in enumerate(vs):
             spath = os.path.join(a.out, "%s_v%d.toml" % (sc, k))
             open(spath, "w").write(text)
             print("%s: %s ..." % (sc, label), flush=True)
-            cases = sweep(a.rollerdem, spath, axes + [seeds], os.path.join(a.out, "%s_v%d" % (sc, k)), a.jobs)
+            cases = sweep(bin_, spath, axes + [seeds], os.path.join(a.out, "%s_v%d" % (sc, k)), a.jobs)
             vals = {o: [float(c[o]) for c in cases if c.get(o) not in (None, "")] for o in OBSERVABLES}
             wall = statistics.mean(float(c["wall_seconds"]) for c in cases)
             work = statistics.mean(float(c["steps"]) * float(c["particles"]) for c in cases)

@@ -106,3 +106,22 @@ TEST_CASE("specialised kernels match the general kernel", "[determinism][menu]")
     CHECK(d <= 1e-12);
   }
 }
+
+TEST_CASE("the near-wall mask misses no wall contact: the same trajectory as testing every wall", "[determinism][walls]") {
+  // a lid driven down fast (the mask is made again every few steps), a segment wall and two planes
+  EngineConfig c = scene_config();
+  c.dt = 2e-5;
+  auto a = test::engine(c);
+  auto b = test::engine(c);
+  b->set_wall_culling(false);
+  a->generate();
+  b->generate();
+  a->set_wall_velocity(3, {0.0, -1.0, 0.0});
+  b->set_wall_velocity(3, {0.0, -1.0, 0.0});
+  a->run(2500);
+  b->run(2500);
+  CHECK(a->count_contacts() > 20);
+  CHECK(a->wall_position(3)[1] < 0.3 - 0.045);  // the lid has moved 150 mask refresh thresholds
+  CHECK(max_difference(a->snapshot(), b->snapshot()) == 0.0);
+  CHECK(a->state_hash() == b->state_hash());
+}

@@ -59,3 +59,22 @@ TEST_CASE("the harness times a packing with the peers' physics and reports a con
   CHECK(std::stod(r["bytes_per_particle"]) > 8.0 * (2 + 2 + 1 + 1 + 1));  // at least x, v, w, radius, mass
   fs::remove_all(dir);
 }
+
+TEST_CASE("every harness scene is a valid scene at both sizes", "[perf]") {
+  // A full-size bed is only built on a benchmark machine: its scene is checked here, where CI sees it.
+  const fs::path dir = fs::temp_directory_path() / "rollerdem_test_perf_scenes";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* scene : {"s2d-gravity", "s2d-plate", "s2d-drum", "s3d", "r20", "roundtrip"})
+    for (const char* size : {"ci", "full"}) {
+      const fs::path file = dir / (std::string(scene) + "-" + size + ".toml");
+      const std::string log = (dir / "log.txt").string();
+      const std::string write = std::string(ROLLERDEM_BENCH) + " --child --threads 1 --scene " + scene + " --size " + size + " --write-scene " +
+                                file.string() + " --cache " + (dir / "cache").string() + " > " + log + " 2>&1";
+      INFO(scene << " " << size << ": " << write);
+      REQUIRE(std::system(write.c_str()) == 0);
+      const std::string check = std::string(ROLLERDEM_BINARY) + " check " + file.string() + " > " + log + " 2>&1";
+      CHECK(std::system(check.c_str()) == 0);
+    }
+  fs::remove_all(dir);
+}

@@ -35,8 +35,10 @@ template <int D> struct Result {
   double f_normal;   // total normal force, N
 };
 
+// energy = false: the stored energy and the losses are left zero (the run keeps no energy balance).
 template <int D, class F>
-KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt) {
+KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt,
+                                               bool energy = true) {
   constexpr int R = rot_dim(D);
   Result<D> out;
   const double r_bar = g.r_j > 0.0 ? g.r_i * g.r_j / (g.r_i + g.r_j) : g.r_i;
@@ -59,7 +61,7 @@ KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geo
   const double limit = p.mu * (p.friction_on_total_normal ? compat::fabs(nr.f_total) : nr.f_elastic);
   ShearResult<D> sr;
   if constexpr (F::history) {
-    sr = shear_spring<D>(p, h.shear, g.n, vt, ks, g.m_c, limit, dt);
+    sr = shear_spring<D>(p, h.shear, g.n, vt, ks, g.m_c, limit, dt, energy);
   } else {
     sr = shear_viscous<D>(p, vt, ks, g.m_c, limit, dt);
   }
@@ -79,7 +81,7 @@ KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geo
     if (g.r_j > 0.0) out.t_j = (g.r_j - 0.5 * g.overlap) * ns;
     if constexpr (F::rolling) {
       const RollingResult<R> rr =
-          rolling_spring<D, R>(h.rolling, g.n, bending_part(g.wrel, g.n), ks, r_bar, p.mu_r, nr.f_elastic, dt);
+          rolling_spring<D, R>(h.rolling, g.n, bending_part(g.wrel, g.n), ks, r_bar, p.mu_r, nr.f_elastic, dt, energy);
       out.hist.rolling = rr.moment;
       out.t_i += rr.moment;
       out.t_j -= rr.moment;

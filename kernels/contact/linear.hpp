@@ -79,9 +79,10 @@ template <int D> KOKKOS_FORCEINLINE_FUNCTION Vec<D> rotate_into_plane(const Vec<
 
 // Incremental shear spring with Coulomb limit: spring_old is the stored force on the owner; vt the
 // tangential velocity of the partner relative to the owner at the contact point; limit = mu x normal force.
+// energy = false skips the stored energy and the losses (left zero): the divisions they need are on every contact.
 template <int D>
 KOKKOS_FORCEINLINE_FUNCTION ShearResult<D> shear_spring(const ContactParams& p, const Vec<D>& spring_old, const Vec<D>& n, const Vec<D>& vt,
-                                                   double ks, double m_c, double limit, double dt) {
+                                                   double ks, double m_c, double limit, double dt, bool energy) {
   ShearResult<D> r;
   const Vec<D> old = rotate_into_plane(spring_old, n);
   const Vec<D> step = (ks * dt) * vt;
@@ -92,13 +93,13 @@ KOKKOS_FORCEINLINE_FUNCTION ShearResult<D> shear_spring(const ContactParams& p, 
   if (r.sliding) {
     const double tn = compat::sqrt(t2);
     trial = (limit / tn) * trial;
-    if (ks > 0.0) r.slip_loss = capped_spring_loss(old, trial, step, ks);
+    if (energy && ks > 0.0) r.slip_loss = capped_spring_loss(old, trial, step, ks);
   }
   r.spring = trial;
-  r.energy = ks > 0.0 ? norm2(trial) / (2.0 * ks) : 0.0;
+  r.energy = energy && ks > 0.0 ? norm2(trial) / (2.0 * ks) : 0.0;
   Vec<D> dash = dashpot_coefficient(p, false, ks, m_c) * vt;
   if (r.sliding && no_shear_dashpot_sliding(p)) dash = Vec<D>::zero();
-  r.dashpot_loss = dot(dash, vt) * dt;
+  r.dashpot_loss = energy ? dot(dash, vt) * dt : 0.0;
   r.total = trial + dash;
   return r;
 }

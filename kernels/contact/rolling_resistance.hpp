@@ -11,10 +11,12 @@ template <int R> struct RollingResult {
   double energy;     // J stored in the rolling spring
 };
 
-// wrel_bend = bending part of (w_partner - w_owner); n the contact normal (used in 3D only).
+// wrel_bend = bending part of (w_partner - w_owner); n the contact normal (used in 3D only). energy = false: no
+// stored energy or loss (left zero).
 template <int D, int R>
 KOKKOS_FORCEINLINE_FUNCTION RollingResult<R> rolling_spring(const Vec<R>& moment_old, const Vec<D>& n, const Vec<R>& wrel_bend, double ks,
-                                                       double r_bar, double mu_r, double f_elastic, double dt) {
+                                                       double r_bar, double mu_r, double f_elastic, double dt,
+                                                       bool energy) {
   RollingResult<R> r;
   const double kr = ks * r_bar * r_bar;
   Vec<R> old = moment_old;
@@ -26,10 +28,10 @@ KOKKOS_FORCEINLINE_FUNCTION RollingResult<R> rolling_spring(const Vec<R>& moment
   r.slip_loss = 0.0;
   if (m2 > limit * limit) {
     m = (limit / compat::sqrt(m2)) * m;
-    if (kr > 0.0) r.slip_loss = capped_spring_loss(old, m, step, kr);
+    if (energy && kr > 0.0) r.slip_loss = capped_spring_loss(old, m, step, kr);
   }
   r.moment = m;
-  r.energy = kr > 0.0 ? norm2(m) / (2.0 * kr) : 0.0;
+  r.energy = energy && kr > 0.0 ? norm2(m) / (2.0 * kr) : 0.0;
   return r;
 }
 
