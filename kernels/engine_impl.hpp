@@ -1387,34 +1387,35 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // one skin (half a skin since the list build, which it may postdate by half a skin) and each wall at most half
   // a skin (else the mask is made again), so no contact is missed. A far wall contributed nothing before either:
   // results are unchanged, only the per-step test of every particle against every wall is gone.
-  void wall_pose(int w, double pos[3], double& angle) const {
+  double wall_angle(int w) const {
     const WallDev& W = walls_h_(w);
-    const double tau = time_ - W.t_ref;
-    for (int c = 0; c < 3; ++c) pos[c] = W.p[c] + W.vel[c] * tau;
-    angle = W.angle + W.omega[D == 2 ? 2 : 1] * tau;
+    return W.angle + W.omega[D == 2 ? 2 : 1] * (time_ - W.t_ref);
   }
   // Upper bound of how far any point of wall w has moved since the mask was made.
   double wall_travel(int w) const {
     const WallDev& W = walls_h_(w);
-    double pos[3], angle;
-    wall_pose(w, pos, angle);
-    double dp[3], along = 0.0, len2 = 0.0;
+    const std::array<double, 3> pos = wall_position(w);
+    double along = 0.0, len2 = 0.0;
     for (int c = 0; c < 3; ++c) {
-      dp[c] = pos[c] - near_pos_[w][c];
-      along += dp[c] * W.n[c];
-      len2 += dp[c] * dp[c];
+      const double dp = pos[c] - near_pos_[w][c];
+      along += dp * W.n[c];
+      len2 += dp * dp;
     }
     if (W.type == 0) return std::fabs(along);  // a plane only moves along its normal
     const bool round = W.nvert == 1 && W.vert[0] == 0.0 && W.vert[1] == 0.0;  // a drum: turning leaves it in place
-    return std::sqrt(len2) + (W.type >= 2 && !round ? W.bound * std::fabs(angle - near_angle_[w]) : 0.0);
+    return std::sqrt(len2) + (W.type >= 2 && !round ? W.bound * std::fabs(wall_angle(w) - near_angle_[w]) : 0.0);
   }
   void update_wall_near() {
+    if (nwall_ == 0) return;
     if (near_valid_) {
       bool moved = false;
       for (int w = 0; w < nwall_ && !moved; ++w) moved = wall_travel(w) > 0.5 * cfg_.skin;
       if (!moved) return;
     }
-    for (int w = 0; w < nwall_; ++w) wall_pose(w, near_pos_[w], near_angle_[w]);
+    for (int w = 0; w < nwall_; ++w) {
+      near_pos_[w] = wall_position(w);
+      near_angle_[w] = wall_angle(w);
+    }
     auto x = x_;
     auto rad = radius_;
     auto near = wall_near_;
@@ -1735,7 +1736,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // derived, not saved: the walls each particle may touch (update_wall_near) and the wall poses it was made at
   V1<unsigned> wall_near_;
   bool near_valid_ = false, wall_culling_ = true;
-  double near_pos_[kMaxWalls][3] = {}, near_angle_[kMaxWalls] = {};
+  std::array<std::array<double, 3>, kMaxWalls> near_pos_{};
+  double near_angle_[kMaxWalls] = {};
   V1<long long> partner_id_, old_partner_id_;
   VPD hist_s_, old_hist_s_;
   VPRot hist_r_, old_hist_r_;

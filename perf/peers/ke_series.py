@@ -58,7 +58,10 @@ def rollerdem_series(a, work):
     subprocess.run([a.rollerdem, "run", scene, "--out", out_dir, "--threads", "1", "--quiet"], check=True)
     h5 = [f for f in os.listdir(out_dir) if f.endswith(".h5")][0]
     e = h5py.File(os.path.join(out_dir, h5), "r")["series/energy"]
-    return {int(round(s)): float(k) for s, k in zip(e["step"][:], e["kinetic_translation"][:])}
+    series = {int(round(s)): float(k) for s, k in zip(e["step"][:], e["kinetic_translation"][:])}
+    f = re.search(r"^frequency = ([0-9.eE+-]+)", text, flags=re.M)  # the plate's (gravity only: none)
+    period = int(round(1.0 / float(f.group(1)) / dt)) if f else a.steps
+    return series, period
 
 
 def main():
@@ -73,7 +76,8 @@ def main():
     a = ap.parse_args()
     work = os.path.join(a.cache, "ke_series_" + a.case)
     os.makedirs(work, exist_ok=True)
-    lmp, rd = lammps_series(a, work), rollerdem_series(a, work)
+    lmp = lammps_series(a, work)
+    rd, cycle = rollerdem_series(a, work)
     steps = sorted(s for s in lmp if s in rd)
     if not steps:
         sys.exit("no common steps in the two series")
@@ -81,7 +85,6 @@ def main():
     print("|---|---|---|---|")
     for s in steps:
         print("| %d | %.4g | %.4g | %s |" % (s, lmp[s], rd[s], "%.3f" % (rd[s] / lmp[s]) if lmp[s] > 0 else ""))
-    cycle = int(round(1.0 / 25.0 / 1e-5))  # the plate's period in steps (25 Hz, dt 1e-5 s)
     for label, lo in (("last cycle", a.steps - cycle), ("last 80 %", a.steps // 5)):
         sel = [s for s in steps if s >= lo]
         ml, mr = sum(lmp[s] for s in sel) / len(sel), sum(rd[s] for s in sel) / len(sel)
