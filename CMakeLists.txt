@@ -34,7 +34,7 @@ if(NOT _rd_has_parallel)
 endif()
 
 include(cmake/RollerdemWarnings.cmake)
-include(cmake/RollerdemKernelMenu.cmake)
+include(kernels/menu/menu.cmake)
 
 # ---- kernels: everything that runs on a device, one object per (menu entry x dimension) -----------------
 rollerdem_generate_menu(ROLLERDEM_GENERATED_SOURCES)
@@ -45,7 +45,7 @@ set_property(CACHE ROLLERDEM_PAIR_PRECISION PROPERTY STRINGS double float)
 if(NOT ROLLERDEM_PAIR_PRECISION MATCHES "^(double|float)$")
   message(FATAL_ERROR "ROLLERDEM_PAIR_PRECISION is '${ROLLERDEM_PAIR_PRECISION}': use double or float")
 endif()
-add_library(rollerdem_kernels STATIC ${ROLLERDEM_GENERATED_SOURCES} backends/factory.cpp kernels/engine.cpp)
+add_library(rollerdem_kernels STATIC ${ROLLERDEM_GENERATED_SOURCES} kernels/menu/factory.cpp kernels/engine.cpp)
 if(ROLLERDEM_PAIR_PRECISION STREQUAL "float")
   target_compile_definitions(rollerdem_kernels PUBLIC ROLLERDEM_PAIR_FLOAT=1)
 endif()

@@ -16,6 +16,7 @@
 #include "core/machine.hpp"
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
+#include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
 #include "apps/sweep.hpp"
 #include "rollerdem_version.hpp"
@@ -289,10 +290,12 @@ int main(int argc, char** argv) {
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
     rd::Scene scene = rd::load_scene(scene_path);
-    if (check->parsed()) {
-      opt.quiet = false;
-      rd::Simulation sim(scene, opt);
-      fmt::print("{}: valid; kernel {}, {} particles to generate\n", scene_path, sim.engine().kernel_name(), [&] {
+    if (check->parsed()) {  // every check a run makes before it starts, without building an engine
+      const rd::TimestepChoice tc = rd::check_scene(scene);
+      fmt::print("time step: {:.4g} s ({}); {}\n", tc.dt, scene.dt_auto ? fmt::format("auto, safety {:g}", scene.dt_safety) : "fixed", tc.summary);
+      for (const std::string& w : tc.warnings) fmt::print("warning: {}\n", w);
+      if (!opt.kernel.empty()) scene.engine.kernel = opt.kernel;
+      fmt::print("{}: valid; kernel {}, {} particles to generate\n", scene_path, rd::choose_kernel(scene.engine, rd::needs_of(scene.engine)), [&] {
         long long n = 0;
         for (const auto& b : scene.engine.blocks) n += b.count;
         return n;

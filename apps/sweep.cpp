@@ -1,4 +1,5 @@
 #include "apps/sweep.hpp"
+#include "core/scene_checks.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -225,10 +226,7 @@ int run_sweep(const SweepOptions& opt) {
     }
     const std::string where = fmt::format("{} (sweep case {}: {})", opt.base_scene, k, label);
     Scene sc = parse_scene(c.text, where);
-    RunOptions ro;
-    ro.write_output = false;
-    ro.quiet = true;
-    Simulation check(sc, ro);  // the time-step checks
+    check_scene(sc);  // the time-step and machine checks a run makes (SceneError)
     c.hash = hex(fnv1a64(c.text + "\n" + ROLLERDEM_VERSION + "\n" + ROLLERDEM_GIT_REVISION));
     c.specimen = hex(fnv1a64(specimen_text(c.text, where)));
     c.dir = fs::path(opt.out_dir) / "cases" / c.hash;

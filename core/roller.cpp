@@ -140,7 +140,7 @@ void Roller::reposition(IEngine& e) {
     const double h = rest_on_support(x_);
     if (std::isfinite(h)) z_new = h;
   } else {
-    const double h = e.drum_rest_height(x_, spec_.lane_y, spec_.radius, spec_.half_width);
+    const double h = e.rest_height(spec_.wall, x_, spec_.lane_y);
     if (std::isfinite(h)) z_new = h;
   }
   const double dz = z_new - z_;
@@ -228,7 +228,7 @@ void Roller::place(IEngine& e, const std::string& scene_path) {
                                            scene_path, spec_.start_height >= 0.0 ? "start_height" : "x_start",
                                            spec_.start_height >= 0.0 ? spec_.start_height : spec_.x_start, ov, spec_.overlap_tolerance));
   } else {
-    const double rest = e.drum_rest_height(spec_.x_start, spec_.lane_y, spec_.radius, spec_.half_width);
+    const double rest = e.rest_height(spec_.wall, spec_.x_start, spec_.lane_y);
     if (spec_.start_height >= 0.0) {
       if (std::isfinite(rest) && spec_.start_height < rest - spec_.overlap_tolerance)
         throw std::runtime_error(fmt::format(

@@ -1,15 +1,21 @@
-// Orchestration of one run: time step choice, particle generation, deposition, the run phase, stability
-// checks, HDF5 output and progress. The step loop reads like the physics; everything per particle happens
-// inside the engine's kernels.
+// Orchestration of one run: the phases (preparation, deposition, the run phase) and the step loop, with the
+// machine in lockstep, stability checks and progress. Its rooms: scene checks and the time step
+// (core/scene_checks.cpp), measurements (core/measurements.cpp), series (core/series.cpp), output file and
+// snapshots (core/run_output.cpp), restarts (core/restart.cpp), oscillating walls (core/wall_motion.cpp).
+// Everything per particle happens inside the engine's kernels.
 #pragma once
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/io/state_file.hpp"
+#include "core/measurements.hpp"
 #include "core/roller.hpp"
+#include "core/run_output.hpp"
 #include "core/scene.hpp"
 #include "core/timestep.hpp"
+#include "core/wall_motion.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
@@ -79,12 +85,6 @@ struct RunSummary {
   double drum_amplitude = 0;
 };
 
-// Seed 001 eq. 9, both ways: n_2d = 0.42 n_3d^2 + 0.25 n_3d.
-double porosity_3d_from_2d(double n2d);
-double porosity_2d_from_3d(double n3d);
-// Relative density (seed 004 sec. 4.4): (e_max - e) / (e_max - e_min) with the void ratio e = n / (1 - n).
-double relative_density(double n3d, double e_min, double e_max);
-
 class Simulation {
  public:
   // Chooses and checks the time step (SceneError if above the hard limit) and creates the engine.
@@ -97,67 +97,55 @@ class Simulation {
   double dt() const { return scene_.engine.dt; }
 
  private:
-  struct Output;
   void advance(double duration, const char* phase, bool deposition);
   void advance_to(long long target, double t_end, const char* phase, bool deposition);
-  void write_checkpoint(long long target);
-  void declare_machine_series();
-  void declare_settlement_series(double top);
-  bool checkpointed_ = false;
-  double settlement_top_ = 0.0;  // m, the [settlement] region's top at placement
-  std::vector<double> pass_wall_;
+  void steps(long long n);  // particle steps, with the roller and oscillating walls in lockstep
   void record(const char* phase);
   void snapshot();
-  void steps(long long n);  // particle steps, with the roller in lockstep when there is one
-  void start_wall_motions();
-  void move_walls();  // the oscillating walls at the engine's present time
-  struct MotionState {
-    std::array<double, 3> p0{};
-    double t0 = 0.0;
-  };
-  std::vector<MotionState> motions_;
-  PhaseSeconds phases_now() const;
-  PhaseSeconds phases_;  // the orchestration's part (machine, measure, output) when profiled
-  PhaseSeconds run_mark_;
-  double run_wall_mark_ = 0.0;
-  long long run_step_mark_ = 0;
   void check_stability();
-  std::vector<RegionStats> measure_regions();
-  // [layers]: the moving top, then the porosity of each band
-  std::pair<double, std::vector<double>> layer_porosities();
   void progress(const char* phase, double t_end, bool force);
   int total_passes() const;
+  void pass_summary();
+  void place_roller();
+  void declare_machine_series();
+  void declare_settlement_series();
+  void append_settlement_row();
+  RunSummary finish(RunSummary& sum, const std::string& status);
+  PhaseSeconds phases_now() const;
+  // restarts (core/restart.cpp): the run values a checkpoint holds, in one list for writing and reading
+  template <class Fn> void visit_run_values(Fn&& fn);
+  void write_checkpoint(long long target);
+  long long resume_from(const io::SavedState& saved);  // returns the target step
 
   Scene scene_;
   RunOptions opt_;
   TimestepReport ts_;
   std::unique_ptr<IEngine> engine_;
-  std::unique_ptr<Output> out_;
+  std::unique_ptr<RunOutput> out_;
   std::unique_ptr<Roller> roller_;
+  WallMotions motions_;
+  SettlementLayers settlement_;
+  std::vector<std::vector<double>> settlement_rows_;  // passes, time, settlement per depth
   // per-pass summary of the roller: state at the start of the current pass
   struct PassStart {
     int pass = 0;
     double t = 0, w_exc = 0, w_drive = 0, w_grav = 0, dissipated = 0;
   } pass_start_;
-  void pass_summary();
-  RunSummary finish(RunSummary& sum, const std::string& status);
   double roller_t0_ = 0.0;  // s, when the roller was placed
-  void place_settlement_layers();
-  std::vector<double> settlement_now();
   int passes_done_ = 0;
-  std::vector<Box> layers_;
-  std::vector<std::vector<double>> settlement_rows_;
-  bool stopped_ = false;
-
- public:
-  int passes_done() const { return passes_done_; }
-
- private:
+  std::vector<double> pass_wall_;
+  PhaseSeconds phases_;  // the orchestration's part (machine, measure, output) when profiled
+  PhaseSeconds run_mark_;
+  double run_wall_mark_ = 0.0;
+  long long run_step_mark_ = 0;
+  bool checkpointed_ = false, stopped_ = false, settled_ = false;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
   double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
   double wall_start_ = 0.0, last_progress_ = 0.0, last_flush_ = 0.0;
   long long progress_steps_ = 0;
-  bool settled_ = false;
+
+ public:
+  int passes_done() const { return passes_done_; }
 };
 
 }  // namespace rd

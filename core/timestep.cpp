@@ -6,7 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "kernels/contact/linear.hpp"
+#include "kernels/contact/hertz_mindlin.hpp"
+#include "kernels/shape.hpp"
 
 namespace rd {
 
@@ -21,23 +22,17 @@ struct Body {
 Body make_body(const EngineConfig& cfg, double r, int mat, const std::string& what) {
   const double rho = cfg.density[mat];
   Body b{r, 0, 0, mat, what};
-  if (cfg.dim == 2) {
-    b.m = rho * M_PI * r * r * cfg.thickness;
-    b.I = 0.5 * b.m * r * r;
-  } else {
-    b.m = rho * 4.0 / 3.0 * M_PI * r * r * r;
-    b.I = 0.4 * b.m * r * r;
-  }
+  ball_mass_inertia(cfg.dim, rho, r, cfg.thickness, b.m, b.I);
   return b;
 }
 
-// Stiffnesses (normal, shear) of one contact; Hertz at the overlap of an impact at speed v.
+// Stiffnesses (normal, shear) of one contact, from the contact law's own functions; Hertz at the largest overlap
+// of an elastic impact at speed v.
 void stiffness(const EngineConfig& cfg, const ContactParams& p, double ri, double rj, double mc, double v, double& kn, double& ks) {
   if (p.model == NormalModel::hertz_mindlin) {
     const double reff = rj > 0 ? ri * rj / (ri + rj) : ri;
     const double dmax = std::pow(15.0 * mc * v * v / (16.0 * p.e_eff * std::sqrt(reff)), 0.4);
-    kn = 2.0 * p.e_eff * std::sqrt(reff * dmax);
-    ks = 8.0 * p.g_eff * std::sqrt(reff * dmax);
+    kn = contact::hertz_normal(p, reff, mc, dmax, 0.0, ks).k_tangent;
     return;
   }
   double A, L;
@@ -46,12 +41,8 @@ void stiffness(const EngineConfig& cfg, const ContactParams& p, double ri, doubl
   contact::linear_stiffness(p, A, L, kn, ks);
 }
 
-// Dashpot coefficient (kg/s) of a contact of translational effective mass mc, as the contact laws compute it.
-double dashpot(const ContactParams& p, bool normal, double k, double mc) {
-  if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * mc;
-  const double b = normal ? p.beta_n : p.beta_s;
-  return 2.0 * (p.model == NormalModel::hertz_mindlin ? b * std::sqrt(5.0 / 6.0) : b) * std::sqrt(k * mc);
-}
+// Dashpot coefficient (kg/s) of a contact of translational effective mass mc: the contact law's.
+double dashpot(const ContactParams& p, bool normal, double k, double mc) { return contact::dashpot_coefficient(p, normal, k, mc); }
 // Damping ratio of that dashpot on a mode of mass mode_mass: the tangential-rotational mode of two discs has a
 // third of the translational effective mass, so beta_s acts there as sqrt(3) beta_s.
 double mode_damping(double c, double k, double mode_mass) { return c / (2.0 * std::sqrt(k * mode_mass)); }

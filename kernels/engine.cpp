@@ -56,15 +56,7 @@ FeatureNeeds needs_of(const EngineConfig& cfg) {
   n.pair_table = false;
   for (std::size_t k = 0; k < cfg.table.size() && first >= 0; ++k) {
     if (!entry_used(cfg, static_cast<int>(k))) continue;
-    const ContactParams& a = cfg.table[first];
-    const ContactParams& b = cfg.table[k];
-    // Identical entries need no table; compare field by field (the struct has padding).
-    const bool same = a.model == b.model && a.stiffness_from_modulus == b.stiffness_from_modulus && a.kn == b.kn && a.ks == b.ks &&
-                      a.emod == b.emod && a.kappa == b.kappa && a.e_eff == b.e_eff && a.g_eff == b.g_eff && a.mu == b.mu &&
-                      a.mu_r == b.mu_r && a.damping == b.damping && a.beta_n == b.beta_n && a.beta_s == b.beta_s &&
-                      a.gamma_n == b.gamma_n && a.gamma_t == b.gamma_t && a.dashpot_mode == b.dashpot_mode &&
-                      a.friction_on_total_normal == b.friction_on_total_normal;
-    if (!same) n.pair_table = true;
+    if (cfg.table[k] != cfg.table[first]) n.pair_table = true;  // identical entries need no table
   }
   return n;
 }

@@ -1,6 +1,6 @@
 // Host-facing interface of the particle engine. core/ talks to an IEngine only; the implementation
 // Engine<D, Space, Features> (kernels/engine_impl.hpp) is instantiated once per (dimension, execution space,
-// menu entry) in backends/ and picked at run time by make_engine().
+// menu entry) by kernels/menu/ and picked at run time by make_engine().
 //
 // Nothing here exposes Kokkos types, so core/ and apps/ do not need to be compiled by a device compiler.
 #pragma once
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "kernels/contact/params.hpp"
-#include "kernels/features.hpp"
+#include "kernels/menu/features.hpp"
 
 namespace rd {
 
@@ -112,6 +112,9 @@ struct EngineConfig {
   std::uint64_t seed = 1;
   std::string kernel = "auto";  // a menu entry name, or "auto"
   std::string space = "default";
+  // Evaluate only the walls near each particle (kernels/wall_contacts.hpp); false tests every particle against
+  // every wall each step, with the same results (a diagnostic of the near-wall mask).
+  bool wall_culling = true;
 };
 
 // Explicit particles (tests, restarts): host arrays, row-major.
@@ -166,6 +169,15 @@ struct ContactSnapshot {
   std::vector<double> normal_force;   // n: its component along the branch i -> j, compression positive (N)
 };
 
+// The Verlet pair list: each listed pair once, as particle ids (owner, partner), with every particle's position
+// at the list's last build (id order, n*D) and the skin it was built with.
+struct NeighborList {
+  int dim = 2;
+  double skin = 0.0;  // m
+  std::vector<long long> id_i, id_j;
+  std::vector<double> x_build;
+};
+
 struct Diagnosis {
   bool ok = true;
   long long non_finite = 0, outside = 0;
@@ -202,21 +214,23 @@ class IEngine {
   virtual double wall_max_overlap(int wall) = 0;
   // Measurement reference: the present positions; box_stats() selects particles by these.
   virtual void set_reference() = 0;
-  // at most kMaxBoxes; particles selected by their reference position, or by their present one (select_now)
+  // at most kMaxBoxes; particles selected by their reference position (set_reference() must have been called;
+  // else std::logic_error), or by their present one (select_now)
   virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now = false) = 0;
   // Porosity of horizontal layers: for each box, the particles whose centre lies inside its horizontal extent,
   // with the exact part of each that lies between the box's bottom and top (particles crossing them are split
   // by area / volume), over the box's area (2D) or volume. At most kMaxBoxes.
   virtual std::vector<double> layer_porosity(const std::vector<Box>& boxes) = 0;
-  // Measurement circles / spheres at the last force evaluation; at most kMaxBoxes per call.
+  // Measurement circles / spheres at the last force evaluation (contacts: none before the first); at most
+  // kMaxBoxes per call. Like every measurement below, a pure read: it evaluates no forces.
   virtual std::vector<RegionStats> region_stats(const std::vector<Region>& regions) = 0;
-  virtual GridFields grid_fields(const FieldGrid& grid) = 0;
+  virtual GridFields grid_fields(const FieldGrid& grid) = 0;  // displacement 0 before any set_reference()
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
   // evaluation; needs set_record_wall_forces(true).
   virtual std::array<double, 6> wall_load(int wall) = 0;
-  // Lowest height (last axis) of a drum centre at horizontal position x (3D: lateral centre y, half-width)
-  // that touches no particle; -inf when no particle lies under it.
-  virtual double drum_rest_height(double x, double y, double radius, double half_width) = 0;
+  // Lowest height (last axis) of wall w's centre above horizontal position x (3D: lateral centre y) at which the
+  // wall touches no particle; -inf when no particle lies under it. Round walls (drums); others throw.
+  virtual double rest_height(int wall, double x, double y) = 0;
   virtual double time() const = 0;
   virtual long long steps_done() const = 0;
   virtual long long num_particles() const = 0;
@@ -238,15 +252,13 @@ class IEngine {
   // kernel stays the one chosen for config().table, so the new table must need no more features.
   virtual void set_contact_table(const std::vector<ContactParams>& table) = 0;
   virtual void set_wall_velocity(int wall, const std::array<double, 3>& v) = 0;
-  virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // tests: set every particle's velocity
+  virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // every particle's velocity (m/s)
   virtual std::array<double, 3> wall_position(int wall) const = 0;
-  virtual void force_rebuild(bool resort) = 0;
-  virtual long long neighbor_mismatch() = 0;  // pairs a brute force finds that the list lacks, plus size difference
-  virtual long long missing_contacts() = 0;   // overlapping pairs absent from the list (should always be 0)
+  virtual void force_rebuild(bool resort) = 0;  // a pair-list build now (with a spatial re-sort); results unchanged
+  virtual NeighborList neighbor_list() = 0;
   virtual NeighborStats neighbor_stats() const = 0;
   virtual PhaseTimes phase_times() const = 0;
-  virtual void set_profiling(bool on) = 0;     // fence and time each phase
-  virtual void set_wall_culling(bool on) = 0;  // tests: off tests every particle against every wall (same results)
+  virtual void set_profiling(bool on) = 0;  // fence and time each phase
   virtual std::string kernel_name() const = 0;
   virtual std::string space_name() const = 0;
   virtual const EngineConfig& config() const = 0;
@@ -255,8 +267,11 @@ class IEngine {
 // Chooses the smallest menu entry that fits `needs` (or cfg.kernel when it names one) and the execution space
 // (cfg.space: "default", "serial", "openmp", "cuda", "hip"). Throws std::runtime_error on unknown names.
 std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds& needs);
+// The menu entry make_engine() would pick, without building an engine.
+std::string choose_kernel(const EngineConfig& cfg, const FeatureNeeds& needs);
 std::vector<std::string> kernel_menu();
 std::vector<std::string> available_spaces();
+int device_count();  // GPUs the build's device space (CUDA or HIP) sees; 0 without one
 FeatureNeeds needs_of(const EngineConfig& cfg);  // from the contact table and particle flags
 // The table entry a kernel without a pair table uses for every contact: the first one that can be read.
 int representative_entry(const EngineConfig& cfg);

@@ -58,3 +58,19 @@ RD_HOST_DEVICE void convex_distance(const double* vt, int nv, double pu, double 
 }
 
 }  // namespace rd
+
+namespace rd {
+
+// Mass (kg) and moment of inertia about the centre (kg m^2) of a disc of thickness `thickness` (dim 2) or a
+// sphere (dim 3) of radius r and density rho: the one definition the kernels and the time-step estimate share.
+RD_HOST_DEVICE void ball_mass_inertia(int dim, double rho, double r, double thickness, double& m, double& inertia) {
+  if (dim == 2) {
+    m = rho * 3.14159265358979323846 * r * r * thickness;
+    inertia = 0.5 * m * r * r;
+  } else {
+    m = rho * (4.0 / 3.0) * 3.14159265358979323846 * r * r * r;
+    inertia = 0.4 * m * r * r;
+  }
+}
+
+}  // namespace rd

@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "core/runtime.hpp"
+#include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
 #include "rollerdem_version.hpp"
 
@@ -191,8 +192,8 @@ int run_case(const Options& o) {
   ro.quiet = true;
   ro.out_dir = (fs::path(o.cache) / ("out-" + label)).string();
   ro.write_output = b.output;
-  if (steps > 0) {  // the step is the Simulation's choice (auto: from the bed's particles)
-    const double dt = Simulation(probe, ro).dt();
+  if (steps > 0) {  // the step is the run's choice (auto: from the bed's particles)
+    const double dt = check_scene(probe).dt;
     text = set_scene_key(text, scene_path, "run.time", fmt::format("{:.17g}", static_cast<double>(steps) * dt));
   }
   { std::ofstream(scene_path) << text; }

@@ -11,5 +11,13 @@ target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJE
                                                    ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")
 add_dependencies(rollerdem_tests rollerdem rollerdem_bench)
 rollerdem_warnings(rollerdem_tests)
-catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
+# The physics tests (engines built by tests/helpers.hpp) once more on the Serial space, when the build has a
+# parallel default beside it: tests/helpers.hpp's test::engine() reads ROLLERDEM_TEST_SPACE.
+set(ROLLERDEM_PHYSICS_TAGS "[bed],[body],[contact],[energy],[friction],[measure],[neighbor]")
+if("SERIAL" IN_LIST ROLLERDEM_BACKENDS AND NOT ROLLERDEM_BACKENDS STREQUAL "SERIAL")
+  catch_discover_tests(rollerdem_tests TEST_SPEC "${ROLLERDEM_PHYSICS_TAGS}" TEST_PREFIX "serial: " TEST_LIST rd_tests_serial
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;ROLLERDEM_TEST_SPACE=serial")
+endif()

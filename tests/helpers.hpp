@@ -2,8 +2,10 @@
 // a chosen execution space.
 #pragma once
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "kernels/engine.hpp"
 
@@ -34,9 +36,26 @@ inline ContactParams linear(double kn, double ks, double beta = 0.0, double mu =
   return p;
 }
 
+// The execution space the physics tests run on: ROLLERDEM_TEST_SPACE (tests/CMakeLists.txt registers every
+// physics test once per enabled space), else the default.
+inline std::string test_space() {
+  const char* s = std::getenv("ROLLERDEM_TEST_SPACE");
+  return s && *s ? s : "default";
+}
+
+// The spaces of this build that can run here (a device space needs a device).
+inline std::vector<std::string> spaces() {
+  std::vector<std::string> out;
+  for (const std::string& s : available_spaces())
+    if ((s != "cuda" && s != "hip") || device_count() > 0) out.push_back(s);
+  return out;
+}
+
+// An engine for c on c.space, or on test_space() when c leaves the space at "default".
 inline std::unique_ptr<IEngine> engine(const EngineConfig& c, const std::string& kernel = "auto") {
   EngineConfig cc = c;
   cc.kernel = kernel;
+  if (cc.space == "default") cc.space = test_space();
   return make_engine(cc, needs_of(cc));
 }
 

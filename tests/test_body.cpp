@@ -177,7 +177,7 @@ TEST_CASE("particle on a module face and on a corner: force kn * overlap along t
       in.radius = {rp};
       in.material = {0};
       in.flags = {kFlagFixed | kFlagNoRotation};
-      auto e = make_engine(c, needs_of(c));
+      auto e = test::engine(c);
       e->set_particles(in);
       e->set_record_wall_forces(true);
       e->run(1);
@@ -226,7 +226,7 @@ Towed tow(int dim, double friction) {
   in.radius = {0.001};
   in.material = {0};
   in.flags = {kFlagFixed};
-  auto e = make_engine(c, needs_of(c));
+  auto e = test::engine(c);
   e->set_particles(in);
   e->set_record_wall_forces(true);
   Roller m(r, dim, 9.81);

@@ -1,6 +1,6 @@
 // Determinism: bitwise identical trajectories for 1, 2 and 4 OpenMP threads (separate processes: the
-// thread count is fixed at Kokkos start-up), with extra list rebuilds and re-sorts, between the Serial and
-// OpenMP backends, and between a specialised kernel and the general one.
+// thread count is fixed at Kokkos start-up), with extra list rebuilds and re-sorts, between Serial and every
+// other backend of the build, and between a specialised kernel and the general one.
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <string>
@@ -47,22 +47,29 @@ TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forc
   CHECK(run_hash("--threads 1 --space serial") == h1);
 }
 
-TEST_CASE("Serial and OpenMP backends give the same trajectory over 1000 steps", "[determinism]") {
+TEST_CASE("every backend of this build gives the Serial trajectory over 1000 steps", "[determinism]") {
   EngineConfig c = scene_config();
   c.dt = 2e-5;
   c.space = "serial";
   auto a = test::engine(c);
-  c.space = "openmp";
-  auto b = test::engine(c);
   a->generate();
-  b->generate();
   a->run(1000);
-  b->run(1000);
   CHECK(a->space_name() == "serial");
-  CHECK(b->space_name() == "openmp");
-  CHECK(max_difference(a->snapshot(), b->snapshot()) == 0.0);
-  CHECK(a->state_hash() == b->state_hash());
   CHECK(a->count_contacts() > 20);
+  int compared = 0;
+  for (const std::string& space : test::spaces()) {
+    if (space == "serial") continue;
+    INFO("space " << space);
+    c.space = space;
+    auto b = test::engine(c);
+    b->generate();
+    b->run(1000);
+    CHECK(b->space_name() == space);
+    CHECK(max_difference(a->snapshot(), b->snapshot()) == 0.0);
+    CHECK(a->state_hash() == b->state_hash());
+    ++compared;
+  }
+  CHECK(compared >= 1);  // CI's build has OpenMP beside Serial
 }
 
 TEST_CASE("a forced re-sort and list rebuild leave the trajectory unchanged", "[determinism]") {
@@ -112,8 +119,8 @@ TEST_CASE("the near-wall mask misses no wall contact: the same trajectory as tes
   EngineConfig c = scene_config();
   c.dt = 2e-5;
   auto a = test::engine(c);
+  c.wall_culling = false;
   auto b = test::engine(c);
-  b->set_wall_culling(false);
   a->generate();
   b->generate();
   a->set_wall_velocity(3, {0.0, -1.0, 0.0});

@@ -52,7 +52,7 @@ TEST_CASE("measurement region: a disc wholly inside and one half inside", "[meas
     in.radius = {r, r};
     in.material = {0, 0};
     in.flags = {kFlagFixed, kFlagFixed};
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     e->set_particles(in);
     const RegionStats s = e->region_stats({Region{{0, 0, 0}, R}})[0];
     const double part = dim == 2 ? M_PI * r * r : 4.0 / 3.0 * M_PI * r * r * r;
@@ -72,8 +72,9 @@ TEST_CASE("measurement region on a compressed square / cubic lattice: porosity, 
     const double kn = 1e5, r = 0.01, delta = 1e-5, s = 2 * r - delta;
     EngineConfig c = lattice_config(dim, kn);
     const int n = dim == 2 ? 41 : 17;
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     e->set_particles(lattice(dim, n, r, s, 0.0));
+    e->run(0);  // the forces of this state: measurements only read them
     const double R = (dim == 2 ? 15 : 6) * s;
     const RegionStats st = e->region_stats({Region{{0.3 * s, 0.2 * s, 0.1 * s}, R}})[0];
     // solid fraction of the lattice: pi r^2 / s^2, or 4/3 pi r^3 / s^3 (overlaps of 1e-5 r counted twice: negligible)
@@ -104,7 +105,7 @@ TEST_CASE("layer porosity splits particles by area: bands on a square / cubic la
     const double r = 0.01, s = 2 * r;  // touching
     EngineConfig c = lattice_config(dim, 1e5);
     const int n = dim == 2 ? 21 : 11;
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     e->set_particles(lattice(dim, n, r, s, 0.0));
     const double half = 0.5 * (n - 1) * s;  // outermost centres at +-half
     const double solid = dim == 2 ? M_PI * r * r / (s * s) : 4.0 / 3.0 * M_PI * r * r * r / (s * s * s);
@@ -140,7 +141,7 @@ TEST_CASE("contact snapshot of a compressed lattice: every overlapping pair, wit
     const double kn = 1e5, r = 0.01, delta = 1e-5, s = 2 * r - delta;
     EngineConfig c = lattice_config(dim, kn);
     const int n = dim == 2 ? 9 : 5;
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     e->set_particles(lattice(dim, n, r, s, 0.0));
     e->run(1);  // forces at rest: springs only
     const ContactSnapshot cs = e->contacts();
@@ -174,7 +175,7 @@ TEST_CASE("snapshot displacement counts from set_reference", "[measure]") {
   for (const int dim : {2, 3}) {
     EngineConfig c = lattice_config(dim, 1e5);
     c.dt = 1e-4;
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     e->set_particles(lattice(dim, 3, 0.01, 0.05, 0.2));  // fixed particles moving at 0.2 m/s along x
     CHECK(e->snapshot().displacement[0] == 0.0);        // no reference yet
     e->run(10);
@@ -200,7 +201,7 @@ TEST_CASE("grid fields: particles per cell, mean displacement and velocity", "[m
   for (const int dim : {2, 3}) {
     EngineConfig c = lattice_config(dim, 1e5);
     c.dt = 1e-4;
-    auto e = make_engine(c, needs_of(c));
+    auto e = test::engine(c);
     const int n = 4;
     e->set_particles(lattice(dim, n, 0.01, 0.05, 0.2));  // centres at -0.075, -0.025, 0.025, 0.075 (+ drift)
     e->set_reference();

@@ -1,7 +1,9 @@
 // The Verlet pair list equals a brute-force search on random polydisperse beds (radius ratio 20, 2D and
-// 3D, after many rebuilds), and no overlapping pair is ever missing in a moving bed with a moving wall.
+// 3D, after many rebuilds; an asymmetric box), and no overlapping pair is ever missing in a moving bed with a moving
+// wall. The reference is tests/brute_force.hpp's, with its own pair logic.
 #include <catch2/catch.hpp>
 
+#include "brute_force.hpp"
 #include "helpers.hpp"
 
 using namespace rd;
@@ -11,7 +13,7 @@ namespace {
 EngineConfig bed(int dim, double rmin, double rmax, long long count, double v0) {
   EngineConfig c = test::config(dim, test::linear(1e5, 1e5, 0.3, 0.5));
   c.domain_lo = {0, 0, 0};
-  c.domain_hi = {0.6, 0.6, dim == 3 ? 0.6 : 1.0};
+  c.domain_hi = {0.6, dim == 3 ? 0.75 : 1.0, dim == 3 ? 0.65 : 1.0};  // unequal cell counts per axis
   if (dim == 2) c.domain_hi[2] = 0;
   c.gravity = dim == 2 ? std::array<double, 3>{0, -9.81, 0} : std::array<double, 3>{0, 0, -9.81};
   c.dt = 2e-5;
@@ -64,12 +66,16 @@ TEST_CASE("pair list equals brute force, radius ratio 20, after many rebuilds", 
                 << " m, " << e->neighbor_stats().large_particles << " large particles");
     CHECK(e->neighbor_stats().large_particles > 0);
     CHECK(e->neighbor_stats().large_threshold < 0.5 * rmax);
-    CHECK(e->neighbor_mismatch() == 0);
+    const test::ListCheck first = test::check_pair_list(*e);
+    CHECK(first.missing == 0);
+    CHECK(first.extra == 0);
+    CHECK(first.duplicates == 0);
+    CHECK(e->neighbor_list().id_i.size() > 500);  // not trivially empty
     for (int k = 0; k < 5; ++k) {
       e->run(400);
       e->force_rebuild(k % 2 == 0);
-      CHECK(e->neighbor_mismatch() == 0);
-      CHECK(e->missing_contacts() == 0);
+      CHECK(test::check_pair_list(*e).bad() == 0);
+      CHECK(test::missing_contacts(*e) == 0);
     }
     CHECK(e->neighbor_stats().rebuilds > 6);
   }
@@ -89,7 +95,7 @@ TEST_CASE("no overlapping pair is ever missing in a moving bed with a moving wal
   long long missing = 0;
   for (int s = 0; s < 3000; ++s) {
     e->run(1);
-    missing += e->missing_contacts();
+    missing += test::missing_contacts(*e);
   }
   CHECK(missing == 0);
   CHECK(e->neighbor_stats().rebuilds > 10);

@@ -5,7 +5,7 @@
 #include "kernels/contact/hertz_mindlin.hpp"
 #include "kernels/contact/linear.hpp"
 #include "kernels/contact/rolling_resistance.hpp"
-#include "kernels/features.hpp"
+#include "kernels/menu/features.hpp"
 
 namespace rd::contact {
 

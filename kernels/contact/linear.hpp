@@ -1,6 +1,6 @@
 // Linear contact law as PFC defines it (docs: shared notes "contact-models.md"): normal spring, dashpots with
 // modes 0-3, incremental Coulomb shear spring. Pure device functions over one contact; the pair loop is in
-// kernels/forces.hpp.
+// kernels/pair_forces.hpp, the wall contacts in kernels/wall_contacts.hpp.
 #pragma once
 #include "kernels/contact/params.hpp"
 #include "kernels/vec.hpp"
@@ -35,10 +35,16 @@ KOKKOS_FORCEINLINE_FUNCTION void linear_stiffness(const ContactParams& p, double
   }
 }
 
-// Dashpot coefficient c (N s/m) for stiffness k and effective mass m_c.
+// sqrt(5/6): Tsuji et al. (1992)'s factor of both Hertz-Mindlin dashpots (EDEM, LIGGGHTS).
+constexpr double kSqrtFiveSixths = 0.91287092917527685;
+
+// Dashpot coefficient c (N s/m) for (tangent) stiffness k and effective mass m_c: gamma m_c (per-mass form), or
+// 2 beta sqrt(k m_c) for the linear law and 2 sqrt(5/6) beta sqrt(k m_c) for Hertz-Mindlin, normal and shear
+// alike (k = S_n = 2 E* a or S_t = 8 G* a). The one definition the laws and the time-step estimate use.
 KOKKOS_FORCEINLINE_FUNCTION double dashpot_coefficient(const ContactParams& p, bool normal, double k, double m_c) {
   if (p.damping == DampingForm::per_mass) return (normal ? p.gamma_n : p.gamma_t) * m_c;
-  return 2.0 * (normal ? p.beta_n : p.beta_s) * compat::sqrt(m_c * k);
+  const double beta = normal ? p.beta_n : p.beta_s;
+  return 2.0 * (p.model == NormalModel::hertz_mindlin ? kSqrtFiveSixths * beta : beta) * compat::sqrt(m_c * k);
 }
 
 // overlap > 0, overlap_rate = d(overlap)/dt (> 0 approaching).

@@ -32,7 +32,7 @@ function(rollerdem_generate_menu out_var)
     string(APPEND xmacro " X(${RD_NAME}, ${RD_ROT}, ${RD_ROLL}, ${RD_HIST}, ${RD_TABLE})")
     foreach(RD_DIM 2 3)
       set(src ${gen}/engine_${RD_NAME}_${RD_DIM}d.cpp)
-      configure_file(${CMAKE_CURRENT_SOURCE_DIR}/backends/instantiate.cpp.in ${src} @ONLY)
+      configure_file(${CMAKE_CURRENT_SOURCE_DIR}/kernels/menu/instantiate.cpp.in ${src} @ONLY)
       list(APPEND sources ${src})
     endforeach()
   endforeach()
@@ -40,7 +40,7 @@ function(rollerdem_generate_menu out_var)
     message(FATAL_ERROR "ROLLERDEM_KERNEL_MENU must contain general:1:1:1:1")
   endif()
   file(WRITE ${gen}/rollerdem_menu.hpp.tmp
-       "// Generated from ROLLERDEM_KERNEL_MENU (cmake/RollerdemKernelMenu.cmake): do not edit.\n#pragma once\n"
+       "// Generated from ROLLERDEM_KERNEL_MENU (kernels/menu/menu.cmake): do not edit.\n#pragma once\n"
        "#define RD_KERNEL_MENU(X)${xmacro}\n")
   configure_file(${gen}/rollerdem_menu.hpp.tmp ${gen}/rollerdem_menu.hpp COPYONLY)
   set(${out_var} ${sources} PARENT_SCOPE)

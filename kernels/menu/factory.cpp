@@ -4,6 +4,7 @@
 
 #include "backends/spaces.hpp"
 #include "kernels/engine.hpp"
+#include "kernels/menu/features.hpp"
 #include "rollerdem_menu.hpp"
 
 namespace rd {
@@ -30,17 +31,7 @@ std::vector<std::string> available_spaces() {
   return s;
 }
 
-std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds& needs) {
-  if (!Kokkos::is_initialized()) throw std::runtime_error("make_engine: Kokkos is not initialised");
-  std::string space = cfg.space;
-  if (space == "default" || space.empty()) space = space_name<Kokkos::DefaultExecutionSpace>();
-  bool known = false;
-  for (const auto& s : available_spaces()) known = known || s == space;
-  if (!known) {
-    std::string list;
-    for (const auto& s : available_spaces()) list += " " + s;
-    throw std::runtime_error("unknown execution space '" + cfg.space + "' (this build has:" + list + ")");
-  }
+std::string choose_kernel(const EngineConfig& cfg, const FeatureNeeds& needs) {
   // Smallest fitting entry, or the one named in cfg.kernel (which must still fit).
   std::string chosen;
   int best = 99;
@@ -58,6 +49,33 @@ std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds
   RD_KERNEL_MENU(RD_PICK)
 #undef RD_PICK
   if (chosen.empty()) throw std::runtime_error("unknown kernel '" + cfg.kernel + "'");
+  return chosen;
+}
+
+int device_count() {
+#if defined(KOKKOS_ENABLE_CUDA)
+  return Kokkos::Cuda::detect_device_count();
+#elif defined(KOKKOS_ENABLE_HIP) && KOKKOS_VERSION >= 40000
+  return Kokkos::HIP::detect_device_count();
+#elif defined(KOKKOS_ENABLE_HIP)
+  return Kokkos::Experimental::HIP::detect_device_count();
+#else
+  return 0;
+#endif
+}
+
+std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds& needs) {
+  if (!Kokkos::is_initialized()) throw std::runtime_error("make_engine: Kokkos is not initialised");
+  std::string space = cfg.space;
+  if (space == "default" || space.empty()) space = space_name<Kokkos::DefaultExecutionSpace>();
+  bool known = false;
+  for (const auto& s : available_spaces()) known = known || s == space;
+  if (!known) {
+    std::string list;
+    for (const auto& s : available_spaces()) list += " " + s;
+    throw std::runtime_error("unknown execution space '" + cfg.space + "' (this build has:" + list + ")");
+  }
+  const std::string chosen = choose_kernel(cfg, needs);
 #define RD_MAKE(name, rot, roll, hist, table)                                                   \
   if (chosen == #name) return cfg.dim == 2 ? make_engine_##name##_2d(cfg, space) : make_engine_##name##_3d(cfg, space);
   RD_KERNEL_MENU(RD_MAKE)

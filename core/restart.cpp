@@ -1,0 +1,77 @@
+// Restarts during the run phase: a checkpoint holds the engine's state, the machine's, and the run values
+// listed once in visit_run_values(), which both the writer and the reader walk. A resumed run ends bitwise
+// identical to the uninterrupted one.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "core/simulation.hpp"
+#include "rollerdem_version.hpp"
+
+namespace rd {
+
+// Every scalar of the run's own state that a resumed run needs, by name (ints travel as doubles).
+template <class Fn> void Simulation::visit_run_values(Fn&& fn) {
+  fn("e_input_ref", e_input_ref_);
+  fn("roller_t0", roller_t0_);
+  fn("passes_done", passes_done_);
+  fn("settlement_top", settlement_.top);
+  fn("pass_start.pass", pass_start_.pass);
+  fn("pass_start.t", pass_start_.t);
+  fn("pass_start.w_exc", pass_start_.w_exc);
+  fn("pass_start.w_drive", pass_start_.w_drive);
+  fn("pass_start.w_grav", pass_start_.w_grav);
+  fn("pass_start.dissipated", pass_start_.dissipated);
+}
+
+void Simulation::write_checkpoint(long long target) {
+  io::SavedState st;
+  st.program_version = ROLLERDEM_VERSION;
+  st.git_revision = ROLLERDEM_GIT_REVISION;
+  st.specimen_hash = fmt::format("{:016x}", fnv1a64(scene_.text));  // the whole scene: a run, not a specimen
+  st.values = {{"stage", 1.0}, {"target_step", static_cast<double>(target)}};
+  visit_run_values([&](const char* name, auto& v) { st.values[name] = static_cast<double>(v); });
+  if (roller_) st.arrays["roller"] = roller_->state();
+  st.arrays["wall_motions"] = motions_.saved();
+  std::vector<double>& boxes = st.arrays["settlement_layers"];
+  for (const Box& b : settlement_.layers) {
+    boxes.insert(boxes.end(), b.lo.begin(), b.lo.end());
+    boxes.insert(boxes.end(), b.hi.begin(), b.hi.end());
+  }
+  std::vector<double>& rows = st.arrays["settlement_rows"];
+  for (const auto& r : settlement_rows_) rows.insert(rows.end(), r.begin(), r.end());
+  st.values["settlement_row_length"] = settlement_rows_.empty() ? 0.0 : static_cast<double>(settlement_rows_[0].size());
+  st.engine = engine_->save_state();
+  io::write_state_file(opt_.checkpoint_file, st);
+  if (!opt_.quiet) fmt::print("{}checkpoint at t = {:.6g} s written to {}\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time(), opt_.checkpoint_file);
+}
+
+// The run state of a checkpoint (the engine's, reference positions included, came with its state); returns the
+// step the interrupted run was heading for.
+long long Simulation::resume_from(const io::SavedState& saved) {
+  const auto& v = saved.values;
+  visit_run_values([&](const char* name, auto& x) { x = static_cast<std::remove_reference_t<decltype(x)>>(v.at(name)); });
+  const EngineConfig& ec = engine_->config();
+  if (scene_.roller) {
+    roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
+    roller_->set_state(saved.arrays.at("roller"));
+    declare_machine_series();
+  }
+  if (!scene_.wall_motions.empty()) motions_.restore(saved.arrays.at("wall_motions"));
+  const std::vector<double>& boxes = saved.arrays.at("settlement_layers");
+  for (std::size_t k = 0; k + 6 <= boxes.size(); k += 6) {
+    Box b;
+    std::copy(boxes.begin() + k, boxes.begin() + k + 3, b.lo.begin());
+    std::copy(boxes.begin() + k + 3, boxes.begin() + k + 6, b.hi.begin());
+    settlement_.layers.push_back(b);
+  }
+  const auto len = static_cast<std::size_t>(v.at("settlement_row_length"));
+  const std::vector<double>& rows = saved.arrays.at("settlement_rows");
+  for (std::size_t k = 0; len > 0 && k + len <= rows.size(); k += len) settlement_rows_.emplace_back(rows.begin() + k, rows.begin() + k + len);
+  if (scene_.settlement) declare_settlement_series();
+  checkpointed_ = true;  // not again
+  return static_cast<long long>(v.at("target_step"));
+}
+
+}  // namespace rd

@@ -1,0 +1,99 @@
+#include "core/run_output.hpp"
+
+#include <filesystem>
+
+#include "core/io/xdmf.hpp"
+#include "core/series.hpp"
+#include "rollerdem_version.hpp"
+
+namespace rd {
+
+RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts) {
+  const EngineConfig& ec = e.config();
+  std::filesystem::create_directories(out_dir);
+  h5_path_ = (std::filesystem::path(out_dir) / scene.output_file).string();
+  xdmf_path_ = std::filesystem::path(h5_path_).replace_extension(".xdmf").string();
+  nwall_ = static_cast<int>(ec.walls.size());
+  dim_ = ec.dim;
+  io::RunMeta meta;
+  meta.program_version = ROLLERDEM_VERSION;
+  meta.git_revision = ROLLERDEM_GIT_REVISION;
+  meta.backend = e.space_name();
+  meta.scene_path = scene.path;
+  meta.scene_text = scene.text;
+  meta.seed = ec.seed;
+  meta.dimension = ec.dim;
+  h5_ = std::make_unique<io::H5Writer>(h5_path_, meta);
+  auto& h5 = *h5_;
+  h5.set_attr("/meta", "kernel", e.kernel_name());
+  h5.set_attr("/meta", "dt", ec.dt);
+  h5.set_attr("/meta", "dt_hard_limit", ts.hard_limit);
+  h5.set_attr("/meta", "dt_recommended", ts.recommended);
+  h5.set_attr("/meta", "dt_seed004_eq8", ts.seed004);
+  h5.set_attr("/meta", "dt_units", "s");
+  h5.set_attr("/meta", "n_particles", e.num_particles());
+  declare_series(h5, "energy", [&](Row& r) { series::energy(r, 0.0, 0, true, EnergyReport{}); });
+  if (nwall_ > 0) declare_series(h5, "walls", [&](Row& r) { series::walls(r, 0.0, dim_, std::vector<double>(3 * nwall_, 0.0)); });
+  if (scene.layers)
+    declare_series(h5, "layers", [&](Row& r) { series::layers(r, 0.0, dim_, *scene.layers, 0.0, std::vector<double>(scene.layers->bands, 0.0)); });
+  if (!scene.measures.empty()) {
+    std::size_t n = 0;
+    for (const MeasureSpec& m : scene.measures) n += m.regions.size();
+    declare_series(h5, "regions", [&](Row& r) { series::regions(r, 0.0, dim_, scene.measures, std::vector<RegionStats>(n)); });
+  }
+}
+
+void RunOutput::snapshot(IEngine& e, const Scene& scene) {
+  const HostSnapshot h = e.snapshot();
+  const auto n = static_cast<std::size_t>(h.n), d = static_cast<std::size_t>(h.dim);
+  std::vector<io::Field> f = {{"position", "m", h.x.data(), nullptr, nullptr, n, d},
+                              {"velocity", "m/s", h.v.data(), nullptr, nullptr, n, d},
+                              {"angular_velocity", "rad/s", h.w.data(), nullptr, nullptr, n, d == 2 ? 1u : 3u},
+                              {"radius", "m", h.radius.data(), nullptr, nullptr, n, 1},
+                              {"mass", "kg", h.mass.data(), nullptr, nullptr, n, 1},
+                              {"displacement", "m", h.displacement.data(), nullptr, nullptr, n, d},
+                              {"material", "1", nullptr, h.material.data(), nullptr, n, 1},
+                              {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
+  h5_->write_snapshot(e.time(), e.steps_done(), f);
+  if (scene.fields) {
+    const FieldGrid& g = *scene.fields;
+    const GridFields gf = e.grid_fields(g);
+    const std::size_t nc = gf.count.size();
+    std::vector<double> centre(nc * d);
+    for (std::size_t c = 0; c < nc; ++c) {  // cells, not particles
+      std::size_t rest = c;
+      for (std::size_t a = 0; a < d; ++a) {
+        const std::size_t i = rest % static_cast<std::size_t>(g.cells[a]);
+        rest /= static_cast<std::size_t>(g.cells[a]);
+        centre[c * d + a] = g.lo[a] + (i + 0.5) * (g.hi[a] - g.lo[a]) / g.cells[a];
+      }
+    }
+    h5_->write_fields(e.time(), e.steps_done(), static_cast<long long>(nc),
+                      {{"position", "m", centre.data(), nullptr, nullptr, nc, d},
+                       {"particles", "1", gf.count.data(), nullptr, nullptr, nc, 1},
+                       {"displacement", "m", gf.displacement.data(), nullptr, nullptr, nc, d},
+                       {"velocity", "m/s", gf.velocity.data(), nullptr, nullptr, nc, d}});
+  }
+  if (scene.contact_snapshots) {
+    const ContactSnapshot c = e.contacts();
+    const auto m = static_cast<std::size_t>(c.n);
+    h5_->write_contacts(e.time(), e.steps_done(), c.n,
+                        {{"endpoints", "m", c.endpoints.data(), nullptr, nullptr, 2 * m, d},
+                         {"connectivity", "1", nullptr, nullptr, c.connectivity.data(), m, 2},
+                         {"id_i", "1", nullptr, nullptr, c.id_i.data(), m, 1},
+                         {"id_j", "1", nullptr, nullptr, c.id_j.data(), m, 1},
+                         {"point", "m", c.point.data(), nullptr, nullptr, m, d},
+                         {"force", "N", c.force.data(), nullptr, nullptr, m, d},
+                         {"normal_force", "N", c.normal_force.data(), nullptr, nullptr, m, 1}});
+  }
+  h5_->flush();
+}
+
+void RunOutput::close(const std::string& status, double wall_seconds) {
+  h5_->set_attr("/", "status", status);
+  h5_->set_attr("/meta", "wall_seconds", wall_seconds);
+  h5_->close();
+  io::write_xdmf(h5_path_, xdmf_path_);
+}
+
+}  // namespace rd

@@ -1,0 +1,60 @@
+#include "core/scene_checks.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/roller.hpp"
+
+namespace rd {
+
+TimestepChoice check_scene(const Scene& scene) {
+  const EngineConfig& ec = scene.engine;
+  TimestepChoice c;
+  c.report = estimate_timestep(ec, scene.hertz_velocity);
+  const TimestepReport& ts = c.report;
+  c.summary = fmt::format(
+      "hard stability limit {:.4g} s (set by {}), recommended {:.4g} s (PFC per-body rule, typical coordination), seed 004 eq. 8 {:.4g} s",
+      ts.hard_limit, ts.limiting, ts.recommended, ts.seed004);
+  if (scene.dt_auto) {
+    c.dt = scene.dt_safety * std::min(ts.recommended, ts.hard_limit);
+  } else {
+    c.dt = scene.dt_fixed;
+    if (c.dt > ts.hard_limit)
+      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the {}; use run.dt <= {:.4g} s or \"auto\"", scene.path, c.dt, c.summary,
+                                   ts.hard_limit));
+  }
+  if (c.dt > ts.recommended)
+    c.warnings.push_back(fmt::format("run.dt = {:.4g} s is above the recommended {:.4g} s: stable, but contacts are resolved coarsely", c.dt,
+                                     ts.recommended));
+  if (scene.roller && scene.roller->frame_mass > 0 && scene.roller->frame_inertia) {
+    // the drum-frame coupling is one more spring-dashpot: its own stability limit
+    const RollerSpec& r = *scene.roller;
+    const double inv = 1.0 / r.mass + 1.0 / r.frame_mass;
+    const double omega = std::sqrt(r.k_df * inv);
+    const double beta = r.c_df * inv / (2.0 * omega);
+    const double limit = stability_limit(omega, beta);
+    if (c.dt > limit)
+      throw SceneError(fmt::format("{}: key 'roller.coupling_stiffness' = {:g} N/m: the drum-frame spring needs dt <= {:.4g} s, the run uses {:.4g} s",
+                                   scene.path, r.k_df, limit, c.dt));
+  }
+  if (scene.roller) {
+    // a corner on a support: a spring-dashpot against the body's mass, reduced by its rotation about the centre
+    const RollerSpec& r = *scene.roller;
+    const double l = r.reach(), inertia = r.shape_inertia();
+    const double m_eff = 1.0 / (1.0 / r.mass + l * l / inertia);
+    for (std::size_t k = 0; k < r.supports.size(); ++k) {
+      const SupportSpec& sp = r.supports[k];
+      const double omega = std::sqrt(sp.stiffness / m_eff);
+      const double beta = sp.damping_ratio * std::sqrt(r.mass / m_eff);
+      const double limit = stability_limit(omega, beta);
+      if (c.dt > limit)
+        throw SceneError(fmt::format("{}: key 'roller.support[{}].stiffness' = {:g} N/m: the support contact needs dt <= {:.4g} s, the run uses {:.4g} s",
+                                     scene.path, k, sp.stiffness, limit, c.dt));
+    }
+  }
+  return c;
+}
+
+}  // namespace rd

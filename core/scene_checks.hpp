@@ -1,0 +1,23 @@
+// The checks a scene must pass before it runs, without building an engine (rollerdem check, sweeps and the
+// run itself share them): the time step (auto or fixed, against the contacts' hard limit) and the machine's own
+// stability limits (drum-frame coupling, supports).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/scene.hpp"
+#include "core/timestep.hpp"
+
+namespace rd {
+
+struct TimestepChoice {
+  TimestepReport report;
+  double dt = 0.0;                    // s, the run's step
+  std::string summary;                // the estimates in words (printed by the run)
+  std::vector<std::string> warnings;  // stable but questionable choices
+};
+
+// Throws SceneError naming the scene file and the key when the scene's step is above a hard limit.
+TimestepChoice check_scene(const Scene& scene);
+
+}  // namespace rd

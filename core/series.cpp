@@ -1,0 +1,141 @@
+#include "core/series.hpp"
+
+#include <fmt/format.h>
+
+#include "core/measurements.hpp"
+
+namespace rd::series {
+
+void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e) {
+  r.add("time", "s", "simulated time", t);
+  r.add("step", "1", "time step number", static_cast<double>(step));
+  r.add("phase", "1", "0 deposition, 1 run", deposition ? 0.0 : 1.0);
+  r.add("kinetic_translation", "J", "sum of m v^2 / 2", e.kinetic_translation);
+  r.add("kinetic_rotation", "J", "sum of I w^2 / 2", e.kinetic_rotation);
+  r.add("elastic", "J", "energy stored in normal, shear and rolling springs (pairs and walls)", e.elastic);
+  r.add("gravity_potential", "J", "-sum m g.x", e.gravity_potential);
+  r.add("dissipated_normal_dashpot", "J", "cumulative", e.diss_normal);
+  r.add("dissipated_shear_dashpot", "J", "cumulative", e.diss_shear);
+  r.add("dissipated_friction", "J", "cumulative sliding loss", e.diss_friction);
+  r.add("dissipated_rolling", "J", "cumulative rolling-spring loss", e.diss_rolling);
+  r.add("dissipated_local_damping", "J", "cumulative", e.diss_local);
+  r.add("wall_work", "J", "cumulative work of moving walls on the particles", e.wall_work);
+}
+
+void walls(Row& r, double t, int dim, const std::vector<double>& wf) {
+  const char* ax = "xyz";
+  r.add("time", "s", "simulated time", t);
+  const int nwall = static_cast<int>(wf.size() / 3);
+  for (int k = 0; k < nwall; ++k)
+    for (int d = 0; d < dim; ++d)
+      r.add(fmt::format("wall{}_f{}", k, ax[d]), "N", fmt::format("force of the particles on wall {}, {} component", k, ax[d]), wf[3 * k + d]);
+}
+
+void layers(Row& r, double t, int dim, const LayersSpec& spec, double top, const std::vector<double>& porosity) {
+  r.add("time", "s", "simulated time", t);
+  r.add("top", "m", "moving top surface: mean over columns of the highest particle top", top);
+  for (int k = 0; k < spec.bands; ++k) {
+    const double n = porosity[k];
+    r.add(fmt::format("band{}_porosity", k), "1",
+          r.declaring() ? fmt::format("band {} of {} from the bottom: equal bands between layers.bottom and the top; particles split by area", k,
+                                      spec.bands)
+                        : std::string(),
+          n);
+    if (dim == 2) r.add(fmt::format("band{}_porosity_3d", k), "1", "the 3D porosity it stands for (seed 001 eq. 9 inverted)", porosity_3d_from_2d(n));
+  }
+}
+
+void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats) {
+  const char* ax = "xyz";
+  r.add("time", "s", "simulated time", t);
+  std::size_t q = 0;
+  for (const MeasureSpec& m : measures)
+    for (std::size_t k = 0; k < m.regions.size(); ++k) {
+      const RegionStats& st = stats[q++];
+      const std::string p = fmt::format("{}_{}_", m.name, k);
+      const Region& g = m.regions[k];
+      const std::string where = !r.declaring() ? std::string()
+                                : dim == 2     ? fmt::format("circle r = {:g} m at ({:g}, {:g})", g.radius, g.centre[0], g.centre[1])
+                                               : fmt::format("sphere r = {:g} m at ({:g}, {:g}, {:g})", g.radius, g.centre[0], g.centre[1], g.centre[2]);
+      r.add(p + "porosity", "1", "1 - exact particle area (volume) inside / region area (volume), " + where, st.porosity);
+      const double n3 = dim == 2 ? porosity_3d_from_2d(st.porosity) : st.porosity;
+      if (dim == 2) r.add(p + "porosity_3d", "1", "the 3D porosity this 2D porosity stands for, seed 001 eq. 9 inverted", n3);
+      if (m.e_max > 0.0)
+        r.add(p + "relative_density", "1",
+              r.declaring() ? fmt::format("(e_max - e) / (e_max - e_min), e = n / (1 - n) of the 3D porosity, e_max = {:g}, e_min = {:g}", m.e_max,
+                                          m.e_min)
+                            : std::string(),
+              relative_density(n3, m.e_min, m.e_max));
+      r.add(p + "coordination", "1", "mean particle contacts of the particles whose centre is inside", st.coordination);
+      r.add(p + "particles", "1", "particles whose centre is inside", static_cast<double>(st.particles));
+      for (const auto& [a, b] : stress_components(dim))
+        r.add(fmt::format("{}s{}{}", p, ax[a], ax[b]), "Pa", "contact stress (1/V) sum f (x) l, compression positive", st.stress[3 * a + b]);
+      for (int d = 0; d < dim; ++d) r.add(fmt::format("{}v{}", p, ax[d]), "m/s", "mean velocity of the particles inside", st.velocity[d]);
+    }
+}
+
+void machine(Row& r, const RollerRecord& m) {
+  r.add("time", "s", "simulated time", m.t);
+  r.add("x", "m", "drum centre, along the lane", m.x);
+  r.add("z", "m", "drum centre height", m.z);
+  r.add("vz", "m/s", "drum vertical velocity", m.vz);
+  r.add("az", "m/s^2", "drum vertical acceleration", m.az);
+  r.add("z_frame", "m", "frame height (2-DOF model)", m.z_frame);
+  r.add("v_frame", "m/s", "frame vertical velocity", m.v_frame);
+  r.add("omega", "rad/s", "drum angular velocity", m.omega);
+  r.add("contact_force_x", "N", "force of the particles on the drum, along the lane", m.f_contact_x);
+  r.add("contact_force_z", "N", "force of the particles on the drum, vertical", m.f_contact_z);
+  r.add("contact_torque", "N m", "torque of the particles on the drum about its axis", m.torque);
+  r.add("excitation", "N", "vertical excitation force F(t)", m.excitation);
+  r.add("work_excitation", "J", "cumulative", m.work_excitation);
+  r.add("work_drive", "J", "cumulative work of the horizontal drive (and of a prescribed rotation)", m.work_drive);
+  r.add("work_gravity", "J", "cumulative work of gravity on drum and frame", m.work_gravity);
+  r.add("kinetic", "J", "machine kinetic energy (vertical and rotation)", m.kinetic);
+  r.add("coupling_energy", "J", "drum-frame spring", m.coupling_energy);
+  r.add("coupling_dissipated", "J", "cumulative, drum-frame dashpot", m.coupling_dissipated);
+  r.add("sinkage", "m", "drop of the drum centre since it was placed", m.sinkage);
+  r.add("pass", "1", "index of the current pass (leg)", static_cast<double>(m.pass));
+  r.add("angle", "rad", "rotation of the drum or module about its axis", m.angle);
+  r.add("support_force_x", "N", "force of the rigid supports (frames) on the machine, along the lane", m.f_support_x);
+  r.add("support_force_z", "N", "force of the rigid supports on the machine, vertical", m.f_support_z);
+  r.add("support_energy", "J", "spring energy of the support contacts", m.support_energy);
+  r.add("support_dissipated", "J", "cumulative, support dashpots and friction", m.support_dissipated);
+  r.add("work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes", m.work_reposition);
+}
+
+void passes(Row& r, const PassRow& p) {
+  const double dt = p.t_end - p.t_start;
+  r.add("pass", "1", "index of the pass (leg) that ended", static_cast<double>(p.pass));
+  r.add("t_start", "s", "", p.t_start);
+  r.add("t_end", "s", "", p.t_end);
+  r.add("work_excitation", "J", "during the pass", p.work_excitation);
+  r.add("work_drive", "J", "during the pass", p.work_drive);
+  r.add("work_gravity", "J", "on the machine, during the pass", p.work_gravity);
+  r.add("bed_dissipated", "J", "energy dissipated in the bed during the pass", p.bed_dissipated);
+  r.add("sinkage", "m", "drum sinkage at the end of the pass", p.sinkage);
+  r.add("power_excitation", "W", "work / time", dt > 0 ? p.work_excitation / dt : 0.0);
+  r.add("power_drive", "W", "work / time", dt > 0 ? p.work_drive / dt : 0.0);
+  r.add("power", "W", "(excitation + drive work) / time: seeds 001/003's energy consumption",
+        dt > 0 ? (p.work_excitation + p.work_drive) / dt : 0.0);
+}
+
+void settlement(Row& r, const SettlementSpec& spec, double passes, double t, const std::vector<double>& settlement) {
+  r.add("passes", "1", "passes completed", passes);
+  r.add("time", "s", "simulated time", t);
+  for (std::size_t k = 0; k < spec.depths.size(); ++k) {
+    const double d = spec.depths[k];
+    r.add(fmt::format("settlement_{:g}mm", 1e3 * d), "m",
+          r.declaring() ? fmt::format("mean downward displacement of the particles {:g} m below the top (layer {:g} m thick) since placement", d,
+                                      spec.thickness)
+                        : std::string(),
+          settlement[k]);
+  }
+}
+
+void relative_settlement(Row& r, const SettlementSpec& spec, double passes, const std::vector<double>& ratio) {
+  r.add("passes", "1", "passes completed", passes);
+  for (std::size_t k = 0; k < spec.depths.size(); ++k)
+    r.add(fmt::format("rsr_{:g}mm", 1e3 * spec.depths[k]), "1", "relative settlement ratio (u_final - u_i) / u_final (seed 000 eq. 10)", ratio[k]);
+}
+
+}  // namespace rd::series

@@ -1,0 +1,37 @@
+// Every time series a run writes (/series/<name>, core/io/README.md): one fill function each, which names each
+// column (units, description) and gives its value in the same call (core/recorder.hpp). A new column is one
+// add() here; a new series is one function here plus its declare and append where the run produces it.
+#pragma once
+#include <vector>
+
+#include "core/recorder.hpp"
+#include "core/roller.hpp"
+#include "core/scene.hpp"
+#include "kernels/engine.hpp"
+
+namespace rd::series {
+
+// /series/energy: energy bookkeeping of the particles.
+void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e);
+// /series/walls: force of the particles on each wall.
+void walls(Row& r, double t, int dim, const std::vector<double>& wall_forces /* nwalls x 3 */);
+// /series/layers: the moving top and the porosity of each band ([layers]).
+void layers(Row& r, double t, int dim, const LayersSpec& spec, double top, const std::vector<double>& porosity);
+// /series/regions: every measurement circle / sphere of [[measure]], in scene order.
+void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats);
+// /series/machine: the roller's state, loads and works.
+void machine(Row& r, const RollerRecord& m);
+
+// /series/passes: one row per pass (leg) of the roller.
+struct PassRow {
+  int pass = 0;
+  double t_start = 0, t_end = 0, work_excitation = 0, work_drive = 0, work_gravity = 0, bed_dissipated = 0, sinkage = 0;
+};
+void passes(Row& r, const PassRow& p);
+
+// /series/settlement: mean settlement of each [settlement] layer after each pass.
+void settlement(Row& r, const SettlementSpec& spec, double passes, double t, const std::vector<double>& settlement);
+// /series/relative_settlement: seed 000 eq. 10 per layer after each pass.
+void relative_settlement(Row& r, const SettlementSpec& spec, double passes, const std::vector<double>& ratio);
+
+}  // namespace rd::series

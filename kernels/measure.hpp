@@ -1,0 +1,306 @@
+// Measurement queries: pure reads of the positions, velocities and forces of the last completed step. None
+// evaluates forces or changes state; the displacement reference is set only by IEngine::set_reference().
+#pragma once
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "kernels/geometry.hpp"
+#include "kernels/state.hpp"
+#include "kernels/wall_contacts.hpp"
+
+namespace rd {
+
+// Measurement boxes and regions by value for a kernel (CUDA lambdas cannot capture function-local types).
+struct BoxSet {
+  double lo[kMaxBoxes][3], hi[kMaxBoxes][3];
+};
+struct RegionSet {
+  double c[kMaxBoxes][3], r[kMaxBoxes];
+};
+
+// The boxes as plain data a device lambda can capture (at most kMaxBoxes; the callers check).
+inline BoxSet box_set(const std::vector<Box>& boxes) {
+  BoxSet bx{};
+  for (std::size_t b = 0; b < boxes.size(); ++b)
+    for (int d = 0; d < 3; ++d) {
+      bx.lo[b][d] = boxes[b].lo[d];
+      bx.hi[b][d] = boxes[b].hi[d];
+    }
+  return bx;
+}
+
+template <int D, class Space, class F> std::vector<RegionStats> region_stats(EngineData<D, Space, F>& e, const std::vector<Region>& regions) {
+  const int nr = static_cast<int>(regions.size());
+  if (nr > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement regions per call");
+  RegionSet rs{};
+  for (int q = 0; q < nr; ++q) {
+    for (int d = 0; d < 3; ++d) rs.c[q][d] = regions[q].centre[d];
+    rs.r[q] = regions[q].radius;
+  }
+  auto x = e.p.x, v = e.p.v;
+  auto rad = e.p.radius;
+  auto dist2 = [=] KOKKOS_FUNCTION(int q, const Vec<D>& p) {
+    double d2 = 0.0;
+    for (int d = 0; d < D; ++d) d2 += (p[d] - rs.c[q][d]) * (p[d] - rs.c[q][d]);
+    return d2;
+  };
+  // per particle: solid inside (exact lens), centres inside, their velocity
+  constexpr int KP = kMaxBoxes * (2 + D);
+  const auto sp = e.bsum.template sum<KP>("rd::region_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    const Vec<D> xi = load<D>(x, i);
+    for (int q = 0; q < nr; ++q) {
+      const double d2 = dist2(q, xi);
+      const double reach = rs.r[q] + rad(i);
+      if (d2 >= reach * reach) continue;
+      const double d = compat::sqrt(d2);
+      acc[q * (2 + D)] += D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d);
+      if (d2 < rs.r[q] * rs.r[q]) {
+        acc[q * (2 + D) + 1] += 1.0;
+        for (int c = 0; c < D; ++c) acc[q * (2 + D) + 2 + c] += v(i, c);
+      }
+    }
+  });
+  // per pair in contact: contact count of endpoints inside, stress of contact points inside
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  auto pf = e.pairs.result;
+  constexpr int KC = kMaxBoxes * (1 + D * D);
+  const auto sc = e.bsum.template sum<KC>("rd::region_contacts", e.pairs.npairs, KOKKOS_LAMBDA(const long long k, double* acc) {
+    const int i = own(k), j = par(k);
+    const Vec<D> xi = load<D>(x, i), xj = load<D>(x, j);
+    const Vec<D> l = xj - xi;
+    const double len = norm(l), rsum = rad(i) + rad(j);
+    if (!(len < rsum) || len <= 0.0) return;
+    const double overlap = rsum - len;
+    const Vec<D> xc = xi + ((rad(i) - 0.5 * overlap) / len) * l;
+    const Vec<D> fj = -load<D>(pf, k);  // force on the partner
+    for (int q = 0; q < nr; ++q) {
+      const double r2 = rs.r[q] * rs.r[q];
+      if (dist2(q, xi) < r2) acc[q * (1 + D * D)] += 1.0;
+      if (dist2(q, xj) < r2) acc[q * (1 + D * D)] += 1.0;
+      if (dist2(q, xc) >= r2) continue;
+      for (int a = 0; a < D; ++a)
+        for (int b = 0; b < D; ++b) acc[q * (1 + D * D) + 1 + a * D + b] += fj[a] * l[b];
+    }
+  });
+  std::vector<RegionStats> out(nr);
+  constexpr double pi = 3.14159265358979323846;
+  for (int q = 0; q < nr; ++q) {
+    const double r = regions[q].radius;
+    const double size = D == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
+    const double volume = D == 2 ? size * e.cfg.thickness : size;
+    RegionStats& o = out[q];
+    o.porosity = 1.0 - sp[q * (2 + D)] / size;
+    o.particles = static_cast<long long>(sp[q * (2 + D) + 1]);
+    for (int c = 0; c < D; ++c) o.velocity[c] = o.particles > 0 ? sp[q * (2 + D) + 2 + c] / o.particles : 0.0;
+    o.coordination = o.particles > 0 ? sc[q * (1 + D * D)] / o.particles : 0.0;
+    for (int a = 0; a < D; ++a)
+      for (int b = 0; b < D; ++b) o.stress[3 * a + b] = sc[q * (1 + D * D) + 1 + a * D + b] / volume;
+  }
+  return out;
+}
+
+// Displacements count from the reference (zero before any set_reference()).
+template <int D, class Space, class F> GridFields grid_fields(EngineData<D, Space, F>& e, const FieldGrid& g) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  const long long nc = g.count(D);
+  constexpr int W = 1 + 2 * D;  // count, displacement, velocity
+  typename ViewTypes<D, Space>::template V1<double> acc("rd::grid_fields", nc * W);
+  auto x = e.p.x, v = e.p.v;
+  auto x0 = e.p.has_reference() ? e.p.x0 : e.p.x;
+  double lo[3], inv[3];
+  int nce[3];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = g.lo[d];
+    nce[d] = d < D ? g.cells[d] : 1;
+    inv[d] = nce[d] / (g.hi[d] - g.lo[d]);
+  }
+  Kokkos::parallel_for(
+      "rd::grid_fields", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) {
+        long long cell = 0, stride = 1;
+        for (int d = 0; d < D; ++d) {
+          const double u = (x(i, d) - lo[d]) * inv[d];
+          if (!(u >= 0.0) || u >= nce[d]) return;  // outside (NaN too)
+          cell += static_cast<long long>(u) * stride;
+          stride *= nce[d];
+        }
+        Kokkos::atomic_add(&acc(cell * W), 1.0);
+        for (int d = 0; d < D; ++d) {
+          Kokkos::atomic_add(&acc(cell * W + 1 + d), x(i, d) - x0(i, d));
+          Kokkos::atomic_add(&acc(cell * W + 1 + D + d), v(i, d));
+        }
+      });
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), acc);
+  GridFields out;
+  out.count.resize(nc);
+  out.displacement.assign(nc * D, 0.0);
+  out.velocity.assign(nc * D, 0.0);
+  for (long long c = 0; c < nc; ++c) {  // cells, not particles
+    const double n = h(c * W);
+    out.count[c] = n;
+    if (n == 0.0) continue;
+    for (int d = 0; d < D; ++d) {
+      out.displacement[c * D + d] = h(c * W + 1 + d) / n;
+      out.velocity[c * D + d] = h(c * W + 1 + D + d) / n;
+    }
+  }
+  return out;
+}
+
+template <int D, class Space, class F> std::vector<double> layer_porosity(EngineData<D, Space, F>& e, const std::vector<Box>& boxes) {
+  const int nb = static_cast<int>(boxes.size());
+  if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
+  const BoxSet bx = box_set(boxes);
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  const auto s = e.bsum.template sum<kMaxBoxes>("rd::layer_porosity", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    const double z = x(i, D - 1), r = rad(i);
+    for (int b = 0; b < nb; ++b) {
+      bool in = true;
+      for (int d = 0; d < D - 1; ++d) in = in && x(i, d) >= bx.lo[b][d] && x(i, d) < bx.hi[b][d];
+      if (!in || z + r <= bx.lo[b][D - 1] || z - r >= bx.hi[b][D - 1]) continue;
+      acc[b] += D == 2 ? geom::disc_area_below(r, bx.hi[b][D - 1] - z) - geom::disc_area_below(r, bx.lo[b][D - 1] - z)
+                       : geom::sphere_volume_below(r, bx.hi[b][D - 1] - z) - geom::sphere_volume_below(r, bx.lo[b][D - 1] - z);
+    }
+  });
+  std::vector<double> out(nb);
+  for (int b = 0; b < nb; ++b) {
+    double size = 1.0;
+    for (int d = 0; d < D; ++d) size *= boxes[b].hi[d] - boxes[b].lo[d];
+    out[b] = 1.0 - s[b] / size;
+  }
+  return out;
+}
+
+template <int D, class Space, class F>
+std::vector<BoxStats> box_stats(EngineData<D, Space, F>& e, const std::vector<Box>& boxes, bool select_now) {
+  const int nb = static_cast<int>(boxes.size());
+  if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 measurement boxes per call");
+  if (!select_now && !e.p.has_reference())
+    throw std::logic_error("engine: box_stats by reference position needs set_reference() first");
+  const BoxSet bx = box_set(boxes);
+  auto x = e.p.x;
+  auto x0 = select_now ? e.p.x : e.p.x0;
+  auto rad = e.p.radius;
+  auto inside = [=] KOKKOS_FUNCTION(int b, long long i) {
+    for (int d = 0; d < D; ++d)
+      if (x0(i, d) < bx.lo[b][d] || x0(i, d) >= bx.hi[b][d]) return false;
+    return true;
+  };
+  constexpr int K = kMaxBoxes * (1 + D);
+  const auto s = e.bsum.template sum<K>("rd::box_stats", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    for (int b = 0; b < nb; ++b) {
+      if (!inside(b, i)) continue;
+      acc[b * (1 + D)] += 1.0;
+      for (int d = 0; d < D; ++d) acc[b * (1 + D) + 1 + d] += x(i, d) - x0(i, d);
+    }
+  });
+  const auto top = e.bsum.template max<kMaxBoxes>("rd::box_top", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    for (int b = 0; b < nb; ++b) {
+      const double t = x(i, D - 1) + rad(i);
+      if (inside(b, i) && t > acc[b]) acc[b] = t;
+    }
+  });
+  std::vector<BoxStats> out(nb);
+  for (int b = 0; b < nb; ++b) {
+    const double c = s[b * (1 + D)];
+    out[b].count = static_cast<long long>(c);
+    for (int d = 0; d < D; ++d) out[b].displacement[d] = c > 0 ? s[b * (1 + D) + 1 + d] / c : 0.0;
+    out[b].top = top[b];
+  }
+  return out;
+}
+
+// Force (0-2) and torque about the wall point (3-5) of the particles on wall w at the last force evaluation.
+template <int D, class Space, class F> std::array<double, 6> wall_load(EngineData<D, Space, F>& e, int w) {
+  constexpr int R = rot_dim(D);
+  std::array<double, 6> out{};
+  if (!e.record_walls || w < 0 || w >= e.walls.n) return out;
+  auto wf = e.p.wall_f;
+  auto wt = e.p.wall_t;
+  auto s = e.bsum.template sum<6>("rd::wall_load", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    for (int d = 0; d < D; ++d) acc[d] += wf(i, w, d);
+    for (int d = 0; d < R; ++d) acc[3 + (R == 1 ? 2 : d)] += wt(i, w, d);
+  });
+  for (int k = 0; k < 6; ++k) out[k] = s[k];
+  return out;
+}
+
+template <int D, class Space, class F> std::vector<double> wall_forces(EngineData<D, Space, F>& e) {
+  const int nw = e.walls.n;
+  std::vector<double> out(3 * nw, 0.0);
+  if (nw == 0 || !e.record_walls) return out;
+  auto wf = e.p.wall_f;
+  auto s = e.bsum.template sum<3 * kMaxWalls>("rd::wall_forces", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    for (int w = 0; w < nw; ++w)
+      for (int d = 0; d < D; ++d) acc[3 * w + d] += wf(i, w, d);
+  });
+  for (int k = 0; k < 3 * nw; ++k) out[k] = s[k];
+  return out;
+}
+
+template <int D, class Space, class F> long long count_contacts(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  long long c = 0;
+  Kokkos::parallel_reduce(
+      "rd::count_contacts", Policy(0, e.pairs.npairs),
+      KOKKOS_LAMBDA(const long long k, long long& acc) {
+        const int i = own(k), j = par(k);
+        double d2 = 0.0;
+        for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+        const double rs = rad(i) + rad(j);
+        if (d2 < rs * rs) ++acc;
+      },
+      c);
+  return c;
+}
+
+// ---- geometric questions a machine asks about its wall ---------------------------------------------
+template <int D, class Space, class F> double wall_max_overlap(EngineData<D, Space, F>& e, int iw) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  const WallDev W = e.walls.host(iw);
+  const double tau = e.time - W.t_ref;
+  double m = -std::numeric_limits<double>::infinity();
+  Kokkos::parallel_reduce(
+      "rd::wall_max_overlap", Policy(0, e.p.n),
+      KOKKOS_LAMBDA(const long long i, double& acc) {
+        const WallHit<D> hit = wall_hit<D>(W, load<D>(x, i), tau);
+        const double o = rad(i) - hit.dist;
+        if (o > acc) acc = o;
+      },
+      Kokkos::Max<double>(m));
+  return m;
+}
+
+// Lowest height (last axis) of wall w's centre above horizontal position x0 (3D: lateral centre y0) at which it
+// touches no particle; -inf when no particle lies under it. Round walls (drums) only: the lowest point of a
+// disc or cylinder of the wall's radius and half-width.
+template <int D, class Space, class F> double rest_height(EngineData<D, Space, F>& e, int iw, double x0, double y0) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  const WallDev& W = e.walls.host(iw);
+  const bool round = W.type == static_cast<int>(WallSpec::Type::drum);
+  if (!round) throw std::runtime_error("engine: rest_height needs a round wall (a drum)");
+  const double radius = W.radius, half_width = W.half_width;
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  double h = -std::numeric_limits<double>::infinity();
+  Kokkos::parallel_reduce(
+      "rd::rest_height", Policy(0, e.p.n),
+      KOKKOS_LAMBDA(const long long i, double& m) {
+        const double reach = radius + rad(i);
+        const double dx = x(i, 0) - x0;
+        if (D == 3 && compat::fabs(x(i, 1) - y0) > half_width) return;
+        if (compat::fabs(dx) >= reach) return;
+        const double z = x(i, D - 1) + compat::sqrt(reach * reach - dx * dx);
+        if (z > m) m = z;
+      },
+      Kokkos::Max<double>(h));
+  return h;
+}
+
+}  // namespace rd

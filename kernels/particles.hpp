@@ -1,0 +1,142 @@
+// Particle set-up (generated blocks, explicit particles, masses and flags) and the spatial re-sort of every
+// per-particle array. Touches Particles only (and reads the pair list's permutation when re-sorting).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "kernels/state.hpp"
+// after state.hpp: shape.hpp then sees Kokkos and marks its functions for the device
+#include "kernels/shape.hpp"
+
+namespace rd {
+
+struct GenDev {
+  int material, nclasses;
+  long long count, offset;
+  double lo[3], cell, vrand;
+  int nx[3];
+  double clo[kMaxSizeClasses], chi[kMaxSizeClasses], cum[kMaxSizeClasses];
+};
+
+// Counter-based random numbers: the same (seed, particle, stream) always gives the same value on any backend.
+KOKKOS_INLINE_FUNCTION double hash_uniform(std::uint64_t seed, std::uint64_t id, std::uint64_t stream) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + id * 0xBF58476D1CE4E5B9ull + stream * 0x94D049BB133111EBull + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z = z ^ (z >> 31);
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+// Random radii on a jittered lattice per block of cfg.blocks (allocated by the caller).
+template <int D, class Space, class F> void generate_particles(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  long long offset = 0;
+  auto x = e.p.x, v = e.p.v;
+  auto rad = e.p.radius;
+  auto mat = e.p.material;
+  const std::uint64_t seed = e.cfg.seed;
+  for (const auto& b : e.cfg.blocks) {
+    GenDev g{};
+    g.material = b.material;
+    g.nclasses = b.nclasses;
+    g.count = b.count;
+    g.offset = offset;
+    g.cell = 2.0 * b.rmax() * (1.0 + b.gap);
+    g.vrand = b.random_velocity;
+    for (int d = 0; d < 3; ++d) {
+      g.lo[d] = b.lo[d];
+      g.nx[d] = d < D ? std::max(1, static_cast<int>(std::floor((b.hi[d] - b.lo[d]) / g.cell))) : 1;
+    }
+    for (int c = 0; c < kMaxSizeClasses; ++c) {
+      g.clo[c] = b.class_lo[c];
+      g.chi[c] = b.class_hi[c];
+      g.cum[c] = b.cum[c];
+    }
+    Kokkos::parallel_for(
+        "rd::generate", Policy(0, b.count), KOKKOS_LAMBDA(const long long k) {
+          const long long gid = g.offset + k;
+          const double u0 = hash_uniform(seed, gid, 0);
+          int c = 0;
+          while (c < g.nclasses - 1 && u0 > g.cum[c]) ++c;
+          const double r = g.clo[c] + hash_uniform(seed, gid, 1) * (g.chi[c] - g.clo[c]);
+          long long rest = k;
+          for (int d = 0; d < D; ++d) {
+            const long long site = (d == D - 1) ? rest : rest % g.nx[d];
+            rest = (d == D - 1) ? 0 : rest / g.nx[d];
+            const double free = 0.5 * g.cell - r;
+            x(gid, d) = g.lo[d] + (static_cast<double>(site) + 0.5) * g.cell + free * (2.0 * hash_uniform(seed, gid, 2 + d) - 1.0);
+            v(gid, d) = g.vrand * (2.0 * hash_uniform(seed, gid, 5 + d) - 1.0);
+          }
+          rad(gid) = r;
+          mat(gid) = g.material;
+        });
+    offset += b.count;
+  }
+}
+
+// Explicit particles from host arrays (allocated by the caller).
+template <int D, class Space, class F> void copy_particles(EngineData<D, Space, F>& e, const ParticleInput& in) {
+  constexpr int R = rot_dim(D);
+  const long long n = e.p.n;
+  using HD = Kokkos::View<const double* [D], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  using HR = Kokkos::View<const double* [R], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  Kokkos::deep_copy(e.p.x, HD(in.x.data(), n));
+  if (!in.v.empty()) Kokkos::deep_copy(e.p.v, HD(in.v.data(), n));
+  if (!in.w.empty()) Kokkos::deep_copy(e.p.w, HR(in.w.data(), n));
+  Kokkos::deep_copy(e.p.radius, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.radius.data(), n));
+  if (!in.material.empty())
+    Kokkos::deep_copy(e.p.material, Kokkos::View<const int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.material.data(), n));
+  if (!in.flags.empty())
+    Kokkos::deep_copy(e.p.flags, Kokkos::View<const unsigned*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.flags.data(), n));
+}
+
+// Ids, masses, inertias, 1/m and rotation flags from radius, material and the flags given.
+template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  constexpr int R = rot_dim(D);
+  auto id = e.p.id;
+  auto rad = e.p.radius, mass = e.p.mass, inertia = e.p.inertia, inv_mass = e.p.inv_mass;
+  auto mat = e.p.material;
+  auto dens = e.density;
+  auto flags = e.p.flags;
+  auto w = e.p.w;
+  const double t = e.cfg.thickness;
+  const bool locked = e.cfg.rotation_locked || !F::rotation;
+  Kokkos::parallel_for(
+      "rd::masses", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) {
+        id(i) = i;
+        double m, I;
+        ball_mass_inertia(D, dens(mat(i)), rad(i), t, m, I);
+        mass(i) = m;
+        inertia(i) = I;
+        // the pair kernel's 1 / m (0: translation prescribed)
+        inv_mass(i) = (flags(i) & kFlagFixed) ? 0.0 : 1.0 / m;
+        if (locked) flags(i) |= kFlagNoRotation;
+        if (flags(i) & kFlagNoRotation)
+          for (int c = 0; c < R; ++c) w(i, c) = 0.0;
+      });
+}
+
+// v = src[perm] row by row, for any per-particle view (a view not sized to n, like an unset reference, is left).
+template <class Space, class View, class Perm> void permute_rows(View& v, const Perm& perm, long long n) {
+  if (v.extent(0) != static_cast<std::size_t>(n)) return;
+  View tmp(v.label(), v.layout());
+  using T = typename View::value_type;
+  const std::size_t per = v.span() / (n > 0 ? n : 1);
+  T* s = v.data();
+  T* d = tmp.data();
+  Kokkos::parallel_for(
+      "rd::permute", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long long i) {
+        for (std::size_t c = 0; c < per; ++c) d[i * per + c] = s[static_cast<std::size_t>(perm(i)) * per + c];
+      });
+  v = tmp;
+}
+
+// Every per-particle array into the order given by perm (new index i holds old particle perm(i)).
+template <int D, class Space, class F, class Perm> void resort_particles(EngineData<D, Space, F>& e, const Perm& perm) {
+  const long long n = e.p.n;
+  e.p.for_each_array([&](const char*, auto& view) { permute_rows<Space>(view, perm, n); });
+}
+
+}  // namespace rd

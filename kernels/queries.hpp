@@ -1,0 +1,307 @@
+// Host copies and whole-state summaries: particle snapshots (in id order), the contact network, the pair list,
+// the energy report, the state hash and the stability diagnosis. Pure reads.
+#pragma once
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "kernels/state.hpp"
+
+namespace rd {
+
+template <int D, class Space, class F> HostSnapshot snapshot(EngineData<D, Space, F>& e) {
+  using T = ViewTypes<D, Space>;
+  using Policy = typename T::Policy;
+  constexpr int R = rot_dim(D);
+  const long long n_ = e.p.n;
+  HostSnapshot h;
+  h.n = static_cast<int>(n_);
+  h.dim = D;
+  h.id.resize(n_);
+  h.x.resize(n_ * D);
+  h.v.resize(n_ * D);
+  h.w.resize(n_ * R);
+  h.radius.resize(n_);
+  h.mass.resize(n_);
+  h.material.resize(n_);
+  h.displacement.resize(n_ * D);
+  // Scatter into id order on the device, then copy.
+  typename T::VD xs("rd::snap_x", n_), vs("rd::snap_v", n_), us("rd::snap_u", n_);
+  auto x0 = e.p.has_reference() ? e.p.x0 : e.p.x;
+  typename T::VR ws("rd::snap_w", n_);
+  typename T::template V1<double> rs("rd::snap_r", n_), ms("rd::snap_m", n_);
+  typename T::template V1<int> mats("rd::snap_mat", n_);
+  typename T::template V1<long long> ids("rd::snap_id", n_);
+  auto x = e.p.x, v = e.p.v;
+  auto w = e.p.w;
+  auto rad = e.p.radius, mass = e.p.mass;
+  auto mat = e.p.material;
+  auto id = e.p.id;
+  Kokkos::parallel_for(
+      "rd::snapshot", Policy(0, n_), KOKKOS_LAMBDA(const long long i) {
+        const long long t = id(i);
+        for (int d = 0; d < D; ++d) {
+          xs(t, d) = x(i, d);
+          vs(t, d) = v(i, d);
+          us(t, d) = x(i, d) - x0(i, d);
+        }
+        for (int d = 0; d < R; ++d) ws(t, d) = w(i, d);
+        rs(t) = rad(i);
+        ms(t) = mass(i);
+        mats(t) = mat(i);
+        ids(t) = t;
+      });
+  using HD = Kokkos::View<double* [D], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  using HR = Kokkos::View<double* [R], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  Kokkos::deep_copy(HD(h.x.data(), n_), xs);
+  Kokkos::deep_copy(HD(h.v.data(), n_), vs);
+  Kokkos::deep_copy(HR(h.w.data(), n_), ws);
+  Kokkos::deep_copy(HD(h.displacement.data(), n_), us);
+  Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.radius.data(), n_), rs);
+  Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.mass.data(), n_), ms);
+  Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.material.data(), n_), mats);
+  Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.id.data(), n_), ids);
+  return h;
+}
+
+template <int D, class VD, class VR> KOKKOS_INLINE_FUNCTION bool touching(const VD& x, const VR& rad, int i, int j) {
+  double d2 = 0.0;
+  for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+  const double rs = rad(i) + rad(j);
+  return d2 < rs * rs && d2 > 0.0;
+}
+
+template <int D, class Space, class F> ContactSnapshot contacts(EngineData<D, Space, F>& e) {
+  using T = ViewTypes<D, Space>;
+  using Policy = typename T::Policy;
+  const long long np = e.pairs.npairs;
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  auto id = e.p.id;
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  auto pf = e.pairs.result;
+  typename T::template V1<long long> slot("rd::contact_slot", np + 1);
+  long long m = 0;
+  Kokkos::parallel_scan(
+      "rd::contact_scan", Policy(0, np),
+      KOKKOS_LAMBDA(const long long k, long long& upd, const bool final) {
+        if (final) slot(k) = upd;
+        if (touching<D>(x, rad, own(k), par(k))) ++upd;
+      },
+      m);
+  ContactSnapshot c;
+  c.n = m;
+  c.dim = D;
+  typename T::template V1<long long> ii("rd::contact_i", m), jj("rd::contact_j", m);
+  typename T::VD ends("rd::contact_ends", 2 * m), xc("rd::contact_point", m), fc("rd::contact_f", m);
+  typename T::template V1<long long> conn("rd::contact_conn", 2 * m);
+  typename T::template V1<double> fn("rd::contact_fn", m);
+  Kokkos::parallel_for(
+      "rd::contact_fill", Policy(0, np), KOKKOS_LAMBDA(const long long k) {
+        if (!touching<D>(x, rad, own(k), par(k))) return;
+        const long long s = slot(k);
+        const int i = own(k), j = par(k);
+        ii(s) = id(i);
+        jj(s) = id(j);
+        const Vec<D> a = load<D>(x, i), b = load<D>(x, j);
+        const Vec<D> l = b - a;
+        const double len = norm(l);
+        const double overlap = rad(i) + rad(j) - len;
+        const Vec<D> p = a + ((rad(i) - 0.5 * overlap) / len) * l;
+        const Vec<D> f = -load<D>(pf, k);  // the result row holds the force on the owner i
+        store<D>(ends, 2 * s, a);
+        store<D>(ends, 2 * s + 1, b);
+        conn(2 * s) = 2 * s;
+        conn(2 * s + 1) = 2 * s + 1;
+        store<D>(xc, s, p);
+        store<D>(fc, s, f);
+        fn(s) = dot(f, l) / len;
+      });
+  using HD = Kokkos::View<double* [D], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  using H1 = Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  using HL = Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  c.id_i.resize(m);
+  c.id_j.resize(m);
+  c.endpoints.resize(2 * m * D);
+  c.connectivity.resize(2 * m);
+  c.point.resize(m * D);
+  c.force.resize(m * D);
+  c.normal_force.resize(m);
+  Kokkos::deep_copy(HL(c.id_i.data(), m), ii);
+  Kokkos::deep_copy(HL(c.id_j.data(), m), jj);
+  Kokkos::deep_copy(HD(c.endpoints.data(), 2 * m), ends);
+  Kokkos::deep_copy(HL(c.connectivity.data(), 2 * m), conn);
+  Kokkos::deep_copy(HD(c.point.data(), m), xc);
+  Kokkos::deep_copy(HD(c.force.data(), m), fc);
+  Kokkos::deep_copy(H1(c.normal_force.data(), m), fn);
+  return c;
+}
+
+// The pair list as particle ids, with every particle's position at the list's last build (id order).
+template <int D, class Space, class F> NeighborList neighbor_list(EngineData<D, Space, F>& e) {
+  using T = ViewTypes<D, Space>;
+  using Policy = typename T::Policy;
+  const long long np = e.pairs.npairs, n = e.p.n;
+  NeighborList out;
+  out.dim = D;
+  out.skin = e.pairs.grid.skin;
+  typename T::template V1<long long> ii("rd::nl_i", np), jj("rd::nl_j", np);
+  typename T::VD xb("rd::nl_x", n);
+  auto id = e.p.id;
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  auto xr = e.pairs.xref;
+  Kokkos::parallel_for(
+      "rd::neighbor_ids", Policy(0, np), KOKKOS_LAMBDA(const long long k) {
+        ii(k) = id(own(k));
+        jj(k) = id(par(k));
+      });
+  Kokkos::parallel_for(
+      "rd::neighbor_xref", Policy(0, n), KOKKOS_LAMBDA(const long long i) {
+        for (int d = 0; d < D; ++d) xb(id(i), d) = xr(i, d);
+      });
+  out.id_i.resize(np);
+  out.id_j.resize(np);
+  out.x_build.resize(n * D);
+  using HL = Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  Kokkos::deep_copy(HL(out.id_i.data(), np), ii);
+  Kokkos::deep_copy(HL(out.id_j.data(), np), jj);
+  Kokkos::deep_copy(Kokkos::View<double* [D], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(out.x_build.data(), n), xb);
+  return out;
+}
+
+// kinetic and potential energies always; the cumulative channels and the stored elastic energy when `full`.
+template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space, F>& e, bool full) {
+  constexpr int R = rot_dim(D);
+  auto x = e.p.x, v = e.p.v;
+  auto w = e.p.w;
+  auto mass = e.p.mass, inertia = e.p.inertia;
+  auto acc = e.p.acc;
+  auto we = e.p.wall_e;
+  const double g0 = e.gravity[0], g1 = e.gravity[1], g2 = e.gravity[2];
+  constexpr int kKin = 0, kRot = 1, kPot = 2, kChan = 3, kWall = kChan + kChannels;
+  auto s = e.bsum.template sum<kWall + 1>("rd::energy_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* o) {
+    double v2 = 0.0, w2 = 0.0;
+    for (int d = 0; d < D; ++d) v2 += v(i, d) * v(i, d);
+    for (int d = 0; d < R; ++d) w2 += w(i, d) * w(i, d);
+    o[kKin] += 0.5 * mass(i) * v2;
+    o[kRot] += 0.5 * inertia(i) * w2;
+    const double gx = g0 * x(i, 0) + g1 * x(i, 1) + (D == 3 ? g2 * x(i, D - 1) : 0.0);
+    o[kPot] += -mass(i) * gx;
+    for (int c = 0; c < kChannels; ++c) o[kChan + c] += acc(i, c);
+    o[kWall] += we(i);
+  });
+  EnergyReport r;
+  r.kinetic_translation = s[kKin];
+  r.kinetic_rotation = s[kRot];
+  r.gravity_potential = s[kPot];
+  if (!full) return r;
+  r.diss_normal = s[kChan + kLossNormal];
+  r.diss_shear = s[kChan + kLossShear];
+  r.diss_friction = s[kChan + kLossFriction];
+  r.diss_rolling = s[kChan + kLossRolling];
+  r.diss_local = s[kChan + kLossLocal];
+  r.wall_work = s[kChan + kWallWork];
+  auto aux = e.pairs.aux;
+  auto sp = e.bsum.template sum<1>("rd::energy_pairs", e.pairs.npairs, KOKKOS_LAMBDA(const long long k, double* o) { o[0] += aux(k, kAuxEnergy); });
+  r.elastic = e.cfg.track_energy ? s[kWall] + sp[0] : std::nan("");
+  return r;
+}
+
+// Order-independent hash of the bits of x, v, w.
+template <int D, class Space, class F> std::uint64_t state_hash(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  constexpr int R = rot_dim(D);
+  auto x = e.p.x, v = e.p.v;
+  auto w = e.p.w;
+  auto id = e.p.id;
+  std::uint64_t h = 0;
+  Kokkos::parallel_reduce(
+      "rd::state_hash", Policy(0, e.p.n),
+      KOKKOS_LAMBDA(const long long i, std::uint64_t& acc) {
+        std::uint64_t z = static_cast<std::uint64_t>(id(i)) * 0x9E3779B97F4A7C15ull;
+        auto mix = [&](double val) {
+          std::uint64_t b;
+          memcpy(&b, &val, sizeof b);
+          z ^= b + 0x9E3779B97F4A7C15ull + (z << 6) + (z >> 2);
+          z *= 0xBF58476D1CE4E5B9ull;
+        };
+        for (int d = 0; d < D; ++d) {
+          mix(x(i, d));
+          mix(v(i, d));
+        }
+        for (int d = 0; d < R; ++d) mix(w(i, d));
+        acc += z ^ (z >> 31);
+      },
+      h);
+  return h;
+}
+
+template <int D, class Space, class F> Diagnosis diagnose(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  auto x = e.p.x, v = e.p.v;
+  auto id = e.p.id;
+  double lo[3], hi[3];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = e.cfg.domain_lo[d];
+    hi[d] = e.cfg.domain_hi[d];
+  }
+  Diagnosis dg;
+  long long bad = 0, out = 0, worst = -1;
+  double vmax = 0.0;
+  // Separate reductions: Kokkos 3.4 has no multi-reducer parallel_reduce.
+  auto bad_or_out = [=] KOKKOS_FUNCTION(long long i, bool& finite, bool& inside, double& s2) {
+    finite = true;
+    inside = true;
+    s2 = 0.0;
+    for (int d = 0; d < D; ++d) {
+      finite = finite && compat::isfinite(x(i, d)) && compat::isfinite(v(i, d));
+      inside = inside && x(i, d) >= lo[d] && x(i, d) <= hi[d];
+      s2 += v(i, d) * v(i, d);
+    }
+  };
+  const long long n = e.p.n;
+  Kokkos::parallel_reduce(
+      "rd::diagnose_finite", Policy(0, n),
+      KOKKOS_LAMBDA(const long long i, long long& b) {
+        bool fi, in;
+        double s2;
+        bad_or_out(i, fi, in, s2);
+        if (!fi) ++b;
+      },
+      bad);
+  Kokkos::parallel_reduce(
+      "rd::diagnose_outside", Policy(0, n),
+      KOKKOS_LAMBDA(const long long i, long long& o) {
+        bool fi, in;
+        double s2;
+        bad_or_out(i, fi, in, s2);
+        if (fi && !in) ++o;
+      },
+      out);
+  Kokkos::parallel_reduce(
+      "rd::diagnose_speed", Policy(0, n),
+      KOKKOS_LAMBDA(const long long i, double& vm) {
+        bool fi, in;
+        double s2;
+        bad_or_out(i, fi, in, s2);
+        if (fi && s2 > vm) vm = s2;
+      },
+      Kokkos::Max<double>(vmax));
+  Kokkos::parallel_reduce(
+      "rd::diagnose_worst", Policy(0, n),
+      KOKKOS_LAMBDA(const long long i, long long& wi) {
+        bool fi, in;
+        double s2;
+        bad_or_out(i, fi, in, s2);
+        if ((!fi || !in) && id(i) > wi) wi = id(i);
+      },
+      Kokkos::Max<long long>(worst));
+  dg.non_finite = bad;
+  dg.outside = out;
+  dg.max_speed = std::sqrt(vmax);
+  dg.worst_id = worst;
+  dg.ok = bad == 0 && out == 0;
+  return dg;
+}
+
+}  // namespace rd

@@ -1,0 +1,195 @@
+// The engine's data: one struct of Kokkos Views (structure of arrays) that every kernel room reads and writes.
+// Engine<D, Space, F> (kernels/engine_impl.hpp) owns one EngineData and calls the rooms' functions on it:
+//   particles.hpp     set-up (generation, explicit particles, masses) and the spatial re-sort
+//   pair_list.hpp     cell grid, Verlet pair list, incidence rows, contact-history transfer
+//   pair_forces.hpp   one contact-law evaluation per listed pair
+//   wall_contacts.hpp the walls a particle may touch (near mask) and its wall contacts
+//   body_forces.hpp   gravity and local damping
+//   gather.hpp        per-particle sum of pair results, wall contacts and body forces; energy channels
+//   integrate.hpp     velocity Verlet half-kicks and drift
+//   measure.hpp       pure measurement queries (regions, layers, boxes, grid fields, wall loads)
+//   queries.hpp       snapshots, contact export, energies, hash, diagnosis
+//   state_io.hpp      save/load of everything that carries over between steps
+// docs/architecture.md says what goes where and what each room must not touch.
+#pragma once
+#include <Kokkos_Core.hpp>
+#include <array>
+#include <string>
+
+#include "backends/spaces.hpp"
+#include "kernels/contact/contact.hpp"
+#include "kernels/engine.hpp"
+#include "kernels/neighbor.hpp"
+#include "kernels/reduce.hpp"
+#include "kernels/walls.hpp"
+
+namespace rd {
+
+// Energy channels accumulated per particle by the gather: the columns of Particles::acc (cumulative, J).
+enum EnergyChannel : int { kLossNormal = 0, kLossShear, kLossFriction, kLossRolling, kLossLocal, kWallWork, kChannels };
+// Per pair, the last evaluation's losses (J) and stored spring energy (J): the columns of PairList::aux.
+enum PairAuxColumn : int { kAuxNormal = 0, kAuxShear, kAuxSlip, kAuxRolling, kAuxEnergy, kAuxColumns };
+
+template <int D, class Space> struct ViewTypes {
+  static constexpr int R = rot_dim(D);
+  using Mem = typename Space::memory_space;
+  using Policy = Kokkos::RangePolicy<Space>;
+  template <class T> using V1 = Kokkos::View<T*, Mem>;
+  // per-pair data (springs, results, losses): ROLLERDEM_PAIR_PRECISION; always computed and summed in double
+#if defined(ROLLERDEM_PAIR_FLOAT)
+  using PairReal = float;
+#else
+  using PairReal = double;
+#endif
+  using VPD = Kokkos::View<PairReal* [D], Kokkos::LayoutRight, Mem>;
+  using VPRot = Kokkos::View<PairReal* [R], Kokkos::LayoutRight, Mem>;
+  using VD = Kokkos::View<double* [D], Kokkos::LayoutRight, Mem>;
+  using VR = Kokkos::View<double* [R], Kokkos::LayoutRight, Mem>;
+  using VWD = Kokkos::View<double** [D], Kokkos::LayoutRight, Mem>;
+  using VWR = Kokkos::View<double** [R], Kokkos::LayoutRight, Mem>;
+  using VAcc = Kokkos::View<double* [kChannels], Kokkos::LayoutRight, Mem>;
+  using VAux = Kokkos::View<PairReal* [kAuxColumns], Kokkos::LayoutRight, Mem>;
+  // per pair: force on the owner (D), torques on owner and partner (R each), in one row so that the gather
+  // reads one or two cache lines per contact instead of three
+  using VPR = Kokkos::View<PairReal* [D + 2 * R], Kokkos::LayoutRight, Mem>;
+  static constexpr int kTi = D, kTj = D + R;  // column offsets of the torques in a VPR row
+};
+
+// Per-particle arrays. for_each_array() is the one list of them: the re-sort permutes exactly these, and
+// state_io saves them. A new per-particle array is added here and nowhere else.
+template <int D, class Space> struct Particles : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  long long n = 0;
+  typename T::template V1<long long> id;
+  typename T::VD x, v, f;
+  typename T::VR w, t;  // angular velocity, torque
+  typename T::template V1<double> radius, mass, inv_mass, inertia;
+  typename T::template V1<int> material;
+  typename T::template V1<unsigned> flags;
+  typename T::VAcc acc;                        // energy channels (EnergyChannel), cumulative
+  typename T::template V1<double> wall_e;      // elastic energy stored in the particle's wall contacts
+  typename T::VWD wall_hs, wall_f;             // per wall: shear spring, recorded force on the wall
+  typename T::VWR wall_hr, wall_t;             // per wall: rolling spring, recorded torque on the wall
+  typename T::template V1<unsigned> wall_mask; // bit w: touched wall w at the last force evaluation
+  typename T::VD x0;                           // measurement reference (empty until set_reference)
+
+  template <class Fn> void for_each_array(Fn&& fn) {
+    fn("id", id);
+    fn("x", x);
+    fn("v", v);
+    fn("f", f);
+    fn("w", w);
+    fn("t", t);
+    fn("radius", radius);
+    fn("mass", mass);
+    fn("inv_mass", inv_mass);
+    fn("inertia", inertia);
+    fn("material", material);
+    fn("flags", flags);
+    fn("acc", acc);
+    fn("wall_e", wall_e);
+    fn("wall_hs", wall_hs);
+    fn("wall_f", wall_f);
+    fn("wall_hr", wall_hr);
+    fn("wall_t", wall_t);
+    fn("wall_mask", wall_mask);
+    fn("x0", x0);
+  }
+
+  void allocate(long long count, int nwall) {
+    n = count;
+    id = decltype(id)("rd::id", n);
+    x = decltype(x)("rd::x", n);
+    v = decltype(v)("rd::v", n);
+    f = decltype(f)("rd::f", n);
+    w = decltype(w)("rd::w", n);
+    t = decltype(t)("rd::t", n);
+    radius = decltype(radius)("rd::radius", n);
+    mass = decltype(mass)("rd::mass", n);
+    inv_mass = decltype(inv_mass)("rd::inv_mass", n);
+    inertia = decltype(inertia)("rd::inertia", n);
+    material = decltype(material)("rd::material", n);
+    flags = decltype(flags)("rd::flags", n);
+    acc = decltype(acc)("rd::energy_acc", n);
+    wall_e = decltype(wall_e)("rd::wall_energy", n);
+    const int nw = nwall > 0 ? nwall : 1;
+    wall_hs = decltype(wall_hs)("rd::wall_shear", n, nw);
+    wall_hr = decltype(wall_hr)("rd::wall_rolling", n, nw);
+    wall_f = decltype(wall_f)("rd::wall_force", n, nw);
+    wall_t = decltype(wall_t)("rd::wall_torque", n, nw);
+    wall_mask = decltype(wall_mask)("rd::wall_mask", n);
+    x0 = decltype(x0)();
+  }
+  bool has_reference() const { return x0.extent(0) == static_cast<std::size_t>(n); }
+};
+
+// The Verlet pair list and the cell grid behind it. Rooms outside pair_list.hpp read the list through
+// size(), the owner/partner arrays, the incidence rows and the per-pair result, spring and loss arrays.
+template <int D, class Space> struct PairList : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  template <class X> using V1 = typename T::template V1<X>;
+  Grid<D> grid{};
+  int ncells = 0;
+  long long nlarge = 0, rebuilds = 0;
+  V1<int> cell_of, cell_start, cell_fill, cell_list, perm;
+  typename T::VD xref;  // positions at the last build
+  V1<int> row_ptr, old_row_ptr, partner, owner, inc_ptr, inc;
+  V1<long long> partner_id, old_partner_id;
+  typename T::VPD hist_s, old_hist_s;     // shear springs (this list, the previous one)
+  typename T::VPRot hist_r, old_hist_r;   // rolling springs
+  typename T::VPR result;                 // force and torques of the last evaluation (kTi, kTj)
+  typename T::VAux aux;                   // losses and stored energy of the last evaluation (PairAuxColumn)
+  long long npairs = 0, old_npairs = 0;
+
+  long long size() const { return npairs; }
+  void allocate(long long n) {
+    xref = decltype(xref)("rd::xref", n);
+    row_ptr = V1<int>("rd::row_ptr", n + 1);
+    old_row_ptr = V1<int>("rd::old_row_ptr", n + 1);
+    inc_ptr = V1<int>("rd::inc_ptr", n + 1);
+    cell_of = V1<int>("rd::cell_of", n);
+    perm = V1<int>("rd::perm", n);
+    npairs = 0;
+    old_npairs = 0;
+  }
+};
+
+// Walls driven from the host (planes, segments, drums, polygons) and the near-wall mask (wall_contacts.hpp).
+template <int D, class Space> struct Walls : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  int n = 0;
+  typename T::template V1<WallDev> dev;
+  typename T::template V1<WallDev>::HostMirror host;  // the mirror the host edits; copied to dev on change
+  // derived, not saved: the walls each particle may touch, and the wall poses the mask was made at
+  typename T::template V1<unsigned> near;
+  bool near_valid = false;
+  std::array<std::array<double, 3>, kMaxWalls> near_pos{};
+  double near_angle[kMaxWalls] = {};
+  void push() { Kokkos::deep_copy(dev, host); }
+};
+
+template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
+  using Feat = F;
+  EngineConfig cfg;
+  long long step = 0;
+  double time = 0.0;
+  double gravity[3] = {0, 0, 0};
+  double alpha = 0.0;  // local damping
+  int nmat = 1;
+  bool forces_valid = false, profiling = false, record_walls = false, has_particles = false;
+  PhaseTimes times;
+  BlockSum<Space> bsum;
+  typename ViewTypes<D, Space>::template V1<ContactParams> table;
+  typename ViewTypes<D, Space>::template V1<double> density;
+  Particles<D, Space> p;
+  PairList<D, Space> pairs;
+  Walls<D, Space> walls;
+};
+
+// The contact parameters of a material pair: the table entry, or entry 0 in a kernel without a pair table.
+template <class F, class Table> KOKKOS_FORCEINLINE_FUNCTION ContactParams pick_params(const Table& table, int nmat, int a, int b) {
+  if constexpr (F::pair_table) return table(a * nmat + b);
+  else return table(0);
+}
+
+}  // namespace rd

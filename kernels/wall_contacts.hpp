@@ -1,0 +1,180 @@
+// Particle-wall contacts: which walls each particle may touch (the near mask), and the contacts themselves,
+// evaluated inside the gather (gather.hpp) with the same contact law as pairs. Wall geometry is walls.hpp's.
+// Writes the per-particle wall arrays (springs, recorded loads, touch mask) and Walls' near mask.
+#pragma once
+#include <cmath>
+#include <limits>
+
+#include "kernels/state.hpp"
+
+namespace rd {
+
+// ---- which walls each particle may touch -----------------------------------------------------------
+// The gather evaluates only the walls of a particle's "near" mask (and those it touched last time). The mask
+// holds the walls within 1.5 skin of the particle when it was made: since then the particle has moved at most
+// one skin (half a skin since the list build, which it may postdate by half a skin) and each wall at most half
+// a skin (else the mask is made again), so no contact is missed. A far wall contributed nothing before either:
+// results are unchanged, only the per-step test of every particle against every wall is gone.
+
+// Where wall w's reference point is now (it moves with its velocity since it was last set).
+template <int D, class Space, class F> std::array<double, 3> wall_position(const EngineData<D, Space, F>& e, int w) {
+  const WallDev& d = e.walls.host(w);
+  return {d.p[0] + d.vel[0] * (e.time - d.t_ref), d.p[1] + d.vel[1] * (e.time - d.t_ref), d.p[2] + d.vel[2] * (e.time - d.t_ref)};
+}
+template <int D, class Space, class F> double wall_angle(const EngineData<D, Space, F>& e, int w) {
+  const WallDev& W = e.walls.host(w);
+  return W.angle + W.omega[D == 2 ? 2 : 1] * (e.time - W.t_ref);
+}
+// Upper bound of how far any point of wall w has moved since the mask was made.
+template <int D, class Space, class F> double wall_travel(const EngineData<D, Space, F>& e, int w) {
+  const WallDev& W = e.walls.host(w);
+  const std::array<double, 3> pos = wall_position(e, w);
+  double along = 0.0, len2 = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const double dp = pos[c] - e.walls.near_pos[w][c];
+    along += dp * W.n[c];
+    len2 += dp * dp;
+  }
+  if (W.type == 0) return std::fabs(along);  // a plane only moves along its normal
+  const bool round = W.nvert == 1 && W.vert[0] == 0.0 && W.vert[1] == 0.0;  // a drum: turning leaves it in place
+  return std::sqrt(len2) + (W.type >= 2 && !round ? W.bound * std::fabs(wall_angle(e, w) - e.walls.near_angle[w]) : 0.0);
+}
+
+// Makes the near mask again when it is stale (after a list build or a wall's travel of half a skin).
+template <int D, class Space, class F> void update_wall_near(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  auto& Wl = e.walls;
+  if (Wl.n == 0) return;
+  if (Wl.near_valid) {
+    bool moved = false;
+    for (int w = 0; w < Wl.n && !moved; ++w) moved = wall_travel(e, w) > 0.5 * e.cfg.skin;
+    if (!moved) return;
+  }
+  for (int w = 0; w < Wl.n; ++w) {
+    Wl.near_pos[w] = wall_position(e, w);
+    Wl.near_angle[w] = wall_angle(e, w);
+  }
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  auto near = Wl.near;
+  auto walls = Wl.dev;
+  const int nw = Wl.n;
+  const double now = e.time, margin = e.cfg.wall_culling ? 1.5 * e.cfg.skin : std::numeric_limits<double>::infinity();
+  Kokkos::parallel_for(
+      "rd::wall_near", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long p) {
+        const Vec<D> xp = load<D>(x, p);
+        const double r = rad(p);
+        unsigned m = 0;
+        for (int iw = 0; iw < nw; ++iw) {
+          const WallDev& W = walls(iw);
+          const double tau = now - W.t_ref;
+          if (W.type >= 2) {
+            double d2 = 0.0;
+            for (int d = 0; d < D; ++d) d2 += (xp[d] - W.p[d] - W.vel[d] * tau) * (xp[d] - W.p[d] - W.vel[d] * tau);
+            if (d2 > (W.bound + r + margin) * (W.bound + r + margin)) continue;
+          }
+          if (wall_hit<D>(W, xp, tau).dist - r < margin) m |= 1u << iw;
+        }
+        near(p) = m;
+      });
+  Wl.near_valid = true;
+}
+
+// ---- the contacts ----------------------------------------------------------------------------------
+// What the gather needs to evaluate one particle's wall contacts, by value for a device lambda.
+template <int D, class Space, class F> struct WallContactKernel {
+  static constexpr int R = rot_dim(D);
+  using T = ViewTypes<D, Space>;
+  typename T::template V1<WallDev> walls;
+  typename T::template V1<unsigned> near, mask;
+  typename T::VWD hs, wf;
+  typename T::VWR hr, wt;
+  typename T::template V1<ContactParams> table;
+  typename T::template V1<double> mass;
+  typename T::template V1<int> material;
+  int nmat;
+  double thick, now;
+  bool energy, record;
+
+  explicit WallContactKernel(const EngineData<D, Space, F>& e)
+      : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t),
+        table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls) {}
+
+  // Adds particle p's wall forces and torques to fs, ts, its losses to loss (EnergyChannel) and the energy
+  // stored in its wall springs to stored; updates its wall springs, recorded loads and touch mask.
+  template <class VW>
+  KOKKOS_FORCEINLINE_FUNCTION void add(long long p, const Vec<D>& xp, const Vec<D>& vp, const VW& w, double r, double dt, Vec<D>& fs, Vec<R>& ts,
+                                       double* loss, double& stored) const {
+    unsigned touching = mask(p);  // walls this particle touched at the last evaluation
+    // the walls it may touch, in their fixed order
+    for (unsigned todo = near(p) | touching, iw = 0; todo != 0; todo >>= 1, ++iw) {
+      if (!(todo & 1u)) continue;
+      const WallDev& W = walls(iw);
+      const unsigned bit = 1u << iw;
+      const double tau = now - W.t_ref;
+      bool far = false;
+      if (W.type >= 2) {  // rigid body: bounding sphere first, most particles are nowhere near it
+        double d2 = 0.0;
+        for (int d = 0; d < D; ++d) d2 += (xp[d] - W.p[d] - W.vel[d] * tau) * (xp[d] - W.p[d] - W.vel[d] * tau);
+        far = d2 > (W.bound + r) * (W.bound + r);
+      }
+      WallHit<D> hit;
+      double overlap = -1.0;
+      if (!far) {
+        hit = wall_hit<D>(W, xp, tau);
+        overlap = r - hit.dist;
+      }
+      if (!(overlap > 0.0)) {
+        if (touching & bit) {  // contact ended: clear its history and recorded load
+          for (int d = 0; d < D; ++d) hs(p, iw, d) = wf(p, iw, d) = 0.0;
+          for (int d = 0; d < R; ++d) hr(p, iw, d) = wt(p, iw, d) = 0.0;
+          touching &= ~bit;
+        }
+        continue;
+      }
+      touching |= bit;
+      const Vec<D> n = hit.n, vw = hit.vw, cen = hit.cen;
+      if (record)
+        for (int d = 0; d < R; ++d) wt(p, iw, d) = 0.0;
+      contact::Geometry<D> g;
+      g.n = n;
+      g.overlap = overlap;
+      g.r_i = r;
+      g.r_j = 0.0;
+      g.m_c = mass(p);
+      g.vrel = vw - vp;
+      g.wrel = Vec<R>::zero();
+      if constexpr (F::rotation) {
+        const Vec<R> wp = load<R>(w, p);
+        g.vrel -= cross(wp, (r - 0.5 * overlap) * n);
+        g.wrel = -wp;
+      }
+      contact::History<D> h;
+      for (int d = 0; d < D; ++d) h.shear[d] = hs(p, iw, d);
+      for (int d = 0; d < R; ++d) h.rolling[d] = hr(p, iw, d);
+      const auto res = contact::evaluate<D, F>(pick_params<F>(table, nmat, W.material, material(p)), g, h, thick, dt, energy);
+      for (int d = 0; d < D; ++d) hs(p, iw, d) = res.hist.shear[d];
+      for (int d = 0; d < R; ++d) hr(p, iw, d) = res.hist.rolling[d];
+      fs += res.f_i;
+      ts += res.t_i;
+      if (record) {
+        for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
+        if (W.type >= 2) {  // torque on the rigid body about its centre
+          const Vec<R> tq = cross(xp + (r - 0.5 * overlap) * n - cen, -res.f_i) + res.t_j;
+          for (int d = 0; d < R; ++d) wt(p, iw, d) = tq[d];
+        }
+      }
+      if (energy) {
+        loss[kLossNormal] += res.loss_normal;
+        loss[kLossShear] += res.loss_shear;
+        loss[kLossFriction] += res.loss_slip;
+        loss[kLossRolling] += res.loss_rolling;
+        loss[kWallWork] += dot(res.f_i, vw) * dt;
+        stored += res.energy;
+      }
+    }
+    mask(p) = touching;
+  }
+};
+
+}  // namespace rd
