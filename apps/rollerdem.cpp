@@ -2,7 +2,7 @@
 //   rollerdem run SCENE [--out DIR] [--threads N] [--kernel NAME] [--space NAME] [--no-output] [--quiet]
 //   rollerdem check SCENE      validate a scene and print its time step estimates
 //   rollerdem info             kernel menu and execution spaces of this build
-//   rollerdem verify two-dof   DEM drum (+ frame) on a viscoelastic soil against the Yoo-Selig 2-DOF solution
+//   rollerdem verify two-dof   the roller (drum + frame) on a spring-dashpot soil against the Yoo-Selig 2-DOF solution
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
 //   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
 //   rollerdem sweep SCENE --axis KEY=V1,V2 [--axis ...] | --preset NAME [--out DIR] [--jobs N]   sweeps (apps/sweep.hpp)
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "kernel menu and execution spaces of this build");
 
   auto* verify = app.add_subcommand("verify", "verification against reference solutions");
-  auto* two_dof = verify->add_subcommand("two-dof", "DEM drum + frame on a viscoelastic soil vs the lumped 2-DOF model (seed 000 eq. 4-6)");
+  auto* two_dof = verify->add_subcommand("two-dof", "the roller (drum + frame) resting on a spring-dashpot soil vs the lumped 2-DOF model (seed 000 eq. 4-6)");
   verify->require_subcommand(1);
   rd::TwoDofParams tp;  // defaults: seed 000 Table 1 (Sakai SV510D)
   double t_end = 42.0, vdt = 1e-5, window = 2.0;
@@ -241,14 +241,17 @@ int main(int argc, char** argv) {
       return 2;
     }
     const int every = std::max(1, static_cast<int>(std::lround(1e-4 / vdt)));
+    rd::KokkosSession kokkos(1);  // the machine runs with a (particle-free) engine, as on a bed
     rd::TwoDofParams alone = tp;
     alone.frame_inertia = false;
     const auto ref = rd::two_dof_reference(tp, t_end, vdt, every);
-    const auto dem = rd::two_dof_dem(tp, t_end, vdt, every).samples;
-    const auto dal = rd::two_dof_dem(alone, t_end, vdt, every).samples;
+    const auto dem = rd::two_dof_machine(tp, t_end, vdt, every).samples;
+    const auto dal = rd::two_dof_machine(alone, t_end, vdt, every).samples;
     fmt::print("2-DOF verification: m_d {:g} kg, m_f {:g} kg, k_df {:g} N/m, c_df {:g} kg/s (beta_n {:.4f}), k_ds {:g} N/m, c_ds {:g} kg/s, "
                "F {:g} N at {:g} Hz, dt {:g} s\n",
                tp.m_d, tp.m_f, tp.k_df, tp.c_df, rd::drum_frame_damping_ratio(tp), tp.k_ds, tp.c_ds, tp.f_max, tp.freq, vdt);
+    fmt::print("model: the roller of the bed runs (core/roller.cpp) resting on a support with k = k_ds, c = c_ds, excitation F sin(2 pi f t) "
+               "upward; reference: RK4 of seed 000 eq. 4-5 with the same excitation\n");
     fmt::print("error = max |DEM - reference| / reference peak-to-peak in the window\n");
     fmt::print("{:<24} {:>12} {:>12} {:>12}\n", "model, window", "drum x_d", "frame x_f", "force F_c");
     const double ts = t_end - window;

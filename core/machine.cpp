@@ -4,7 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "kernels/contact/contact.hpp"
+#include "core/roller.hpp"
+#include "kernels/engine.hpp"
 
 namespace rd {
 
@@ -28,7 +29,7 @@ std::vector<TwoDofSample> two_dof_reference(const TwoDofParams& p, double t_end,
   const double w = 2.0 * M_PI * p.freq;
   // state y = (x_d, v_d, x_f, v_f), downward positive (seed 000 eq. 4-5)
   auto rhs = [&](double t, const double* y, double* dy) {
-    const double exc = p.f_max * std::sin(w * t);
+    const double exc = -p.f_max * std::sin(w * t);  // downward positive: the roller's upward F sin(wt)
     const double soil = p.k_ds * y[0] + p.c_ds * y[1];
     if (p.frame_inertia) {
       const double bond = p.k_df * (y[0] - y[2]) + p.c_df * (y[1] - y[3]);
@@ -63,91 +64,79 @@ std::vector<TwoDofSample> two_dof_reference(const TwoDofParams& p, double t_end,
   return out;
 }
 
-DemRollerResult two_dof_dem(const TwoDofParams& p, double t_end, double dt, int every) {
-  using F = Features<false, false, false, false>;
-  const double R = 0.75, s0 = 1.0;  // drum radius and drum-frame rest offset (m); neither enters the dynamics
-  const double w = 2.0 * M_PI * p.freq;
-  // Soil: a plane wall at z = 0 with a linear spring-dashpot contact, tension allowed (mode 0).
-  ContactParams soil;
-  soil.kn = p.k_ds;
-  soil.beta_n = p.c_ds / (2.0 * std::sqrt(p.m_d * p.k_ds));  // m_c = m_d against a wall
-  // Drum-frame: linear contact bond, k_n = k_df, beta_n from seed 000 eq. 7 (corrected).
-  ContactParams bond;
-  bond.kn = p.k_df;
-  bond.beta_n = drum_frame_damping_ratio(p);
-  const double m_c_bond = p.m_d * p.m_f / (p.m_d + p.m_f);
+DemRollerResult two_dof_machine(const TwoDofParams& p, double t_end, double dt, int every) {
+  const double R = 0.75;  // drum radius (m); it does not enter the vertical dynamics
+  RollerSpec rs;
+  rs.shape = RollerSpec::Shape::drum;
+  rs.radius = R;
+  rs.mass = p.m_d;
+  rs.frame_mass = p.m_f;
+  rs.frame_inertia = p.frame_inertia;
+  rs.k_df = p.k_df;
+  rs.c_df = p.c_df;
+  rs.force_amplitude = p.f_max;
+  rs.frequency = p.freq;
+  // in place at x = 0, vibrating from t = 0: the whole run is the schedule's settling time, excitation on
+  rs.x_start = rs.x_end = 0.0;
+  rs.settle_time = 2.0 * t_end + 1.0;
+  rs.vibrate_while_settling = true;
+  rs.start_height = R - static_equilibrium(p).x_d;
+  rs.overlap_tolerance = R;
+  SupportSpec soil;
+  soil.x_min = -1.0;
+  soil.x_max = 1.0;
+  soil.height = 0.0;
+  soil.stiffness = p.k_ds;
+  soil.damping_ratio = p.c_ds / (2.0 * std::sqrt(p.k_ds * p.m_d));  // the support's dashpot acts on the drum's mass
+  soil.friction = 0.0;
+  rs.supports = {soil};
 
-  const Equilibrium e = static_equilibrium(p);
-  double zd = R - e.x_d, vd = 0.0;
-  double zf = R + s0 - e.x_f, vf = 0.0;
+  EngineConfig ec;  // no particles: the drum is the engine's only wall
+  ec.dim = 2;
+  ec.domain_lo = {-2.0, -2.0, 0.0};
+  ec.domain_hi = {2.0, 2.0, 0.0};
+  ec.gravity = {0.0, -p.g, 0.0};
+  ec.dt = dt;
+  ec.skin = 1e-3;
+  ec.nmat = 1;
+  ec.table = {ContactParams{}};
+  ec.density = {1.0};
+  ec.space = "serial";  // nothing to spread over threads
+  WallSpec drum;
+  drum.type = WallSpec::Type::drum;
+  drum.radius = R;
+  drum.point = {0.0, 1.5, 0.0};
+  ec.walls = {drum};
+  rs.wall = 0;
+  auto engine = make_engine(ec, needs_of(ec));
+  engine->set_particles(ParticleInput{});
+  Roller roller(rs, 2, p.g);
+  roller.place(*engine, "verify two-dof");
+
+  const double s0 = R;  // the roller's drum-frame rest offset (Roller::place)
   DemRollerResult res;
-  double loss_soil = 0.0, loss_bond = 0.0;
-  double fd = 0.0, ff = 0.0, fc = 0.0;  // net vertical forces on drum and frame, soil force (up)
-  double e_soil = 0.0, e_bond = 0.0;
-  // Forces at time t with velocities v (the half-step velocities inside the loop).
-  auto forces = [&](double t, double ddt) {
-    contact::Geometry<2> g;
-    g.n = Vec<2>{{0.0, -1.0}};
-    g.overlap = R - zd;
-    g.r_i = R;
-    g.r_j = 0.0;
-    g.m_c = p.m_d;
-    g.vrel = Vec<2>{{0.0, -vd}};
-    g.wrel = Vec<1>::zero();
-    contact::History<2> h{Vec<2>::zero(), Vec<1>::zero()};
-    double soil_force = 0.0;
-    e_soil = 0.0;
-    if (g.overlap > 0.0) {
-      const auto r = contact::evaluate<2, F>(soil, g, h, 1.0, ddt);
-      soil_force = r.f_i[1];
-      e_soil = r.energy;
-      loss_soil += r.loss_normal;
-    }
-    const double exc = -p.f_max * std::sin(w * t);  // downward in seed 000's convention
-    fc = soil_force;
-    fd = -p.m_d * p.g + exc + soil_force;
-    ff = 0.0;
-    if (p.frame_inertia) {
-      const double overlap = s0 - (zf - zd), rate = -(vf - vd);
-      const auto n = contact::linear_normal(bond, bond.kn, m_c_bond, overlap, rate);  // force pushing the frame up
-      fd -= n.f_total;
-      ff = -p.m_f * p.g + n.f_total;
-      e_bond = n.energy;
-      loss_bond += (n.f_total - n.f_elastic) * rate * ddt;
-    } else {
-      fd -= p.m_f * p.g;  // frame weight as a static load
-    }
-    return exc;
+  auto sample = [&] {
+    const RollerRecord& m = roller.record();
+    const double x_d = R - m.z;
+    res.samples.push_back({m.t, x_d, -m.vz, p.frame_inertia ? R + s0 - m.z_frame : x_d, p.frame_inertia ? -m.v_frame : -m.vz, m.f_support_z});
   };
-  double exc_old = forces(0.0, 0.0);
-  const double e0 = e_soil + e_bond;
-  auto sample = [&](double t) {
-    res.samples.push_back({t, R - zd, -vd, p.frame_inertia ? R + s0 - zf : R - zd, p.frame_inertia ? -vf : -vd, fc});
-  };
-  const double zd0 = zd, zf0 = zf;
-  double vd_full = 0.0, vf_full = 0.0;
-  sample(0.0);
+  const RollerRecord start = roller.record();
+  sample();
   const long long n = std::llround(t_end / dt);
-  for (long long s = 0; s < n; ++s) {
-    vd += 0.5 * dt * fd / p.m_d;
-    vf += 0.5 * dt * ff / p.m_f;
-    const double dz = dt * vd;
-    zd += dz;
-    if (p.frame_inertia) zf += dt * vf;
-    const double t = (s + 1) * dt;
-    const double exc = forces(t, dt);
-    res.excitation_work += 0.5 * (exc_old + exc) * dz;
-    exc_old = exc;
-    vd += 0.5 * dt * fd / p.m_d;
-    vf += 0.5 * dt * ff / p.m_f;
-    vd_full = vd;
-    vf_full = vf;
-    if ((s + 1) % every == 0) sample(t);
+  for (long long s = 0; s < n; ++s) {  // the run loop's lockstep (Simulation::steps)
+    engine->step_begin();
+    roller.pre_force(*engine);
+    engine->step_forces();
+    roller.post_force(*engine);
+    engine->step_end();
+    if ((s + 1) % every == 0) sample();
   }
-  res.gravity_work = -p.m_d * p.g * (zd - zd0) - (p.frame_inertia ? p.m_f * p.g * (zf - zf0) : p.m_f * p.g * (zd - zd0));
-  res.dissipated = loss_soil + loss_bond;
-  res.kinetic = 0.5 * p.m_d * vd_full * vd_full + (p.frame_inertia ? 0.5 * p.m_f * vf_full * vf_full : 0.0);
-  res.elastic = e_soil + e_bond - e0;
+  const RollerRecord& end = roller.record();
+  res.excitation_work = end.work_excitation;
+  res.gravity_work = end.work_gravity;
+  res.dissipated = end.coupling_dissipated + end.support_dissipated;
+  res.kinetic = end.kinetic;
+  res.elastic = end.coupling_energy + end.support_energy - (start.coupling_energy + start.support_energy);
   return res;
 }
 

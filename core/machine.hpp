@@ -1,10 +1,11 @@
-// Vibratory roller machine: a rigid drum, optionally with a frame coupled by a spring-dashpot (seed 000
-// sec. 3, Yoo-Selig 2-DOF), excited by F(t) = F_e sin(2 pi f t). Host-side rigid-body dynamics,
-// integrated by velocity Verlet in lockstep with the particles; contacts with particles come from the
-// engine, contacts with walls use the same contact-law functions as the kernels.
+// The 2-DOF verification of the vibratory roller (seed 000 sec. 3.3, Yoo-Selig): the reference ODE of eq. 4-5,
+// and the machine users run on a bed (core/roller.cpp's Roller, the one implementation of drum, frame,
+// excitation and schedule) resting on a rigid support whose linear spring-dashpot contact has k = k_ds and
+// c = c_ds (Fig. 8(a)), stepped with the engine in lockstep exactly as the run loop steps it.
 //
 // Sign convention of seed 000 for its outputs: displacements, velocities and forces downward positive, zero
-// displacement where the masses sit before any force (gravity included) is applied. Internally z is up.
+// displacement where the masses sit before any force (gravity included) is applied. The excitation is the
+// roller's, F(t) = F_e sin(2 pi f t) upward, in both models. Internally z is up.
 #pragma once
 #include <string>
 #include <vector>
@@ -31,17 +32,19 @@ struct TwoDofSample {
 // static equilibrium at rest; one sample every `every` steps.
 std::vector<TwoDofSample> two_dof_reference(const TwoDofParams& p, double t_end, double h, int every);
 
-// The DEM roller model on a viscoelastic soil wall: the drum is a rigid disc resting on a plane wall whose
-// linear spring-dashpot contact (k_ds, c_ds, no clipping: the drum never lifts off in seed 000's check) is
-// evaluated by the engine's contact law; the frame is a rigid body coupled to the drum by a linear contact
-// bond (k_n = k_df, beta_n = c_df / (2 sqrt(k_df m_d m_f / (m_d + m_f))), force but no moment).
+// The roller on a viscoelastic soil: a Roller (drum of radius 0.75 m, the frame coupled by its linear contact
+// bond k_df, c_df, or the frame's weight as a static load) on one [[roller.support]] at height 0 with stiffness
+// k_ds and damping ratio c_ds / (2 sqrt(k_ds m_d)) (so c = c_ds), placed at static equilibrium and vibrating from
+// t = 0, with a particle-free engine (Serial space) in lockstep. The support pushes but does not pull: the
+// reference's permanent contact and this one agree while the soil force stays positive (for seed 000's machine
+// it stays between about 63 and 74 kN). dt must satisfy the run loop's checks (check_scene's machine limits).
 struct DemRollerResult {
   std::vector<TwoDofSample> samples;
   double excitation_work = 0, gravity_work = 0;  // J, from the start
   double dissipated = 0;                         // J, soil and coupling dashpots
   double kinetic = 0, elastic = 0;               // J, at the end, relative to the start
 };
-DemRollerResult two_dof_dem(const TwoDofParams& p, double t_end, double dt, int every);
+DemRollerResult two_dof_machine(const TwoDofParams& p, double t_end, double dt, int every);
 
 // Largest |a - b| over [t0, t1] divided by the reference's peak-to-peak range there, for x_d, x_f and f_c.
 struct TwoDofError {

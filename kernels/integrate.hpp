@@ -9,7 +9,6 @@ namespace rd {
 
 template <int D, class Space, class F> double integrate_first_half(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
-  constexpr int R = rot_dim(D);
   auto x = e.p.x, v = e.p.v, f = e.p.f, xr = e.pairs.xref;
   auto w = e.p.w, t = e.p.t;
   auto mass = e.p.mass, inertia = e.p.inertia;
@@ -34,7 +33,7 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
         if constexpr (F::rotation) {
           if (!(fl & kFlagNoRotation)) {
             const double hi = 0.5 * dt / inertia(i);
-            for (int d = 0; d < R; ++d) w(i, d) += hi * t(i, d);
+            for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
           }
         }
         if (d2 > m2) m2 = d2;
@@ -45,7 +44,6 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
 
 template <int D, class Space, class F> void integrate_second_half(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
-  constexpr int R = rot_dim(D);
   auto v = e.p.v, f = e.p.f;
   auto w = e.p.w, t = e.p.t;
   auto mass = e.p.mass, inertia = e.p.inertia;
@@ -64,7 +62,7 @@ template <int D, class Space, class F> void integrate_second_half(EngineData<D, 
         if constexpr (F::rotation) {
           if (!(fl & kFlagNoRotation)) {
             const double hi = 0.5 * dt / inertia(i);
-            for (int d = 0; d < R; ++d) w(i, d) += hi * t(i, d);
+            for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
           }
         }
       });

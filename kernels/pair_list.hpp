@@ -180,7 +180,6 @@ template <int D, class Space, class F> void build_incidence(EngineData<D, Space,
 // Springs of the new list's pairs from the old list, found by (owner, partner id); new pairs start at zero.
 template <int D, class Space, class F> void transfer_history(EngineData<D, Space, F>& e, bool permuted) {
   using Policy = typename ViewTypes<D, Space>::Policy;
-  constexpr int R = rot_dim(D);
   auto& L = e.pairs;
   auto rp = L.row_ptr;
   auto own = L.owner;
@@ -207,7 +206,7 @@ template <int D, class Space, class F> void transfer_history(EngineData<D, Space
         if constexpr (F::history)
           for (int d = 0; d < D; ++d) hs(k, d) = found >= 0 ? ohs(found, d) : 0.0;
         if constexpr (F::rolling)
-          for (int d = 0; d < R; ++d) hr(k, d) = found >= 0 ? ohr(found, d) : 0.0;
+          for (int d = 0; d < rot_dim(D); ++d) hr(k, d) = found >= 0 ? ohr(found, d) : 0.0;
       });
 }
 

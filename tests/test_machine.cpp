@@ -1,4 +1,5 @@
-// The DEM drum + frame roller model against the lumped Yoo-Selig 2-DOF solution (seed 000 eq. 4-6) for the
+// The roller users run on a bed (core/roller.cpp: drum + frame, stepped in lockstep with the engine) resting on a
+// spring-dashpot soil (k_ds, c_ds), against the lumped Yoo-Selig 2-DOF solution (seed 000 eq. 4-6) for the
 // Sakai SV510D of seed 000 Table 1, over the transient (first 2 s, Fig. 9-10) and in steady state; the
 // drum-alone model of earlier studies is visibly off; the machine's energy balance closes.
 #include <catch2/catch.hpp>
@@ -12,11 +13,11 @@ TEST_CASE("seed 000 eq. 7 corrected: drum-frame damping ratio of the Sakai rolle
   CHECK(drum_frame_damping_ratio(TwoDofParams{}) == Approx(0.020).epsilon(0.03));
 }
 
-TEST_CASE("drum + frame DEM model matches the 2-DOF reference within 1 % (transient and steady state)", "[machine]") {
+TEST_CASE("the roller (drum + frame) on the soil matches the 2-DOF reference within 1 % (transient and steady state)", "[machine]") {
   const TwoDofParams p;
   const double dt = 1e-5, t_end = 42.0;
   const auto ref = two_dof_reference(p, t_end, dt, 10);
-  const auto dem = two_dof_dem(p, t_end, dt, 10).samples;
+  const auto dem = two_dof_machine(p, t_end, dt, 10).samples;
   const TwoDofError tr = two_dof_error(ref, dem, 0.0, 2.0);
   const TwoDofError ss = two_dof_error(ref, dem, 40.0, 42.0);
   INFO("transient: drum " << tr.drum << ", frame " << tr.frame << ", force " << tr.force << "; steady: drum " << ss.drum << ", frame "
@@ -39,7 +40,7 @@ TEST_CASE("drum-alone model (frame weight as a static load) is off in amplitude 
   alone.frame_inertia = false;
   const double dt = 1e-5, t_end = 42.0;
   const auto ref = two_dof_reference(p, t_end, dt, 10);
-  const auto dem = two_dof_dem(alone, t_end, dt, 10).samples;
+  const auto dem = two_dof_machine(alone, t_end, dt, 10).samples;
   const TwoDofError tr = two_dof_error(ref, dem, 0.0, 2.0);
   const TwoDofError ss = two_dof_error(ref, dem, 40.0, 42.0);
   const AmplitudePhase drum = compare_harmonic(ref, dem, p.freq, 40.0, 42.0, 0);
@@ -56,7 +57,7 @@ TEST_CASE("drum-alone model (frame weight as a static load) is off in amplitude 
 
 TEST_CASE("machine energy: excitation + gravity work = kinetic + elastic + dissipated", "[machine][energy]") {
   const TwoDofParams p;
-  const auto r = two_dof_dem(p, 3.0, 1e-5, 1000);
+  const auto r = two_dof_machine(p, 3.0, 1e-5, 1000);
   INFO("excitation " << r.excitation_work << " J, gravity " << r.gravity_work << " J, kinetic " << r.kinetic << ", elastic " << r.elastic
                      << ", dissipated " << r.dissipated);
   CHECK(r.dissipated > 0);

@@ -50,8 +50,10 @@ template <class T, class... A> constexpr int field_count() {
   else return static_cast<int>(sizeof...(A));
 }
 }  // namespace detail
+#if !defined(__CUDACC__) && !defined(__HIPCC__)  // the host compiler checks it; nvcc's aggregate SFINAE differs
 static_assert(detail::field_count<ContactParams>() == std::tuple_size_v<decltype(std::declval<ContactParams>().fields())>,
               "ContactParams::fields() must list every field");
+#endif
 
 
 }  // namespace rd
