@@ -38,6 +38,8 @@ std::vector<TwoDofSample> two_dof_reference(const TwoDofParams& p, double t_end,
 // t = 0, with a particle-free engine (Serial space) in lockstep. The support pushes but does not pull: the
 // reference's permanent contact and this one agree while the soil force stays positive (for seed 000's machine
 // it stays between about 63 and 74 kN). dt must satisfy the run loop's checks (check_scene's machine limits).
+// tests/test_machine.cpp runs the same wall scene through Simulation and finds these samples bitwise equal to its
+// /series/machine rows.
 struct DemRollerResult {
   std::vector<TwoDofSample> samples;
   double excitation_work = 0, gravity_work = 0;  // J, from the start

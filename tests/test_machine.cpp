@@ -3,9 +3,16 @@
 // Sakai SV510D of seed 000 Table 1, over the transient (first 2 s, Fig. 9-10) and in steady state; the
 // drum-alone model of earlier studies is visibly off; the machine's energy balance closes.
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "core/machine.hpp"
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
 
 using namespace rd;
 
@@ -62,4 +69,127 @@ TEST_CASE("machine energy: excitation + gravity work = kinetic + elastic + dissi
                      << ", dissipated " << r.dissipated);
   CHECK(r.dissipated > 0);
   CHECK(r.excitation_work + r.gravity_work == Approx(r.kinetic + r.elastic + r.dissipated).epsilon(0.01));
+}
+
+namespace {
+std::vector<double> read_column(const std::string& file, const std::string& path) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(d);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(sp, &n, nullptr);
+  std::vector<double> v(n);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Fclose(f);
+  return v;
+}
+}  // namespace
+
+TEST_CASE("one machine model: the wall scene through the run loop and through verify two-dof, series bitwise equal", "[machine][roller]") {
+  // The drum + frame of seed 000 on its soil (a [[roller.support]] with k_ds, c_ds), vibrating in place, as a
+  // scene run by Simulation (one far-away particle keeps the bed non-empty; it never meets the drum), and as
+  // verify two-dof's two_dof_machine: the same Roller in the same lockstep, so drum, frame and soil force agree
+  // to the bit at every series row.
+  const TwoDofParams p;
+  const double R = 0.75, dt = 1e-5, t_end = 0.3;
+  const double start = R - (p.m_d + p.m_f) * p.g / p.k_ds;
+  const double zeta = p.c_ds / (2.0 * std::sqrt(p.k_ds * p.m_d));
+  const std::string text = fmt::format(R"([scene]
+name = "two_dof_wall"
+dimension = 2
+[domain]
+lo = [-2.0, -2.0]
+hi = [4.0, 2.0]
+[[material]]
+name = "soil"
+density = 2000.0
+[[material]]
+name = "steel"
+density = 7800.0
+[[contact]]
+pair = ["soil", "soil"]
+model = "linear"
+kn = 1e6
+ks = 1e6
+beta_n = 0.2
+[[contact]]
+pair = ["soil", "steel"]
+model = "linear"
+kn = 1e6
+ks = 1e6
+beta_n = 0.2
+[[wall]]
+type = "plane"
+point = [0.0, -1.9]
+normal = [0.0, 1.0]
+material = "steel"
+[[particles]]
+material = "soil"
+region_lo = [3.0, -1.9]
+region_hi = [3.5, -1.5]
+radius_min = 0.05
+radius_max = 0.05
+count = 1
+[run]
+time = {t_end}
+dt = {dt:.17g}
+[roller]
+diameter = 1.5
+mass = {m_d:.17g}
+frame_mass = {m_f:.17g}
+coupling_stiffness = {k_df:.17g}
+coupling_damping = {c_df:.17g}
+force_amplitude = {f:.17g}
+frequency = {freq:.17g}
+material = "steel"
+x_start = 0.0
+x_end = 0.0
+velocity = 1.0
+settle_time = {t_end}
+vibrate_while_settling = true
+start_height = {start:.17g}
+[[roller.support]]
+x_min = -1.0
+x_max = 1.0
+height = 0.0
+stiffness = {k_ds:.17g}
+damping_ratio = {zeta:.17g}
+friction = 0.0
+[output]
+file = "two_dof.h5"
+series_interval = 1e-3
+)",
+                                       fmt::arg("t_end", t_end), fmt::arg("dt", dt), fmt::arg("m_d", p.m_d), fmt::arg("m_f", p.m_f),
+                                       fmt::arg("k_df", p.k_df), fmt::arg("c_df", p.c_df), fmt::arg("f", p.f_max), fmt::arg("freq", p.freq),
+                                       fmt::arg("start", start), fmt::arg("k_ds", p.k_ds), fmt::arg("zeta", zeta));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "rollerdem_test_two_dof_wall";
+  std::filesystem::remove_all(dir);
+  RunOptions o;
+  o.out_dir = dir.string();
+  o.quiet = true;
+  Simulation sim(parse_scene(text, (dir / "two_dof_wall.toml").string()), o);
+  const RunSummary s = sim.run();
+  const auto t = read_column(s.h5_path, "/series/machine/time");
+  const auto z = read_column(s.h5_path, "/series/machine/z");
+  const auto zf = read_column(s.h5_path, "/series/machine/z_frame");
+  const auto fc = read_column(s.h5_path, "/series/machine/support_force_z");
+  const auto v = two_dof_machine(p, t_end, dt, 100).samples;  // one sample per series row (1e-3 s), and t = 0
+  REQUIRE(t.size() >= 290);
+  long long rows = 0, equal = 0;
+  for (std::size_t k = 0; k < t.size() && k + 1 < v.size(); ++k) {
+    const TwoDofSample& m = v[k + 1];
+    if (t[k] != m.t) break;  // the run's last row repeats its end state
+    ++rows;
+    if (R - z[k] == m.x_d && 2.0 * R - zf[k] == m.x_f && fc[k] == m.f_c) ++equal;
+  }
+  INFO("rows compared " << rows << ", bitwise equal " << equal << "; first row t " << t[0] << " z " << z[0] << " vs " << R - v[1].x_d);
+  CHECK(rows >= 290);
+  CHECK(equal == rows);
+  // and the motion is the vibration, not a resting drum
+  double lo = 1e300, hi = -1e300;
+  for (double x : z) lo = std::min(lo, x), hi = std::max(hi, x);
+  CHECK(hi - lo > 1e-4);
+  std::filesystem::remove_all(dir);
 }
