@@ -4,7 +4,6 @@
 // drum-alone model of earlier studies is visibly off; the machine's energy balance closes.
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +12,7 @@
 #include "core/machine.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "h5_read.hpp"
 
 using namespace rd;
 
@@ -71,21 +71,6 @@ TEST_CASE("machine energy: excitation + gravity work = kinetic + elastic + dissi
   CHECK(r.excitation_work + r.gravity_work == Approx(r.kinetic + r.elastic + r.dissipated).epsilon(0.01));
 }
 
-namespace {
-std::vector<double> read_column(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
-  const hid_t sp = H5Dget_space(d);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(sp, &n, nullptr);
-  std::vector<double> v(n);
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(sp);
-  H5Dclose(d);
-  H5Fclose(f);
-  return v;
-}
-}  // namespace
 
 TEST_CASE("one machine model: the wall scene through the run loop and through verify two-dof, series bitwise equal", "[machine][roller]") {
   // The drum + frame of seed 000 on its soil (a [[roller.support]] with k_ds, c_ds), vibrating in place, as a
@@ -171,10 +156,10 @@ series_interval = 1e-3
   o.quiet = true;
   Simulation sim(parse_scene(text, (dir / "two_dof_wall.toml").string()), o);
   const RunSummary s = sim.run();
-  const auto t = read_column(s.h5_path, "/series/machine/time");
-  const auto z = read_column(s.h5_path, "/series/machine/z");
-  const auto zf = read_column(s.h5_path, "/series/machine/z_frame");
-  const auto fc = read_column(s.h5_path, "/series/machine/support_force_z");
+  const auto t = test::read_series(s.h5_path, "/series/machine/time");
+  const auto z = test::read_series(s.h5_path, "/series/machine/z");
+  const auto zf = test::read_series(s.h5_path, "/series/machine/z_frame");
+  const auto fc = test::read_series(s.h5_path, "/series/machine/support_force_z");
   const auto v = two_dof_machine(p, t_end, dt, 100).samples;  // one sample per series row (1e-3 s), and t = 0
   REQUIRE(t.size() >= 290);
   long long rows = 0, equal = 0;

@@ -2,13 +2,14 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <hdf5.h>
 #include <vector>
 
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "h5_read.hpp"
 
 using namespace rd;
+using rd::test::read_series;
 
 namespace {
 std::string scene_path(const std::string& name) { return std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/" + name; }
@@ -33,20 +34,6 @@ Balance balance(const Scene& s, const Simulation& sim, const RunSummary& sum) {
   b.stored = m.kinetic + (m.coupling_energy - c0) + m.coupling_dissipated + m.support_energy + m.support_dissipated + e1.kinetic() + e1.elastic +
              e1.dissipated() - e0.kinetic();
   return b;
-}
-
-std::vector<double> read_series(const std::string& file, const std::string& path) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
-  const hid_t sp = H5Dget_space(d);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(sp, &n, nullptr);
-  std::vector<double> v(n);
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(sp);
-  H5Dclose(d);
-  H5Fclose(f);
-  return v;
 }
 
 double stddev(const std::vector<double>& v, std::size_t from) {
@@ -85,19 +72,8 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   // per-pass summary in the HDF5 file: one row per leg, positive power
   CHECK(sim.passes_done() == 2);
   {
-    const hid_t f = H5Fopen(sum.h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    REQUIRE(f >= 0);
-    const hid_t d = H5Dopen2(f, "/series/passes/power", H5P_DEFAULT);
-    REQUIRE(d >= 0);
-    const hid_t sp = H5Dget_space(d);
-    hsize_t n = 0;
-    H5Sget_simple_extent_dims(sp, &n, nullptr);
-    std::vector<double> power(n);
-    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, power.data());
-    H5Sclose(sp);
-    H5Dclose(d);
-    H5Fclose(f);
-    CHECK(n == 2);
+    const std::vector<double> power = read_series(sum.h5_path, "/series/passes/power");
+    CHECK(power.size() == 2);
     for (double p : power) CHECK(p > 0.0);
   }
   // measuring circles: a 2D disc packing's porosity, and the 3D porosity it stands for (seed 001 eq. 9)
