@@ -295,8 +295,7 @@ int main(int argc, char** argv) {
     rd::Scene scene = rd::load_scene(scene_path);
     if (check->parsed()) {  // every check a run makes before it starts, without building an engine
       const rd::TimestepChoice tc = rd::check_scene(scene);
-      fmt::print("time step: {:.4g} s ({}); {}\n", tc.dt, scene.dt_auto ? fmt::format("auto, safety {:g}", scene.dt_safety) : "fixed", tc.summary);
-      for (const std::string& w : tc.warnings) fmt::print("warning: {}\n", w);
+      fmt::print("{}", rd::describe(scene, tc));
       if (!opt.kernel.empty()) scene.engine.kernel = opt.kernel;
       fmt::print("{}: valid; kernel {}, {} particles to generate\n", scene_path, rd::choose_kernel(scene.engine, rd::needs_of(scene.engine)), [&] {
         long long n = 0;

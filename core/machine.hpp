@@ -37,7 +37,7 @@ std::vector<TwoDofSample> two_dof_reference(const TwoDofParams& p, double t_end,
 // k_ds and damping ratio c_ds / (2 sqrt(k_ds m_d)) (so c = c_ds), placed at static equilibrium and vibrating from
 // t = 0, with a particle-free engine (Serial space) in lockstep. The support pushes but does not pull: the
 // reference's permanent contact and this one agree while the soil force stays positive (for seed 000's machine
-// it stays between about 63 and 74 kN). dt must satisfy the run loop's checks (check_scene's machine limits).
+// it stays between 43.0 and 91.9 kN over 42 s, `rollerdem verify two-dof --csv`, column fc_dem). dt must satisfy the run loop's checks (check_scene's machine limits).
 // tests/test_machine.cpp runs the same wall scene through Simulation and finds these samples bitwise equal to its
 // /series/machine rows.
 struct DemRollerResult {

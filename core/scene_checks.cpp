@@ -57,4 +57,11 @@ TimestepChoice check_scene(const Scene& scene) {
   return c;
 }
 
+std::string describe(const Scene& scene, const TimestepChoice& c) {
+  std::string s = fmt::format("time step: {:.4g} s ({}); {}\n", c.dt, scene.dt_auto ? fmt::format("auto, safety {:g}", scene.dt_safety) : "fixed",
+                              c.summary);
+  for (const std::string& w : c.warnings) s += fmt::format("warning: {}\n", w);
+  return s;
+}
+
 }  // namespace rd

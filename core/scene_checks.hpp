@@ -19,5 +19,7 @@ struct TimestepChoice {
 
 // Throws SceneError naming the scene file and the key when the scene's step is above a hard limit.
 TimestepChoice check_scene(const Scene& scene);
+// The choice in words, as a run and `rollerdem check` print it: the step line, then one line per warning.
+std::string describe(const Scene& scene, const TimestepChoice& c);
 
 }  // namespace rd

@@ -45,11 +45,7 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
   const TimestepChoice tc = check_scene(scene_);
   ts_ = tc.report;
   ec.dt = tc.dt;
-  if (!opt_.quiet) {
-    fmt::print("time step: {:.4g} s ({}); {}\n", ec.dt, scene_.dt_auto ? fmt::format("auto, safety {:g}", scene_.dt_safety) : "fixed",
-               tc.summary);
-    for (const std::string& w : tc.warnings) fmt::print("warning: {}\n", w);
-  }
+  if (!opt_.quiet) fmt::print("{}", describe(scene_, tc));
   engine_ = make_engine(ec, needs_of(ec));
   series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / ec.dt));
   snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / ec.dt)) : 0;

@@ -181,7 +181,6 @@ template <int D, class Space, class F> void build_incidence(EngineData<D, Space,
 template <int D, class Space, class F> void transfer_history(EngineData<D, Space, F>& e, bool permuted) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto& L = e.pairs;
-  auto rp = L.row_ptr;
   auto own = L.owner;
   auto pid = L.partner_id;
   auto orp = L.old_row_ptr;
@@ -190,7 +189,6 @@ template <int D, class Space, class F> void transfer_history(EngineData<D, Space
   auto hr = L.hist_r, ohr = L.old_hist_r;
   auto perm = L.perm;
   const bool have_old = L.old_npairs > 0 && opid.extent(0) > 0;
-  (void)rp;
   Kokkos::parallel_for(
       "rd::history_transfer", Policy(0, L.npairs), KOKKOS_LAMBDA(const long long k) {
         (void)hs;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr

@@ -123,8 +123,8 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   bool has_reference() const { return x0.extent(0) == static_cast<std::size_t>(n); }
 };
 
-// The Verlet pair list and the cell grid behind it. Rooms outside pair_list.hpp read the list through
-// size(), the owner/partner arrays, the incidence rows and the per-pair result, spring and loss arrays.
+// The Verlet pair list and the cell grid behind it. Only pair_list.hpp writes it; the other rooms read npairs,
+// the owner/partner arrays, the incidence rows, and write (pair_forces.hpp) the per-pair result, spring and loss arrays.
 template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   using T = ViewTypes<D, Space>;
   template <class X> using V1 = typename T::template V1<X>;
@@ -141,7 +141,6 @@ template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   typename T::VAux aux;                   // losses and stored energy of the last evaluation (PairAuxColumn)
   long long npairs = 0, old_npairs = 0;
 
-  long long size() const { return npairs; }
   void allocate(long long n) {
     xref = decltype(xref)("rd::xref", n);
     row_ptr = V1<int>("rd::row_ptr", n + 1);
