@@ -2,6 +2,7 @@
 //   rollerdem run SCENE [--out DIR] [--threads N] [--kernel NAME] [--space NAME] [--no-output] [--quiet]
 //   rollerdem check SCENE      validate a scene and print its time step estimates
 //   rollerdem info             kernel menu and execution spaces of this build
+//   rollerdem verify energy    a scene's energy balance at dt, dt/2, dt/4 over an ensemble of beds
 //   rollerdem verify two-dof   the roller (drum + frame) on a spring-dashpot soil against the Yoo-Selig 2-DOF solution
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
 //   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "core/energy_study.hpp"
 #include "core/machine.hpp"
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
@@ -106,6 +108,49 @@ int run_plot_script(const std::string& h5, const std::string& out, const std::st
   return rc == 0 ? 0 : 1;
 }
 
+int verify_energy(const std::string& path, const std::vector<double>& scales, const std::vector<std::uint64_t>& seeds, int per_seed,
+                  const std::string& kernel, const std::string& out_dir) {
+  if (scales.empty() || seeds.empty()) {
+    fmt::print(stderr, "error: verify energy: give at least one --dt-scales factor and one --seeds value\n");
+    return 2;
+  }
+  for (std::size_t k = 0; k < scales.size(); ++k)
+    if (!(scales[k] > 0 && scales[k] <= 1) || (k > 0 && !(scales[k] < scales[k - 1]))) {
+      fmt::print(stderr, "error: verify energy: --dt-scales must be decreasing factors in (0, 1]\n");
+      return 2;
+    }
+  const rd::Scene scene = rd::load_scene(path);
+  std::vector<rd::EnergyStudyMember> members;
+  for (std::uint64_t s : seeds)
+    for (int k = 0; k < per_seed; ++k) members.push_back({s, k});
+  fmt::print("energy balance of {} ({}): {} time steps x {} members ({} seeds x {} perturbations)\n", path,
+             scene.roller ? "run phase: the machine is placed after deposition" : "whole run", scales.size(), members.size(), seeds.size(), per_seed);
+  const auto runs = rd::energy_study(scene, scales, members, kernel, false, out_dir);
+  fmt::print("\n{:>8} {:>11} {:>6} {:>6} {:>13} {:>13} {:>9} {:>13} {:>13} {:>13}\n", "dt x", "dt (s)", "seed", "pert.", "put in (J)", "error (J)",
+             "rel. %", "bed (J)", "machine (J)", "interface (J)");
+  for (const auto& r : runs) {
+    const rd::EnergyLedger& l = rd::judged_ledger(r);
+    if (!r.failed.empty()) {
+      fmt::print("{:>8g} {:>11.4g} {:>6} {:>6}   failed: {}\n", r.dt_scale, r.dt, r.member.seed, r.member.perturbation, r.failed);
+      continue;
+    }
+    fmt::print("{:>8g} {:>11.4g} {:>6} {:>6} {:>13.6g} {:>+13.5g} {:>+9.4f} {:>+13.5g} {:>+13.5g} {:>+13.5g}\n", r.dt_scale, r.dt, r.member.seed,
+               r.member.perturbation, l.input(), l.error(), 100 * l.relative_error(), l.bed_error(), l.machine_error(), l.interface_error());
+  }
+  fmt::print("\nerror = held or dissipated - put in; bed, machine and interface are its parts (core/energy_ledger.hpp)\n");
+  fmt::print("{:>8} {:>11} {:>8} {:>7} {:>15} {:>13} {:>12} {:>14} {:>8}\n", "dt x", "dt (s)", "members", "failed", "mean error (J)", "sd (J)",
+             "mean rel. %", "max |rel.| %", "order p");
+  int failed = 0;
+  for (const auto& l : rd::energy_levels(runs)) {
+    failed += l.failed;
+    fmt::print("{:>8g} {:>11.4g} {:>8} {:>7} {:>+15.5g} {:>13.4g} {:>+12.4f} {:>14.4f} {:>8}\n", l.dt_scale, l.dt, l.members, l.failed, l.mean_error,
+               l.sd_error, 100 * l.mean_relative, 100 * l.max_abs_relative, l.order != 0.0 ? fmt::format("{:.2f}", l.order) : std::string("-"));
+  }
+  fmt::print("order p: the mean error scales as dt^p between consecutive steps; p near 2 is velocity Verlet's own error, p near 0 a "
+             "bookkeeping error that does not go away with the step\n");
+  return failed > 0 ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,6 +180,21 @@ int main(int argc, char** argv) {
   auto* verify = app.add_subcommand("verify", "verification against reference solutions");
   auto* two_dof = verify->add_subcommand("two-dof", "the roller (drum + frame) resting on a spring-dashpot soil vs the lumped 2-DOF model (seed 000 eq. 4-6)");
   verify->require_subcommand(1);
+  auto* energy = verify->add_subcommand("energy", "a scene's energy balance at dt, dt/2, dt/4 over an ensemble of beds: integrator error or bookkeeping error");
+  std::string energy_scene, energy_kernel;
+  std::vector<double> dt_scales = {1.0, 0.5, 0.25};
+  std::vector<std::uint64_t> energy_seeds = {1};
+  int energy_members = 4;
+  energy->add_option("scene", energy_scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);
+  energy->add_option("--dt-scales", dt_scales, "time-step factors, largest first (of run.dt, or of run.safety for an automatic step)")
+      ->delimiter(',')
+      ->capture_default_str();
+  energy->add_option("--seeds", energy_seeds, "bed seeds of the ensemble (scene.seed)")->delimiter(',')->capture_default_str();
+  energy->add_option("--members", energy_members, "realizations per seed: member 0 as the scene is, member k > 0 with gravity scaled by 1 + k 1e-12 "
+                     "(the same physics; another realization of the chaotic motion)")->check(CLI::Range(1, 64))->capture_default_str();
+  energy->add_option("--kernel", energy_kernel, "kernel menu entry (default: chosen from the scene)");
+  std::string energy_out;
+  energy->add_option("--out", energy_out, "keep each run's output in DIR/dt<scale>_seed<seed>_p<perturbation>/ (default: none)");
   rd::TwoDofParams tp;  // defaults: seed 000 Table 1 (Sakai SV510D)
   double t_end = 42.0, vdt = 1e-5, window = 2.0;
   std::string csv;
@@ -292,6 +352,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
+    if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
     rd::Scene scene = rd::load_scene(scene_path);
     if (check->parsed()) {  // every check a run makes before it starts, without building an engine
       const rd::TimestepChoice tc = rd::check_scene(scene);

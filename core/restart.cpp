@@ -13,7 +13,9 @@ namespace rd {
 
 // Every scalar of the run's own state that a resumed run needs, by name (ints travel as doubles).
 template <class Fn> void Simulation::visit_run_values(Fn&& fn) {
-  fn("e_input_ref", e_input_ref_);
+  visit_ledger_fields(energy_start_, [&](const char* name, double& v) { fn((std::string("energy_start.") + name).c_str(), v); });
+  visit_ledger_fields(energy_run_, [&](const char* name, double& v) { fn((std::string("energy_run.") + name).c_str(), v); });
+  visit_ledger_fields(machine_start_, [&](const char* name, double& v) { fn((std::string("machine_start.") + name).c_str(), v); });
   fn("roller_t0", roller_t0_);
   fn("passes_done", passes_done_);
   fn("settlement_top", settlement_.top);

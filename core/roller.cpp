@@ -91,6 +91,7 @@ Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec), d
 // of the body's rotational mass at its reach (stick without a tangential spring, stable at any step).
 void Roller::support_forces() {
   fsx_ = fsz_ = tsup_ = 0.0;
+  sup_dz_ = sup_dx_ = sup_dt_ = 0.0;
   rec_.support_energy = 0.0;
   if (spec_.supports.empty()) return;
   const double sg = dim_ == 2 ? 1.0 : -1.0;
@@ -113,7 +114,12 @@ void Roller::support_forces() {
       fsz_ += fn;
       tsup_ += sg * (a * fn - b * ft);
       rec_.support_energy += 0.5 * sp.stiffness * pen * pen;
-      rec_.support_dissipated += (c_n * vb * vb * (fn > 0.0 ? 1.0 : 0.0) + std::fabs(ft * va)) * dt_;
+      // the dissipative forces (normal: all but the spring, the no-tension cut included; friction), whose loss
+      // post_force books at the full-step velocities
+      const double fnd = fn - sp.stiffness * pen;
+      sup_dz_ += fnd;
+      sup_dx_ += ft;
+      sup_dt_ += sg * (fnd * a - ft * b);
     }
   }
 }
@@ -130,10 +136,13 @@ double Roller::rest_on_support(double x) const {
 }
 
 // A one-way schedule jumps back to x_start between passes: the machine is set down there at rest (a drum on the
-// bed, a module at its start angle on the support), as an operator would, and the energy this takes is booked.
-void Roller::reposition(IEngine& e) {
+// bed, a module at its start angle on the support), as an operator would. Over the jump only the operator and
+// gravity work: the operator's work (work_reposition) is the change of potential energy, which gravity's work
+// takes back, less the kinetic energy it takes away, counted from the state at the start of this step (z_old,
+// zf_old, kinetic). The excitation and the particles do no work over it. The energy stored in the machine's
+// contacts with the bed vanishes with them: reposition_released.
+void Roller::reposition(IEngine& e, double z_old, double zf_old) {
   const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;
-  const double before = rec_.kinetic;
   double z_new = z_;
   if (spec_.shape == RollerSpec::Shape::polygon) {
     angle_ = spec_.start_angle;
@@ -143,13 +152,15 @@ void Roller::reposition(IEngine& e) {
     const double h = e.rest_height(spec_.wall, x_, spec_.lane_y);
     if (std::isfinite(h)) z_new = h;
   }
+  rec_.reposition_released += e.wall_stored_energy(spec_.wall);  // before the jump: the last evaluation's contacts
   const double dz = z_new - z_;
   z_ = z_new;
   if (frame) zf_ += dz;
   vz_ = vf_ = 0.0;
   if (spec_.rotation_free) omega_ = 0.0;
-  // gravity's share of the jump is in work_gravity (it follows z); the rest is the operator's work
-  rec_.work_reposition += (spec_.mass + spec_.frame_mass) * g_ * dz - before;
+  const double potential = spec_.mass * g_ * (z_ - z_old) + spec_.frame_mass * g_ * (frame ? zf_ - zf_old : z_ - z_old);
+  // the supports' springs are released with the jump (set down without penetration): their energy goes too
+  rec_.work_reposition += potential - rec_.kinetic - rec_.support_energy;
 }
 
 void Roller::push_state(IEngine& e) {
@@ -275,7 +286,7 @@ void Roller::forces(double t, const std::array<double, 6>& load) {
       fz_ -= bond;
       ff_ = -spec_.frame_mass * g_ + bond;
       rec_.coupling_energy = 0.5 * spec_.k_df * comp * comp;
-      rec_.coupling_dissipated += spec_.c_df * rate * rate * dt_;
+      coupling_damper_ = spec_.c_df * rate;  // its loss: post_force, at the full-step rate
     } else {
       fz_ -= spec_.frame_mass * g_;
     }
@@ -306,33 +317,43 @@ void Roller::pre_force(IEngine& e) {
   const SchedulePoint sp = schedule(t - t0_);
   const bool jump = std::fabs(sp.x - x_) > 2.0 * spec_.velocity * dt_;
   x_ = sp.x;
-  vx_ = sp.vx;
+  // the step's own velocity (where a leg starts, ends or turns, the schedule's velocity is not the step's): the
+  // wall moves as its position does, and its work on the particles is the machine's drive work
+  vx_ = jump ? sp.vx : (x_ - x_old) / dt_;
   rec_.pass = sp.pass;
-  if (jump) reposition(e);
-  if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
+  if (jump) reposition(e, z_old, zf_old);
+  if (spec_.rotation_free) omega_ += jump ? 0.0 : 0.5 * dt_ * torque_ / inertia_;  // set down at rest
   else omega_ = (dim_ == 2 ? -1.0 : 1.0) * vx_ / spec_.radius;  // rolling without slip along +x
   angle_ += dt_ * omega_;
-  // work of the previous forces over this step's displacement (first half of the trapezoid); a jump back to
-  // x_start between one-way passes is a reposition, not drive work
-  const double dz = z_ - z_old;
-  const double dx = std::fabs(x_ - x_old) > 2.0 * spec_.velocity * dt_ ? 0.0 : x_ - x_old;
+  // work of the previous forces over this step's displacement (first half of the trapezoid); none over a jump
+  const double dz = jump ? 0.0 : z_ - z_old;
+  const double dx = jump ? 0.0 : x_ - x_old;
+  const double dt_work = jump ? 0.0 : dt_;  // the rotation's share
   rec_.work_excitation += 0.5 * exc_ * dz;
-  rec_.work_drive += -0.5 * (fpx_ + fsx_) * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
-  rec_.work_gravity += -spec_.mass * g_ * dz - (frame ? spec_.frame_mass * g_ * (zf_ - zf_old) : spec_.frame_mass * g_ * dz);
+  rec_.work_drive += -0.5 * (fpx_ + fsx_) * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_work);
+  rec_.work_contact += 0.5 * (fpx_ * dx + rec_.f_contact_z * dz + (torque_ - tsup_) * omega_ * dt_work);
+  // gravity works on every change of height, the jump's included (the operator's work holds its opposite)
+  rec_.work_gravity += -spec_.mass * g_ * (z_ - z_old) - spec_.frame_mass * g_ * (frame ? zf_ - zf_old : z_ - z_old);
   last_dz_ = dz;
   last_dx_ = dx;
+  last_dt_work_ = dt_work;
   push_state(e);
 }
 
 void Roller::post_force(IEngine& e) {
   forces(e.time(), e.wall_load(spec_.wall));
   rec_.work_excitation += 0.5 * exc_ * last_dz_;
-  rec_.work_drive += -0.5 * (fpx_ + fsx_) * last_dx_ + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_);
+  rec_.work_drive += -0.5 * (fpx_ + fsx_) * last_dx_ + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * last_dt_work_);
+  rec_.work_contact += 0.5 * (fpx_ * last_dx_ + rec_.f_contact_z * last_dz_ + (torque_ - tsup_) * omega_ * last_dt_work_);
   const double vz_half = vz_;
   vz_ += 0.5 * dt_ * fz_ / spec_.mass;
   const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;
   if (frame) vf_ += 0.5 * dt_ * ff_ / spec_.frame_mass;
   if (spec_.rotation_free) omega_ += 0.5 * dt_ * torque_ / inertia_;
+  // the dampers' losses with the full-step velocities (velocity Verlet: a force's work over a step is F . v dt
+  // at the full step, the mean of the half steps either side)
+  if (frame) rec_.coupling_dissipated += coupling_damper_ * (vz_ - vf_) * dt_;
+  rec_.support_dissipated -= (sup_dz_ * vz_ + sup_dx_ * vx_ + sup_dt_ * omega_) * dt_;
   rec_.t = e.time();
   if (schedule(rec_.t - t0_).vibrating) {  // for the amplitude of the vibration (RunSummary::drum_amplitude)
     rec_.vz2_integral += vz_ * vz_ * dt_;
@@ -362,7 +383,7 @@ constexpr std::size_t kRecordWords = (sizeof(RollerRecord) + sizeof(double) - 1)
 // The dynamic members, in a fixed order (RollerRecord is plain data, stored bytewise after them).
 template <class Fn> void Roller::visit_state(Fn&& fn) {
   for (double* p : {&dt_, &t0_, &z_, &vz_, &fz_, &zf_, &vf_, &ff_, &omega_, &torque_, &inertia_, &x_, &vx_, &z_place_, &s0_, &angle_, &fsx_,
-                    &fsz_, &tsup_, &exc_, &fpx_, &last_dz_, &last_dx_})
+                    &fsz_, &tsup_, &exc_, &fpx_, &last_dz_, &last_dx_, &last_dt_work_})
     fn(*p);
   for (auto& sp : spec_.supports) fn(sp.height);
 }

@@ -76,6 +76,10 @@ struct RollerRecord {
   double f_contact_x = 0, f_contact_z = 0, torque = 0, excitation = 0;
   double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
   double work_reposition = 0;  // J, cumulative: machine energy added when a one-way pass sets it back at x_start
+  // J, cumulative: energy stored in the machine's contacts with the bed when a one-way pass sets it back (it
+  // vanishes with them)
+  double reposition_released = 0;
+  double work_contact = 0;  // J, cumulative: work of the particles' forces and torques on the machine (core/energy_ledger.hpp)
   double kinetic = 0, coupling_energy = 0, coupling_dissipated = 0;
   double sinkage = 0;  // m: drop of the drum centre since placement
   double angle = 0;    // rad, about the axis
@@ -121,13 +125,16 @@ class Roller {
   double z_ = 0, vz_ = 0, fz_ = 0, zf_ = 0, vf_ = 0, ff_ = 0, omega_ = 0, torque_ = 0, inertia_ = 0;
   void support_forces();
   void push_state(IEngine& e);
-  void reposition(IEngine& e);
+  void reposition(IEngine& e, double z_old, double zf_old);
   double rest_on_support(double x) const;  // polygon: centre height resting at the present angle; NaN if no support
 
   double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0, angle_ = 0;
   double fsx_ = 0, fsz_ = 0, tsup_ = 0;  // support force and torque at the last evaluation
   std::vector<double> core_;
-  double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0;
+  double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0, last_dt_work_ = 0;
+  // this step's dissipative forces, set by forces(), booked by post_force: the drum-frame damper's force (N), and
+  // the supports' normal and friction sums (N) and moment (N m)
+  double coupling_damper_ = 0, sup_dz_ = 0, sup_dx_ = 0, sup_dt_ = 0;
   RollerRecord rec_;
   template <class Fn> void visit_state(Fn&& fn);
 };

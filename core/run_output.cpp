@@ -32,7 +32,7 @@ RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e,
   h5.set_attr("/meta", "dt_seed004_eq8", ts.seed004);
   h5.set_attr("/meta", "dt_units", "s");
   h5.set_attr("/meta", "n_particles", e.num_particles());
-  declare_series(h5, "energy", [&](Row& r) { series::energy(r, 0.0, 0, true, EnergyReport{}); });
+  declare_series(h5, "energy", [&](Row& r) { series::energy(r, 0.0, 0, true, EnergyReport{}, EnergyLedger{}); });
   if (nwall_ > 0) declare_series(h5, "walls", [&](Row& r) { series::walls(r, 0.0, dim_, std::vector<double>(3 * nwall_, 0.0)); });
   if (scene.layers)
     declare_series(h5, "layers", [&](Row& r) { series::layers(r, 0.0, dim_, *scene.layers, 0.0, std::vector<double>(scene.layers->bands, 0.0)); });

@@ -6,7 +6,7 @@
 
 namespace rd::series {
 
-void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e) {
+void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e, const EnergyLedger& l) {
   r.add("time", "s", "simulated time", t);
   r.add("step", "1", "time step number", static_cast<double>(step));
   r.add("phase", "1", "0 deposition, 1 run", deposition ? 0.0 : 1.0);
@@ -20,6 +20,9 @@ void energy(Row& r, double t, long long step, bool deposition, const EnergyRepor
   r.add("dissipated_rolling", "J", "cumulative rolling-spring loss", e.diss_rolling);
   r.add("dissipated_local_damping", "J", "cumulative", e.diss_local);
   r.add("wall_work", "J", "cumulative work of moving walls on the particles", e.wall_work);
+  r.add("balance_input", "J", "energy put in since generation: gravity on the bed, moving walls or the machine's works (core/energy_ledger.hpp)",
+        l.input());
+  r.add("balance_error", "J", "energy held or dissipated minus energy put in since generation, bed and machine (core/energy_ledger.hpp)", l.error());
 }
 
 void walls(Row& r, double t, int dim, const std::vector<double>& wf) {
@@ -101,6 +104,8 @@ void machine(Row& r, const RollerRecord& m) {
   r.add("support_energy", "J", "spring energy of the support contacts", m.support_energy);
   r.add("support_dissipated", "J", "cumulative, support dashpots and friction", m.support_dissipated);
   r.add("work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes", m.work_reposition);
+  r.add("reposition_released", "J", "cumulative: energy stored in the machine's contacts with the bed when set back at x_start", m.reposition_released);
+  r.add("work_contact", "J", "cumulative: work of the particles' forces and torques on the machine", m.work_contact);
 }
 
 void passes(Row& r, const PassRow& p) {

@@ -4,6 +4,7 @@
 #pragma once
 #include <vector>
 
+#include "core/energy_ledger.hpp"
 #include "core/recorder.hpp"
 #include "core/roller.hpp"
 #include "core/scene.hpp"
@@ -12,7 +13,7 @@
 namespace rd::series {
 
 // /series/energy: energy bookkeeping of the particles.
-void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e);
+void energy(Row& r, double t, long long step, bool deposition, const EnergyReport& e, const EnergyLedger& l);
 // /series/walls: force of the particles on each wall.
 void walls(Row& r, double t, int dim, const std::vector<double>& wall_forces /* nwalls x 3 */);
 // /series/layers: the moving top and the porosity of each band ([layers]).

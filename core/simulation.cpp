@@ -72,7 +72,8 @@ void Simulation::record(const char* phase) {
   const double t = engine_->time();
   const int dim = out_->dim();
   const EnergyReport e = engine_->energies();
-  append_row(h5, "energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e); });
+  const EnergyLedger l = make_ledger(energy_start_, e, roller_ ? &machine_start_ : nullptr, roller_ ? &roller_->record() : nullptr);
+  append_row(h5, "energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
   if (roller_) append_row(h5, "machine", [&](Row& r) { series::machine(r, roller_->record()); });
   if (scene_.layers) {
     const auto [top, por] = layer_porosities(*engine_, *scene_.layers);
@@ -94,6 +95,11 @@ void Simulation::snapshot() {
   out_->snapshot(*engine_, scene_);
 }
 
+EnergyLedger Simulation::energy_ledger(bool run_phase) const {
+  const RollerRecord* m = roller_ ? &roller_->record() : nullptr;
+  return make_ledger(run_phase ? energy_run_ : energy_start_, engine_->energies(), m ? &machine_start_ : nullptr, m);
+}
+
 void Simulation::check_stability() {
   const Diagnosis dg = engine_->diagnose();
   std::string why;
@@ -104,7 +110,8 @@ void Simulation::check_stability() {
   else if (scene_.engine.track_energy) {
     // Energy cannot appear from nowhere: kinetic energy far above everything the system was given is a blow-up.
     const EnergyReport e = engine_->energies();
-    const double given = e_input_ref_ - e.gravity_potential + e.wall_work;
+    const EnergyReport& e0 = energy_start_;
+    const double given = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + (e0.gravity_potential - e.gravity_potential) + (e.wall_work - e0.wall_work);
     if (e.kinetic() > 10.0 * std::max(given, 1e-300) && e.kinetic() > 1e-9)
       why = fmt::format("energy blow-up: kinetic energy {:.4g} J exceeds 10x the energy put in ({:.4g} J); the time step {:.4g} s is "
                         "probably too large for the stiffest contact (hard limit {:.4g} s)",
@@ -279,6 +286,7 @@ void Simulation::place_roller() {
     declare_settlement_series();
     append_settlement_row();
   }
+  machine_start_ = roller_->record();
   pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
   roller_t0_ = engine_->time();
   declare_machine_series();
@@ -325,15 +333,16 @@ RunSummary Simulation::run() {
   const EngineConfig& ec = engine_->config();
   if (opt_.write_output) out_ = std::make_unique<RunOutput>(scene_, opt_.out_dir, *engine_, ts_);
   if (loaded) {
-    e_input_ref_ = saved.values.at("e_input_ref");
+    // the ledger's start: from generation, carried by the file (a checkpoint also holds its run-phase starts,
+    // restored with its run values)
+    visit_ledger_fields(energy_start_, [&](const char* name, double& v) { v = saved.values.at(std::string("energy_start.") + name); });
     if (!resumed) sum.deposition_time = saved.values.at("deposition_time");
     settled_ = true;
   } else {
     // a packing may start with overlaps: its stored elastic energy counts as energy put in (a generated bed has
     // none, and its first force evaluation must wait for the deposition's damping and contact table)
     if (scene_.packing) engine_->run(0);
-    const EnergyReport e0 = engine_->energies();
-    e_input_ref_ = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + e0.gravity_potential;
+    energy_start_ = engine_->energies();
   }
   snapshot();
   record(resumed ? "run" : "deposition");
@@ -371,7 +380,8 @@ RunSummary Simulation::run() {
     st.program_version = ROLLERDEM_VERSION;
     st.git_revision = ROLLERDEM_GIT_REVISION;
     st.specimen_hash = specimen;
-    st.values = {{"e_input_ref", e_input_ref_}, {"deposition_time", sum.deposition_time}};
+    st.values = {{"deposition_time", sum.deposition_time}};
+    visit_ledger_fields(energy_start_, [&](const char* name, double& v) { st.values[std::string("energy_start.") + name] = v; });
     st.engine = engine_->save_state();
     io::write_state_file(opt_.save_prepared, st);
     if (!opt_.quiet) fmt::print("prepared specimen {} saved to {}\n", specimen, opt_.save_prepared);
@@ -389,6 +399,7 @@ RunSummary Simulation::run() {
     advance_to(target, engine_->time() + (target - engine_->steps_done()) * ec.dt, "run", false);
   } else {
     engine_->set_reference();  // snapshots' displacement counts from the prepared bed
+    energy_run_ = engine_->energies();
     if (scene_.roller) {
       place_roller();
       // whole steps up to the schedule's end, so that the last step sees the end state (the last pass done)
@@ -415,6 +426,8 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   sum.sim_time = engine_->time();
   sum.state_hash = engine_->state_hash();
   sum.energy = engine_->energies();
+  sum.ledger = energy_ledger(false);
+  sum.ledger_run = energy_ledger(true);
   sum.wall_seconds = wall_now() - wall_start_;
   sum.complete = !stopped_;
   sum.passes = passes_done_;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/energy_ledger.hpp"
 #include "core/io/state_file.hpp"
 #include "core/measurements.hpp"
 #include "core/roller.hpp"
@@ -64,6 +65,9 @@ struct RunSummary {
   std::uint64_t state_hash = 0;
   std::string h5_path, xdmf_path;
   EnergyReport energy;
+  // energy balance (core/energy_ledger.hpp) at the end: since generation (or the packing's load), and over the
+  // run phase alone (from its start: the roller's placement)
+  EnergyLedger ledger, ledger_run;
   bool complete = true;            // false: stopped at RunOptions::max_wall_seconds
   int passes = 0;                  // passes (legs) completed
   // [settlement]: depth (m) and mean settlement (m, downward positive) of each layer at the end, and after
@@ -95,6 +99,8 @@ class Simulation {
   const Roller* roller() const { return roller_.get(); }
   const TimestepReport& timestep() const { return ts_; }
   double dt() const { return scene_.engine.dt; }
+  // The energy balance now: since generation (run_phase = false) or since the run phase started.
+  EnergyLedger energy_ledger(bool run_phase = false) const;
 
  private:
   void advance(double duration, const char* phase, bool deposition);
@@ -140,7 +146,10 @@ class Simulation {
   long long run_step_mark_ = 0;
   bool checkpointed_ = false, stopped_ = false, settled_ = false;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
-  double e_input_ref_ = 0.0;  // energy present at start (kinetic + elastic - potential), for the blow-up check
+  // the ledger's starts: the bed at generation (carried by prepared specimens and checkpoints), at the start of
+  // the run phase, and the machine's record at placement
+  EnergyReport energy_start_, energy_run_;
+  RollerRecord machine_start_;
   double wall_start_ = 0.0, last_progress_ = 0.0, last_flush_ = 0.0;
   long long progress_steps_ = 0;
 

@@ -13,14 +13,17 @@ template <int D> KOKKOS_FORCEINLINE_FUNCTION void add_gravity(Vec<D>& fs, double
 }
 
 // PFC local damping: each component of the force (torque) is reduced by alpha |F| against the velocity
-// (angular velocity); the work it takes goes to loss (J, this step).
-template <int N, class Vel> KOKKOS_FORCEINLINE_FUNCTION void local_damping(Vec<N>& fs, const Vel& vel, double alpha, double dt, double& loss) {
+// (angular velocity) of the half step; returns the damping force (torque) it added. Its work is the caller's:
+// it needs the full-step velocity, which the total force gives (gather.hpp).
+template <int N, class Vel> KOKKOS_FORCEINLINE_FUNCTION Vec<N> local_damping(Vec<N>& fs, const Vel& vel, double alpha) {
+  Vec<N> fd;
   for (int d = 0; d < N; ++d) {
     const double df = alpha * compat::fabs(fs[d]);
     const double vd = vel(d);
-    fs[d] -= vd > 0.0 ? df : (vd < 0.0 ? -df : 0.0);
-    loss += df * compat::fabs(vd) * dt;
+    fd[d] = vd > 0.0 ? -df : (vd < 0.0 ? df : 0.0);
+    fs[d] += fd[d];
   }
+  return fd;
 }
 
 }  // namespace rd

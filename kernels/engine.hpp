@@ -228,6 +228,8 @@ class IEngine {
   // Force (0-2) and torque about the wall point (3-5) of the particles on one wall at the last force
   // evaluation; needs set_record_wall_forces(true).
   virtual std::array<double, 6> wall_load(int wall) = 0;
+  // Energy stored in the wall's contacts at the last force evaluation, J (0 without energy tracking).
+  virtual double wall_stored_energy(int wall) = 0;
   // Lowest height (last axis) of wall w's centre above horizontal position x (3D: lateral centre y) at which the
   // wall touches no particle; -inf when no particle lies under it. Round walls (drums); others throw.
   virtual double rest_height(int wall, double x, double y) = 0;

@@ -129,6 +129,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   std::vector<double> layer_porosity(const std::vector<Box>& boxes) override { return rd::layer_porosity(e_, boxes); }
   std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now) override { return rd::box_stats(e_, boxes, select_now); }
   std::array<double, 6> wall_load(int w) override { return rd::wall_load(e_, w); }
+  double wall_stored_energy(int w) override { return rd::wall_stored_energy(e_, w); }
   std::vector<double> wall_forces() override { return rd::wall_forces(e_); }
   long long count_contacts() override { return rd::count_contacts(e_); }
   double kinetic_energy() override { return rd::energies(e_, false).kinetic(); }

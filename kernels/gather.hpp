@@ -17,7 +17,7 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
   [[maybe_unused]] constexpr int kTi = ViewTypes<D, Space>::kTi, kTj = ViewTypes<D, Space>::kTj;
   auto x = e.p.x, v = e.p.v, f = e.p.f;
   auto w = e.p.w, t = e.p.t;
-  auto rad = e.p.radius, mass = e.p.mass;
+  auto rad = e.p.radius, mass = e.p.mass, inertia = e.p.inertia;
   auto flags = e.p.flags;
   auto ip = e.pairs.inc_ptr;
   auto inc = e.pairs.inc;
@@ -31,6 +31,7 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
   const bool energy = e.cfg.track_energy;
   Kokkos::parallel_for(
       "rd::gather", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long p) {
+        (void)inertia;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
         Vec<D> fs = Vec<D>::zero();
         Vec<R> ts = Vec<R>::zero();
         double loss[kChannels] = {0, 0, 0, 0, 0, 0};
@@ -56,8 +57,15 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
         walls.add(p, xp, vp, w, rad(p), dt, fs, ts, loss, wall_energy);
         if (!(flags(p) & kFlagFixed)) add_gravity<D>(fs, mass(p), g0, g1, g2);
         if (alpha > 0.0) {
-          local_damping<D>(fs, [&](int d) { return vp[d]; }, alpha, dt, loss[kLossLocal]);
-          if constexpr (F::rotation) local_damping<R>(ts, [&](int d) { return w(p, d); }, alpha, dt, loss[kLossLocal]);
+          // its loss is -F_d . v dt at the full-step velocity, which the second half-kick will give from the total
+          // force (velocity Verlet: a force's work over a step is F . v_full dt)
+          // (a prescribed motion, fixed or rotation-locked, takes no work from it)
+          const Vec<D> fd = local_damping<D>(fs, [&](int d) { return vp[d]; }, alpha);
+          if (!(flags(p) & kFlagFixed)) loss[kLossLocal] -= dot(fd, vp + (0.5 * dt / mass(p)) * fs) * dt;
+          if constexpr (F::rotation) {
+            const Vec<R> td = local_damping<R>(ts, [&](int d) { return w(p, d); }, alpha);
+            if (!(flags(p) & kFlagNoRotation)) loss[kLossLocal] -= dot(td, load<R>(w, p) + (0.5 * dt / inertia(p)) * ts) * dt;
+          }
         }
         store<D>(f, p, fs);
         store<R>(t, p, ts);

@@ -226,6 +226,13 @@ template <int D, class Space, class F> std::array<double, 6> wall_load(EngineDat
   return out;
 }
 
+// Energy stored in wall w's contacts at the last force evaluation (J; 0 when the run keeps no energy balance).
+template <int D, class Space, class F> double wall_stored_energy(EngineData<D, Space, F>& e, int w) {
+  if (!e.cfg.track_energy || w < 0 || w >= e.walls.n) return 0.0;
+  auto hd = e.p.wall_hd;
+  return e.bsum.template sum<1>("rd::wall_stored_energy", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) { acc[0] += hd(i, w, D + 1); })[0];
+}
+
 template <int D, class Space, class F> std::vector<double> wall_forces(EngineData<D, Space, F>& e) {
   const int nw = e.walls.n;
   std::vector<double> out(3 * nw, 0.0);

@@ -6,7 +6,10 @@
 
 namespace rd {
 
-// dt = 0 evaluates the forces without advancing the springs.
+// dt = 0 evaluates the forces without advancing the springs (nor the dashpot forces the losses' second half needs).
+//
+// Energy: a dashpot's loss over a step is F_d . v_rel dt at the full-step velocity, the mean of the half-step
+// velocities before and after (velocity Verlet); booked half now, half at the next evaluation (hist_d).
 template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>& e, double dt) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   constexpr int R = rot_dim(D);
@@ -20,6 +23,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
   auto hr = e.pairs.hist_r;
   auto pr = e.pairs.result;
   auto aux = e.pairs.aux;
+  auto hd = e.pairs.hist_d;
   auto table = e.table;
   const int nmat = e.nmat;
   const double thick = e.cfg.thickness;
@@ -43,8 +47,23 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
           // the history arrays of features a kernel lacks stay zero: they are never written
           if constexpr (F::history) store<D>(hs, k, Vec<D>::zero());
           if constexpr (F::rolling) store<R>(hr, k, Vec<R>::zero());
-          if (energy)
+          if (energy) {
             for (int c = 0; c < kAuxColumns; ++c) aux(k, c) = 0.0;
+            if (hd(k, 0) != 0.0 || norm2(load_at<D, 1>(hd, k)) != 0.0) {  // the contact ended: its dashpots' last half
+              const double dist = compat::sqrt(dist2);
+              Vec<D> vrel = load<D>(v, j) - load<D>(v, i);
+              if constexpr (F::rotation) {
+                const Vec<D> n = (1.0 / dist) * dx;
+                vrel += cross(load<R>(w, j), (-rad(j)) * n) - cross(load<R>(w, i), rad(i) * n);
+              }
+              double ln = 0.0, ls = 0.0;
+              contact::pending_dashpot_loss<D>(hd(k, 0), load_at<D, 1>(hd, k), (1.0 / dist) * dx, vrel, dt, ln, ls);
+              aux(k, kAuxNormal) = ln;
+              aux(k, kAuxShear) = ls;
+              if (dt > 0.0)
+                for (int d = 0; d <= D; ++d) hd(k, d) = 0.0;
+            }
+          }
           return;
         }
         contact::Geometry<D> g;
@@ -75,8 +94,14 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         if constexpr (F::history) store<D>(hs, k, res.hist.shear);
         if constexpr (F::rolling) store<R>(hr, k, res.hist.rolling);
         if (energy) {
-          aux(k, kAuxNormal) = res.loss_normal;
-          aux(k, kAuxShear) = res.loss_shear;
+          double ln = res.loss_normal, ls = res.loss_shear;
+          contact::pending_dashpot_loss<D>(hd(k, 0), load_at<D, 1>(hd, k), g.n, g.vrel, dt, ln, ls);
+          if (dt > 0.0) {
+            hd(k, 0) = res.dash_n;
+            for (int d = 0; d < D; ++d) hd(k, 1 + d) = res.dash_t[d];
+          }
+          aux(k, kAuxNormal) = ln;
+          aux(k, kAuxShear) = ls;
           aux(k, kAuxSlip) = res.loss_slip;
           aux(k, kAuxRolling) = res.loss_rolling;
           aux(k, kAuxEnergy) = res.energy;

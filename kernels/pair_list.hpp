@@ -177,7 +177,8 @@ template <int D, class Space, class F> void build_incidence(EngineData<D, Space,
       });
 }
 
-// Springs of the new list's pairs from the old list, found by (owner, partner id); new pairs start at zero.
+// Springs (and the dashpot forces the energy bookkeeping carries) of the new list's pairs from the old list,
+// found by (owner, partner id); new pairs start at zero.
 template <int D, class Space, class F> void transfer_history(EngineData<D, Space, F>& e, bool permuted) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto& L = e.pairs;
@@ -187,6 +188,8 @@ template <int D, class Space, class F> void transfer_history(EngineData<D, Space
   auto opid = L.old_partner_id;
   auto hs = L.hist_s, ohs = L.old_hist_s;
   auto hr = L.hist_r, ohr = L.old_hist_r;
+  auto hd = L.hist_d, ohd = L.old_hist_d;
+  const bool energy = e.cfg.track_energy;
   auto perm = L.perm;
   const bool have_old = L.old_npairs > 0 && opid.extent(0) > 0;
   Kokkos::parallel_for(
@@ -205,6 +208,8 @@ template <int D, class Space, class F> void transfer_history(EngineData<D, Space
           for (int d = 0; d < D; ++d) hs(k, d) = found >= 0 ? ohs(found, d) : 0.0;
         if constexpr (F::rolling)
           for (int d = 0; d < rot_dim(D); ++d) hr(k, d) = found >= 0 ? ohr(found, d) : 0.0;
+        if (energy)
+          for (int d = 0; d <= D; ++d) hd(k, d) = found >= 0 ? ohd(found, d) : 0.0;
       });
 }
 
@@ -225,6 +230,7 @@ template <int D, class Space, class F> void build_pairs(EngineData<D, Space, F>&
   std::swap(L.partner_id, L.old_partner_id);
   std::swap(L.hist_s, L.old_hist_s);
   std::swap(L.hist_r, L.old_hist_r);
+  std::swap(L.hist_d, L.old_hist_d);
   L.old_npairs = L.npairs;
 
   const Grid<D> g = L.grid;
@@ -268,6 +274,7 @@ template <int D, class Space, class F> void build_pairs(EngineData<D, Space, F>&
   fit(L.partner_id, m, cap);
   fit(L.hist_s, m, cap);
   fit(L.hist_r, m, cap);
+  if (e.cfg.track_energy) fit(L.hist_d, m, cap);
   fit(L.partner, m, cap);
   fit(L.owner, m, cap);
   fit(L.result, m, cap);

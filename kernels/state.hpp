@@ -43,10 +43,16 @@ template <int D, class Space> struct ViewTypes {
 #endif
   using VPD = Kokkos::View<PairReal* [D], Kokkos::LayoutRight, Mem>;
   using VPRot = Kokkos::View<PairReal* [R], Kokkos::LayoutRight, Mem>;
+  // the last evaluation's dashpot forces: normal (column 0), tangential (1..D); contact::pending_dashpot_loss
+  using VPDash = Kokkos::View<PairReal* [D + 1], Kokkos::LayoutRight, Mem>;
   using VD = Kokkos::View<double* [D], Kokkos::LayoutRight, Mem>;
   using VR = Kokkos::View<double* [R], Kokkos::LayoutRight, Mem>;
   using VWD = Kokkos::View<double** [D], Kokkos::LayoutRight, Mem>;
   using VWR = Kokkos::View<double** [R], Kokkos::LayoutRight, Mem>;
+  // per particle and wall, of the last evaluation: VPDash's columns, the energy stored in the contact (kWdEnergy)
+  // and the moment of the wall's force on the particle about the wall's centre (kWdMoment, R columns)
+  using VWDash = Kokkos::View<double** [D + 2 + R], Kokkos::LayoutRight, Mem>;
+  static constexpr int kWdEnergy = D + 1, kWdMoment = D + 2;
   using VAcc = Kokkos::View<double* [kChannels], Kokkos::LayoutRight, Mem>;
   using VAux = Kokkos::View<PairReal* [kAuxColumns], Kokkos::LayoutRight, Mem>;
   // per pair: force on the owner (D), torques on owner and partner (R each), in one row so that the gather
@@ -70,6 +76,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   typename T::template V1<double> wall_e;      // elastic energy stored in the particle's wall contacts
   typename T::VWD wall_hs, wall_f;             // per wall: shear spring, recorded force on the wall
   typename T::VWR wall_hr, wall_t;             // per wall: rolling spring, recorded torque on the wall
+  typename T::VWDash wall_hd;                  // per wall: the last evaluation's dashpot forces and stored energy (VWDash)
   typename T::template V1<unsigned> wall_mask; // bit w: touched wall w at the last force evaluation
   typename T::VD x0;                           // measurement reference (empty until set_reference)
 
@@ -92,6 +99,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     fn("wall_f", wall_f);
     fn("wall_hr", wall_hr);
     fn("wall_t", wall_t);
+    fn("wall_hd", wall_hd);
     fn("wall_mask", wall_mask);
     fn("x0", x0);
   }
@@ -117,6 +125,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     wall_hr = decltype(wall_hr)("rd::wall_rolling", n, nw);
     wall_f = decltype(wall_f)("rd::wall_force", n, nw);
     wall_t = decltype(wall_t)("rd::wall_torque", n, nw);
+    wall_hd = decltype(wall_hd)("rd::wall_dashpot", n, nw);
     wall_mask = decltype(wall_mask)("rd::wall_mask", n);
     x0 = decltype(x0)();
   }
@@ -137,6 +146,7 @@ template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   V1<long long> partner_id, old_partner_id;
   typename T::VPD hist_s, old_hist_s;     // shear springs (this list, the previous one)
   typename T::VPRot hist_r, old_hist_r;   // rolling springs
+  typename T::VPDash hist_d, old_hist_d;  // the last evaluation's dashpot forces (energy bookkeeping)
   typename T::VPR result;                 // force and torques of the last evaluation (kTi, kTj)
   typename T::VAux aux;                   // losses and stored energy of the last evaluation (PairAuxColumn)
   long long npairs = 0, old_npairs = 0;

@@ -51,6 +51,8 @@ template <int D, class Space, class F, class Fn> void visit_state(EngineData<D, 
   fn("pair_r", L.result);
   fn("hist_r", L.hist_r);
   fn("old_hist_r", L.old_hist_r);
+  fn("hist_d", L.hist_d);
+  fn("old_hist_d", L.old_hist_d);
   fn("pair_aux", L.aux);
 }
 

@@ -89,6 +89,7 @@ template <int D, class Space, class F> struct WallContactKernel {
   typename T::template V1<unsigned> near, mask;
   typename T::VWD hs, wf;
   typename T::VWR hr, wt;
+  typename T::VWDash hd;
   typename T::template V1<ContactParams> table;
   typename T::template V1<double> mass;
   typename T::template V1<int> material;
@@ -97,11 +98,36 @@ template <int D, class Space, class F> struct WallContactKernel {
   bool energy, record;
 
   explicit WallContactKernel(const EngineData<D, Space, F>& e)
-      : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t),
+      : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t), hd(e.p.wall_hd),
         table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls) {}
+
+  KOKKOS_FORCEINLINE_FUNCTION static Vec<D> wall_velocity(const WallDev& W) {
+    Vec<D> v;
+    for (int d = 0; d < D; ++d) v[d] = W.vel[d];
+    return v;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static Vec<R> wall_omega(const WallDev& W) {
+    Vec<R> o;
+    for (int d = 0; d < R; ++d) o[d] = W.omega[D == 2 ? 2 : d];
+    return o;
+  }
+  // The previous evaluation's wall force on particle p (minus the recorded force on the wall) and its moment,
+  // against the wall's present velocities: the second half of that force's work (velocity Verlet).
+  KOKKOS_FORCEINLINE_FUNCTION double previous_work_rate(long long p, int iw, const WallDev& W) const {
+    const Vec<D> vel = wall_velocity(W);
+    const Vec<R> om = wall_omega(W);
+    double s = 0.0;
+    for (int d = 0; d < D; ++d) s -= wf(p, iw, d) * vel[d];
+    for (int d = 0; d < R; ++d) s += hd(p, iw, T::kWdMoment + d) * om[d];
+    return s;
+  }
 
   // Adds particle p's wall forces and torques to fs, ts, its losses to loss (EnergyChannel) and the energy
   // stored in its wall springs to stored; updates its wall springs, recorded loads and touch mask.
+  // Energy: the dashpots' losses and the wall's work are booked at the full-step velocity, the mean of the half
+  // steps before and after (velocity Verlet): half at this evaluation, half at the next (wall_hd, and the
+  // recorded force wall_f for the work). The work is the force's power with the wall's velocity plus its
+  // moment's with the wall's angular velocity, as the machine books the particles' work on it.
   template <class VW>
   KOKKOS_FORCEINLINE_FUNCTION void add(long long p, const Vec<D>& xp, const Vec<D>& vp, const VW& w, double r, double dt, Vec<D>& fs, Vec<R>& ts,
                                        double* loss, double& stored) const {
@@ -113,7 +139,7 @@ template <int D, class Space, class F> struct WallContactKernel {
       const unsigned bit = 1u << iw;
       const double tau = now - W.t_ref;
       bool far = false;
-      if (W.type >= 2) {  // rigid body: bounding sphere first, most particles are nowhere near it
+      if (W.type >= 2 && !(touching & bit)) {  // rigid body: bounding sphere first, most particles are nowhere near it
         double d2 = 0.0;
         for (int d = 0; d < D; ++d) d2 += (xp[d] - W.p[d] - W.vel[d] * tau) * (xp[d] - W.p[d] - W.vel[d] * tau);
         far = d2 > (W.bound + r) * (W.bound + r);
@@ -125,7 +151,18 @@ template <int D, class Space, class F> struct WallContactKernel {
         overlap = r - hit.dist;
       }
       if (!(overlap > 0.0)) {
-        if (touching & bit) {  // contact ended: clear its history and recorded load
+        if (touching & bit) {  // contact ended: book the second halves, clear its history and recorded load
+          if (energy) {
+            Vec<D> vrel = hit.vw - vp;
+            if constexpr (F::rotation) vrel -= cross(load<R>(w, p), r * hit.n);
+            Vec<D> dash_t;
+            for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
+            contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, hit.n, vrel, dt, loss[kLossNormal], loss[kLossShear]);
+            loss[kWallWork] += 0.5 * previous_work_rate(p, iw, W) * dt;
+            if (dt > 0.0)
+              for (int d = 0; d < D + 2 + R; ++d) hd(p, iw, d) = 0.0;
+            hd(p, iw, T::kWdEnergy) = 0.0;
+          }
           for (int d = 0; d < D; ++d) hs(p, iw, d) = wf(p, iw, d) = 0.0;
           for (int d = 0; d < R; ++d) hr(p, iw, d) = wt(p, iw, d) = 0.0;
           touching &= ~bit;
@@ -157,8 +194,24 @@ template <int D, class Space, class F> struct WallContactKernel {
       for (int d = 0; d < R; ++d) hr(p, iw, d) = res.hist.rolling[d];
       fs += res.f_i;
       ts += res.t_i;
-      if (record) {
+      if (energy) {
+        Vec<D> dash_t;
+        for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
+        contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
+        // the wall's force on the particle and its moment about the wall's centre (less the rolling moment on the
+        // wall): their power with the wall's velocity and angular velocity is the rigid wall's work on the particle
+        const Vec<R> moment = cross(xp + (r - 0.5 * overlap) * n - cen, res.f_i) - res.t_j;
+        loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(res.f_i, wall_velocity(W)) + dot(moment, wall_omega(W))) * dt;
+        if (dt > 0.0) {
+          hd(p, iw, 0) = res.dash_n;
+          for (int d = 0; d < D; ++d) hd(p, iw, 1 + d) = res.dash_t[d];
+          for (int d = 0; d < R; ++d) hd(p, iw, T::kWdMoment + d) = moment[d];
+        }
+        hd(p, iw, T::kWdEnergy) = res.energy;
+      }
+      if (record || energy)
         for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
+      if (record) {
         if (W.type >= 2) {  // torque on the rigid body about its centre
           const Vec<R> tq = cross(xp + (r - 0.5 * overlap) * n - cen, -res.f_i) + res.t_j;
           for (int d = 0; d < R; ++d) wt(p, iw, d) = tq[d];
@@ -169,7 +222,6 @@ template <int D, class Space, class F> struct WallContactKernel {
         loss[kLossShear] += res.loss_shear;
         loss[kLossFriction] += res.loss_slip;
         loss[kLossRolling] += res.loss_rolling;
-        loss[kWallWork] += dot(res.f_i, vw) * dt;
         stored += res.energy;
       }
     }

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "core/energy_study.hpp"
 #include "core/roller.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
@@ -146,27 +147,45 @@ TEST_CASE("a static drum comes to rest on the bed carrying the drum and frame we
   CHECK(std::fabs(m.vz) < 1e-3);
 }
 
-TEST_CASE("vibrating drum + frame rolling over the bed: machine and bed energy balance closes", "[roller][energy]") {
+TEST_CASE("vibrating drum + frame rolling over the bed: the energy balance closes for every member of an ensemble, error ~ dt^2",
+          "[roller][energy]") {
+  // the auto step (8 % of the smallest pair's contact duration) and half of it; four realizations of one bed
   const std::string extra =
       "x_start = 0.25\nx_end = 0.55\nvelocity = 1.0\npasses = 2\nframe_mass = 20.0\ncoupling_stiffness = 2e5\ncoupling_damping_ratio = 0.1\n"
-      "force_amplitude = 300.0\nfrequency = 25.0\nramp_time = 0.02\n";
-  // dt = 2e-5 s: 2.3 % of the smallest pair's contact duration (the auto step, 8 %, leaves a 2.5 % error)
-  Run r = roll(scene(extra, "2e-5"), 0.6);
-  const RollerRecord& m = r.roller->record();
-  const double g = 9.81, m_f = 20.0, k_df = 2e5;
-  const double coupling0 = 0.5 * k_df * std::pow(m_f * g / k_df, 2);
-  const double input = m.work_excitation + m.work_drive + m.work_gravity + (r.before.gravity_potential - r.after.gravity_potential);
-  const double machine = m.kinetic + (m.coupling_energy - coupling0) + m.coupling_dissipated;
-  const double bed = (r.after.kinetic() - r.before.kinetic()) + (r.after.elastic - r.before.elastic) + (r.after.dissipated() - r.before.dissipated());
-  INFO("excitation " << m.work_excitation << " J, drive " << m.work_drive << " J, machine gravity " << m.work_gravity << " J, bed gravity "
-                     << r.before.gravity_potential - r.after.gravity_potential << " J; machine " << machine << " J, bed " << bed
-                     << " J; passes " << m.pass << ", x " << m.x << "; drum work on the bed (engine) " << r.after.wall_work - r.before.wall_work
-                     << " J, particles' work on the machine " << machine - (m.work_excitation + m.work_drive + m.work_gravity) << " J");
-  CHECK(std::fabs(m.work_excitation) > 0.0);
-  CHECK(m.work_drive != 0.0);
-  CHECK(machine + bed == Approx(input).epsilon(0.01));
-  CHECK(m.x == Approx(0.25).margin(1e-9));  // back at the start after a roundtrip
-  CHECK(m.pass == 2);
+      "force_amplitude = 300.0\nfrequency = 25.0\nramp_time = 0.02\nsettle_time = 0.05\n";
+  const Scene s = parse_scene(scene(extra), "roller.toml");
+  std::vector<EnergyStudyMember> members;
+  for (int k = 0; k < 4; ++k) members.push_back({11, k});
+  const std::vector<EnergyStudyRun> runs = energy_study(s, {1.0, 0.5}, members, "", true);
+  std::vector<double> hashes;
+  for (const EnergyStudyRun& r : runs) {
+    INFO("dt x " << r.dt_scale << ", perturbation " << r.member.perturbation << (r.failed.empty() ? "" : ": " + r.failed));
+    REQUIRE(r.failed.empty());
+    const EnergyLedger& l = r.run;
+    INFO("put in " << l.input() << " J (excitation " << l.excitation << ", drive " << l.drive << ", machine gravity " << l.machine_gravity
+                   << ", bed gravity " << l.bed_gravity << "); error " << l.error() << " J: bed " << l.bed_error() << ", machine "
+                   << l.machine_error() << ", interface " << l.interface_error());
+    CHECK(l.has_machine);
+    CHECK(std::fabs(l.excitation) > 0.0);
+    CHECK(l.drive != 0.0);
+    // 0.03 % measured at the auto step; booking the dashpots at the half-step velocity left 2.5 % here
+    CHECK(std::fabs(l.relative_error()) < 0.001);
+    // each part closes on its own, so that no term can cancel another: the machine to its integrator's error, the
+    // drum-bed interface (the drum's work on the bed as the engine books it, the bed's on the drum as the machine
+    // does) to rounding
+    CHECK(std::fabs(l.machine_error()) < 1e-5 * l.input());
+    CHECK(std::fabs(l.interface_error()) < 1e-9 * l.input());
+    if (r.dt_scale == 1.0) hashes.push_back(l.input());
+  }
+  // the perturbations are other realizations, not the same run
+  REQUIRE(hashes.size() == 4);
+  CHECK(hashes[0] != hashes[1]);
+  // the error is the integrator's: it shrinks with the step (measured order 1.7 from dt to dt/2, with a
+  // realization spread at dt/2 of a third of the mean)
+  const auto levels = energy_levels(runs);
+  REQUIRE(levels.size() == 2);
+  INFO("mean error " << levels[0].mean_error << " J at dt, " << levels[1].mean_error << " J at dt/2; order " << levels[1].order);
+  CHECK(std::fabs(levels[1].mean_error) < 0.5 * std::fabs(levels[0].mean_error));
 }
 
 TEST_CASE("bad roller input is refused naming the key", "[roller][scene]") {

@@ -2,6 +2,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
+#include <unistd.h>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -12,28 +14,18 @@ using namespace rd;
 using rd::test::read_series;
 
 namespace {
+// one folder per process: CTest may run a test and its serial: twin at once
+std::string out_dir(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("rollerdem_test_" + name + "_" + std::to_string(::getpid()))).string();
+}
 std::string scene_path(const std::string& name) { return std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/" + name; }
 
-// Energy put into machine and bed (machine works, reposition, the bed's loss of potential energy) against what
-// is stored or dissipated (kinetic, elastic, drum-frame coupling, supports), from the state before the first step.
-struct Balance {
-  double input, stored;
-};
-Balance balance(const Scene& s, const Simulation& sim, const RunSummary& sum) {
-  const RollerRecord& m = sim.roller()->record();
-  EngineConfig c = s.engine;
-  c.dt = sim.dt();
-  auto fresh = make_engine(c, needs_of(c));
-  fresh->generate();  // generation is deterministic: the bed at t = 0
-  const EnergyReport e0 = fresh->energies(), e1 = sum.energy;
-  // the frame starts with its coupling spring at the static compression
-  const RollerSpec& r = *s.roller;
-  const double c0 = r.frame_mass > 0 && r.frame_inertia ? 0.5 * std::pow(r.frame_mass * 9.81, 2) / r.k_df : 0.0;
-  Balance b;
-  b.input = m.work_excitation + m.work_drive + m.work_gravity + m.work_reposition + (e0.gravity_potential - e1.gravity_potential);
-  b.stored = m.kinetic + (m.coupling_energy - c0) + m.coupling_dissipated + m.support_energy + m.support_dissipated + e1.kinetic() + e1.elastic +
-             e1.dissipated() - e0.kinetic();
-  return b;
+// The run's energy balance (core/energy_ledger.hpp) since generation, with its parts, for INFO.
+std::string ledger_text(const EnergyLedger& l) {
+  std::ostringstream o;
+  o << "put in " << l.input() << " J, held or dissipated " << l.held() << " J, error " << l.error() << " J (" << 100 * l.relative_error()
+    << " %): bed " << l.bed_error() << ", machine " << l.machine_error() << ", interface " << l.interface_error();
+  return o.str();
 }
 
 double stddev(const std::vector<double>& v, std::size_t from) {
@@ -66,7 +58,7 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   const Scene s = load_scene(scene_path("seed001_roundtrip_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed001_ci").string();
+  o.out_dir = out_dir("seed001_ci");
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   // per-pass summary in the HDF5 file: one row per leg, positive power
@@ -107,23 +99,14 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   REQUIRE(rows > 100);
   CHECK(sum.drum_amplitude == Approx(std::sqrt(2.0 * v2 / rows) / (2.0 * M_PI * 15.0)).epsilon(0.05));
   const RollerRecord& m = sim.roller()->record();
-  // the bed's energy at t = 0: the same generation, before any step (generation is deterministic)
-  EngineConfig c = s.engine;
-  c.dt = sim.dt();
-  auto fresh = make_engine(c, needs_of(c));
-  fresh->generate();
-  const EnergyReport e0 = fresh->energies();
-  const EnergyReport e1 = sum.energy;
-  const double input = m.work_excitation + m.work_drive + m.work_gravity + (e0.gravity_potential - e1.gravity_potential);
-  const double stored = m.kinetic + e1.kinetic() + e1.elastic + e1.dissipated() - e0.kinetic();
-  INFO("sinkage " << m.sinkage << " m, passes " << m.pass << ", x " << m.x << "; input " << input << " J (excitation " << m.work_excitation
-                  << ", drive " << m.work_drive << ", machine gravity " << m.work_gravity << "), stored + dissipated " << stored << " J");
+  INFO("sinkage " << m.sinkage << " m, passes " << m.pass << ", x " << m.x << "; " << ledger_text(sum.ledger));
   CHECK(m.sinkage > 0.005);
   CHECK(m.pass == 2);
   CHECK(m.x == Approx(0.6).margin(1e-9));
   CHECK(m.work_excitation > 0.0);
-  // auto time step at 8 % of the smallest contact's duration: closure to 3 % (tests/test_roller.cpp checks 1 % at a finer step)
-  CHECK(stored == Approx(input).epsilon(0.03));
+  // since generation: deposition under local damping, then the roller (auto time step, 8 % of the smallest
+  // contact's duration)
+  CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
 }
 
 TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, displacement decreases with depth, energy closes",
@@ -131,7 +114,7 @@ TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, disp
   const Scene s = load_scene(scene_path("seed004_impact_roller_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed004_ci").string();
+  o.out_dir = out_dir("seed004_ci");
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   REQUIRE(sum.settlement.size() == 3);
@@ -150,11 +133,9 @@ TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, disp
   CHECK(turned > M_PI);  // more than two sides
   // energy: drive + gravity on module and bed (+ the set-backs between passes) = kinetic + elastic + supports +
   // dissipated (bed and supports)
-  const Balance b = balance(s, sim, sum);
-  const double input = b.input, stored = b.stored;
-  INFO("input " << input << " J (drive " << m.work_drive << ", module gravity " << m.work_gravity << ", reposition " << m.work_reposition
-                << "), stored + dissipated " << stored);
-  CHECK(stored == Approx(input).epsilon(0.03));
+  INFO("drive " << m.work_drive << " J, module gravity " << m.work_gravity << " J, reposition " << m.work_reposition << " J; "
+                << ledger_text(sum.ledger));
+  CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
 }
 
 TEST_CASE("seed 000 rockfill (CI size): 2-DOF roller, two one-way passes, the frame follows the drum below the coupling's resonance",
@@ -162,7 +143,7 @@ TEST_CASE("seed 000 rockfill (CI size): 2-DOF roller, two one-way passes, the fr
   const Scene s = load_scene(scene_path("seed000_rockfill_yzt16_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed000_ci").string();
+  o.out_dir = out_dir("seed000_ci");
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   CHECK(sum.passes == 2);
@@ -176,12 +157,10 @@ TEST_CASE("seed 000 rockfill (CI size): 2-DOF roller, two one-way passes, the fr
   std::size_t from = 0;
   while (from < t.size() && t[from] < sum.deposition_time + s.roller->settle_time + 0.5) ++from;
   const double ratio = stddev(vf, from) / stddev(vz, from);
-  const Balance b = balance(s, sim, sum);
-  INFO("sinkage per pass " << sinkage[0] << ", " << sinkage[1] << " m; frame / drum velocity " << ratio << "; input " << b.input
-                           << " J, stored + dissipated " << b.stored << " J");
+  INFO("sinkage per pass " << sinkage[0] << ", " << sinkage[1] << " m; frame / drum velocity " << ratio << "; " << ledger_text(sum.ledger));
   CHECK(ratio > 0.8);
   CHECK(ratio < 1.3);
-  CHECK(b.stored == Approx(b.input).epsilon(0.03));
+  CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
 }
 
 TEST_CASE("seed 002 single point (CI size): the vibration, not the static pass, sinks the drum and settles the layer under it",
@@ -189,20 +168,18 @@ TEST_CASE("seed 002 single point (CI size): the vibration, not the static pass, 
   const Scene s = load_scene(scene_path("seed002_single_point_ci.toml"));
   RunOptions o;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed002_ci").string();
+  o.out_dir = out_dir("seed002_ci");
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   REQUIRE(sum.passes == 2);  // the static leg, then the vibration
   const auto sinkage = read_series(sum.h5_path, "/series/passes/sinkage");
   REQUIRE(sum.settlement_by_pass.size() == 3);  // at placement, after the static leg, after the vibration
   const double surface_static = sum.settlement_by_pass[1][1], surface_vibrated = sum.settlement_by_pass[2][1];
-  const Balance b = balance(s, sim, sum);
   INFO("sinkage after static rolling " << sinkage[0] << " m, after vibrating " << sinkage[1] << " m; surface layer under the drum "
-                                       << surface_static << " -> " << surface_vibrated << " m; input " << b.input << " J, stored + dissipated "
-                                       << b.stored << " J");
+                                       << surface_static << " -> " << surface_vibrated << " m; " << ledger_text(sum.ledger));
   CHECK(sinkage[1] > sinkage[0] + 0.05);
   CHECK(surface_vibrated > surface_static + 0.02);
-  CHECK(b.stored == Approx(b.input).epsilon(0.03));
+  CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
 }
 
 TEST_CASE("seed 003 rubber-sand (CI size): two materials, the drum sinks in each leg, power is positive, energy closes",
@@ -211,16 +188,14 @@ TEST_CASE("seed 003 rubber-sand (CI size): two materials, the drum sinks in each
   CHECK(s.materials.size() == 3);
   RunOptions o;
   o.quiet = true;
-  o.out_dir = (std::filesystem::temp_directory_path() / "rollerdem_test_seed003_ci").string();
+  o.out_dir = out_dir("seed003_ci");
   Simulation sim(s, o);
   const RunSummary sum = sim.run();
   REQUIRE(sum.passes == 2);
   const auto sinkage = read_series(sum.h5_path, "/series/passes/sinkage");
   const auto power = read_series(sum.h5_path, "/series/passes/power");
-  const Balance b = balance(s, sim, sum);
-  INFO("sinkage " << sinkage[0] << ", " << sinkage[1] << " m; power " << power[0] << ", " << power[1] << " W; input " << b.input
-                  << " J, stored + dissipated " << b.stored << " J");
+  INFO("sinkage " << sinkage[0] << ", " << sinkage[1] << " m; power " << power[0] << ", " << power[1] << " W; " << ledger_text(sum.ledger));
   for (double v : sinkage) CHECK(v > 0.01);
   for (double p : power) CHECK(p > 0.0);
-  CHECK(b.stored == Approx(b.input).epsilon(0.03));
+  CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
 }

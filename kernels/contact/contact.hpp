@@ -31,9 +31,26 @@ template <int D> struct Result {
   Vec<R> t_i, t_j;   // torques on owner and partner, N m
   History<D> hist;   // updated history
   double energy;     // stored elastic energy (normal + shear + rolling), J
-  double loss_normal, loss_shear, loss_slip, loss_rolling;  // J dissipated this step
+  // J dissipated this step. The dashpots' (normal, shear) are the first half of F_d . v_rel(t) dt, with the
+  // half-step relative velocity this evaluation sees: velocity Verlet's full-step velocity is the mean of the
+  // half steps on either side, so the caller books the second half at the next evaluation from dash_n, dash_t
+  // (contact::pending_dashpot_loss). Slip and rolling losses are complete: their springs' trapezoid already is
+  // the work at full-step velocities.
+  double loss_normal, loss_shear, loss_slip, loss_rolling;
+  double dash_n;     // dissipative part of the normal force (dashpot, or the no-tension cut), N, repulsive > 0
+  Vec<D> dash_t;     // tangential dashpot force on the owner, N
   double f_normal;   // total normal force, N
 };
+
+// The second half of the previous evaluation's dashpot losses, with this evaluation's relative velocity
+// (the next half step). n, vrel as in Geometry; the previous dash_n, dash_t.
+template <int D>
+KOKKOS_FORCEINLINE_FUNCTION void pending_dashpot_loss(double dash_n, const Vec<D>& dash_t, const Vec<D>& n, const Vec<D>& vrel, double dt, double& normal,
+                                                      double& shear) {
+  const double vn = dot(vrel, n);
+  normal += 0.5 * dash_n * (-vn) * dt;
+  shear += 0.5 * dot(dash_t, vrel - vn * n) * dt;
+}
 
 // energy = false: the stored energy and the losses are left zero (the run keeps no energy balance).
 template <int D, class F>
@@ -56,7 +73,8 @@ KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geo
     nr = linear_normal(p, kn, g.m_c, g.overlap, overlap_rate);
   }
   out.f_normal = nr.f_total;
-  out.loss_normal = (nr.f_total - nr.f_elastic) * overlap_rate * dt;
+  out.dash_n = nr.f_total - nr.f_elastic;
+  out.loss_normal = 0.5 * out.dash_n * overlap_rate * dt;
   const Vec<D> vt = g.vrel - vn * g.n;
   const double limit = p.mu * (p.friction_on_total_normal ? compat::fabs(nr.f_total) : nr.f_elastic);
   ShearResult<D> sr;
@@ -66,7 +84,8 @@ KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geo
     sr = shear_viscous<D>(p, vt, ks, g.m_c, limit, dt);
   }
   out.hist.shear = sr.spring;
-  out.loss_shear = sr.dashpot_loss;
+  out.loss_shear = 0.5 * sr.dashpot_loss;
+  out.dash_t = sr.total - sr.spring;
   out.loss_slip = sr.slip_loss;
   out.energy = nr.energy + sr.energy;
   out.f_i = (-nr.f_total) * g.n + sr.total;
