@@ -184,7 +184,7 @@ template <int D, class Space, class F> struct WallContactKernel {
       if constexpr (F::rotation) {
         const Vec<R> wp = load<R>(w, p);
         g.vrel -= cross(wp, (r - 0.5 * overlap) * n);
-        g.wrel = -wp;
+        g.wrel = wall_omega(W) - wp;  // a turning drum or module bends the rolling spring as a partner would
       }
       contact::History<D> h;
       for (int d = 0; d < D; ++d) h.shear[d] = hs(p, iw, d);

@@ -157,7 +157,7 @@ TEST_CASE("vibrating drum + frame rolling over the bed: the energy balance close
   std::vector<EnergyStudyMember> members;
   for (int k = 0; k < 4; ++k) members.push_back({11, k});
   const std::vector<EnergyStudyRun> runs = energy_study(s, {1.0, 0.5}, members, "", true);
-  std::vector<double> hashes;
+  std::vector<double> inputs;  // at dt: each member's energy put in
   for (const EnergyStudyRun& r : runs) {
     INFO("dt x " << r.dt_scale << ", perturbation " << r.member.perturbation << (r.failed.empty() ? "" : ": " + r.failed));
     REQUIRE(r.failed.empty());
@@ -175,11 +175,11 @@ TEST_CASE("vibrating drum + frame rolling over the bed: the energy balance close
     // does) to rounding
     CHECK(std::fabs(l.machine_error()) < 1e-5 * l.input());
     CHECK(std::fabs(l.interface_error()) < 1e-9 * l.input());
-    if (r.dt_scale == 1.0) hashes.push_back(l.input());
+    if (r.dt_scale == 1.0) inputs.push_back(l.input());
   }
   // the perturbations are other realizations, not the same run
-  REQUIRE(hashes.size() == 4);
-  CHECK(hashes[0] != hashes[1]);
+  REQUIRE(inputs.size() == 4);
+  CHECK(inputs[0] != inputs[1]);
   // the error is the integrator's: it shrinks with the step (measured order 1.7 from dt to dt/2, with a
   // realization spread at dt/2 of a third of the mean)
   const auto levels = energy_levels(runs);
