@@ -176,6 +176,9 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       c.table = table;
       th(0) = table[representative_entry(c)];
     }
+    e_.shear_dashpot = !F::history;
+    for (std::size_t k = 0; k < (F::pair_table ? table.size() : 1); ++k)
+      e_.shear_dashpot = e_.shear_dashpot || (th(k).damping == DampingForm::per_mass ? th(k).gamma_t > 0.0 : th(k).beta_s > 0.0);
     Kokkos::deep_copy(e_.table, th);
   }
   void set_velocity_all(const std::array<double, 3>& vel) override {

@@ -27,7 +27,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
   auto table = e.table;
   const int nmat = e.nmat;
   const double thick = e.cfg.thickness;
-  const bool energy = e.cfg.track_energy;
+  const bool energy = e.cfg.track_energy, tdash = e.shear_dashpot;
   Kokkos::parallel_for(
       "rd::pair_forces", Policy(0, e.pairs.npairs), KOKKOS_LAMBDA(const long long k) {
         (void)w;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
@@ -49,7 +49,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
           if constexpr (F::rolling) store<R>(hr, k, Vec<R>::zero());
           if (energy) {
             for (int c = 0; c < kAuxColumns; ++c) aux(k, c) = 0.0;
-            if (hd(k, 0) != 0.0 || norm2(load_at<D, 1>(hd, k)) != 0.0) {  // the contact ended: its dashpots' last half
+            if (hd(k, 0) != 0.0 || (tdash && norm2(load_at<D, 1>(hd, k)) != 0.0)) {  // the contact ended: its dashpots' last half
               const double dist = compat::sqrt(dist2);
               Vec<D> vrel = load<D>(v, j) - load<D>(v, i);
               if constexpr (F::rotation) {
@@ -57,11 +57,11 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
                 vrel += cross(load<R>(w, j), (-rad(j)) * n) - cross(load<R>(w, i), rad(i) * n);
               }
               double ln = 0.0, ls = 0.0;
-              contact::pending_dashpot_loss<D>(hd(k, 0), load_at<D, 1>(hd, k), (1.0 / dist) * dx, vrel, dt, ln, ls);
+              contact::pending_dashpot_loss<D>(hd(k, 0), tdash ? load_at<D, 1>(hd, k) : Vec<D>::zero(), (1.0 / dist) * dx, vrel, dt, ln, ls);
               aux(k, kAuxNormal) = ln;
               aux(k, kAuxShear) = ls;
               if (dt > 0.0)
-                for (int d = 0; d <= D; ++d) hd(k, d) = 0.0;
+                for (int d = 0; d <= (tdash ? D : 0); ++d) hd(k, d) = 0.0;
             }
           }
           return;
@@ -95,10 +95,11 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         if constexpr (F::rolling) store<R>(hr, k, res.hist.rolling);
         if (energy) {
           double ln = res.loss_normal, ls = res.loss_shear;
-          contact::pending_dashpot_loss<D>(hd(k, 0), load_at<D, 1>(hd, k), g.n, g.vrel, dt, ln, ls);
+          contact::pending_dashpot_loss<D>(hd(k, 0), tdash ? load_at<D, 1>(hd, k) : Vec<D>::zero(), g.n, g.vrel, dt, ln, ls);
           if (dt > 0.0) {
             hd(k, 0) = res.dash_n;
-            for (int d = 0; d < D; ++d) hd(k, 1 + d) = res.dash_t[d];
+            if (tdash)
+              for (int d = 0; d < D; ++d) hd(k, 1 + d) = res.dash_t[d];
           }
           aux(k, kAuxNormal) = ln;
           aux(k, kAuxShear) = ls;

@@ -52,7 +52,7 @@ template <int D, class Space> struct ViewTypes {
   // per particle and wall, of the last evaluation: VPDash's columns, the energy stored in the contact (kWdEnergy)
   // and the moment of the wall's force on the particle about the wall's centre (kWdMoment, R columns)
   using VWDash = Kokkos::View<double** [D + 2 + R], Kokkos::LayoutRight, Mem>;
-  static constexpr int kWdEnergy = D + 1, kWdMoment = D + 2;
+  enum : int { kWdEnergy = D + 1, kWdMoment = D + 2 };  // (enumerators: usable in device code by value, unlike static members)
   using VAcc = Kokkos::View<double* [kChannels], Kokkos::LayoutRight, Mem>;
   using VAux = Kokkos::View<PairReal* [kAuxColumns], Kokkos::LayoutRight, Mem>;
   // per pair: force on the owner (D), torques on owner and partner (R each), in one row so that the gather
@@ -185,6 +185,9 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   double gravity[3] = {0, 0, 0};
   double alpha = 0.0;  // local damping
   int nmat = 1;
+  // some contact of the table has a tangential dashpot (set with the table): its force rides along as history
+  // for the energy bookkeeping only then (a kernel without shear springs has a viscous tangential force anyway)
+  bool shear_dashpot = true;
   bool forces_valid = false, profiling = false, record_walls = false, has_particles = false;
   PhaseTimes times;
   BlockSum<Space> bsum;

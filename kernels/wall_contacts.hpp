@@ -95,11 +95,11 @@ template <int D, class Space, class F> struct WallContactKernel {
   typename T::template V1<int> material;
   int nmat;
   double thick, now;
-  bool energy, record;
+  bool energy, record, tdash;
 
   explicit WallContactKernel(const EngineData<D, Space, F>& e)
       : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t), hd(e.p.wall_hd),
-        table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls) {}
+        table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls), tdash(e.shear_dashpot) {}
 
   KOKKOS_FORCEINLINE_FUNCTION static Vec<D> wall_velocity(const WallDev& W) {
     Vec<D> v;
@@ -155,8 +155,9 @@ template <int D, class Space, class F> struct WallContactKernel {
           if (energy) {
             Vec<D> vrel = hit.vw - vp;
             if constexpr (F::rotation) vrel -= cross(load<R>(w, p), r * hit.n);
-            Vec<D> dash_t;
-            for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
+            Vec<D> dash_t = Vec<D>::zero();
+            if (tdash)
+              for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
             contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, hit.n, vrel, dt, loss[kLossNormal], loss[kLossShear]);
             loss[kWallWork] += 0.5 * previous_work_rate(p, iw, W) * dt;
             if (dt > 0.0)
@@ -195,8 +196,9 @@ template <int D, class Space, class F> struct WallContactKernel {
       fs += res.f_i;
       ts += res.t_i;
       if (energy) {
-        Vec<D> dash_t;
-        for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
+        Vec<D> dash_t = Vec<D>::zero();
+        if (tdash)
+          for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
         contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
         // the wall's force on the particle and its moment about the wall's centre (less the rolling moment on the
         // wall): their power with the wall's velocity and angular velocity is the rigid wall's work on the particle
@@ -204,7 +206,8 @@ template <int D, class Space, class F> struct WallContactKernel {
         loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(res.f_i, wall_velocity(W)) + dot(moment, wall_omega(W))) * dt;
         if (dt > 0.0) {
           hd(p, iw, 0) = res.dash_n;
-          for (int d = 0; d < D; ++d) hd(p, iw, 1 + d) = res.dash_t[d];
+          if (tdash)
+            for (int d = 0; d < D; ++d) hd(p, iw, 1 + d) = res.dash_t[d];
           for (int d = 0; d < R; ++d) hd(p, iw, T::kWdMoment + d) = moment[d];
         }
         hd(p, iw, T::kWdEnergy) = res.energy;
