@@ -190,8 +190,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->capture_default_str();
   energy->add_option("--seeds", energy_seeds, "bed seeds of the ensemble (scene.seed)")->delimiter(',')->capture_default_str();
-  energy->add_option("--members", energy_members, "realizations per seed: member 0 as the scene is, member k > 0 with gravity scaled by 1 + k 1e-12 "
-                     "(the same physics; another realization of the chaotic motion)")->check(CLI::Range(1, 64))->capture_default_str();
+  energy->add_option("--members", energy_members, "realizations per seed: member 0 as the scene is, member k > 0 with the machine's mass (without a machine, "
+                     "gravity) scaled by 1 + k 1e-12: the same physics, another realization where the motion is chaotic enough "
+                     "to amplify it")->check(CLI::Range(1, 64))->capture_default_str();
   energy->add_option("--kernel", energy_kernel, "kernel menu entry (default: chosen from the scene)");
   std::string energy_out;
   energy->add_option("--out", energy_out, "keep each run's output in DIR/dt<scale>_seed<seed>_p<perturbation>/ (default: none)");
