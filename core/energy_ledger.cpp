@@ -2,34 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace rd {
 
 double EnergyLedger::relative_error() const {
   const double scale = std::max(std::fabs(input()), std::fabs(held()));
   return scale > 0.0 ? error() / scale : 0.0;
-}
-
-std::vector<std::pair<std::string, double>> EnergyLedger::terms() const {
-  std::vector<std::pair<std::string, double>> t = {
-      {"bed_gravity", bed_gravity}, {"wall_work", wall_work}, {"bed_kinetic", bed_kinetic}, {"bed_elastic", bed_elastic}, {"bed_dissipated", bed_dissipated}};
-  if (has_machine) {
-    const std::vector<std::pair<std::string, double>> m = {{"excitation", excitation},
-                                                           {"drive", drive},
-                                                           {"machine_gravity", machine_gravity},
-                                                           {"reposition", reposition},
-                                                           {"contact_on_machine", contact_on_machine},
-                                                           {"machine_kinetic", machine_kinetic},
-                                                           {"coupling", coupling},
-                                                           {"coupling_dissipated", coupling_dissipated},
-                                                           {"support", support},
-                                                           {"support_dissipated", support_dissipated},
-                                                           {"reposition_released", reposition_released}};
-    t.insert(t.end(), m.begin(), m.end());
-  }
-  t.insert(t.end(), {{"input", input()}, {"held", held()}, {"error", error()}, {"bed_error", bed_error()}});
-  if (has_machine) t.insert(t.end(), {{"machine_error", machine_error()}, {"interface_error", interface_error()}});
-  return t;
 }
 
 EnergyLedger make_ledger(const EnergyReport& start, const EnergyReport& now, const RollerRecord* m0, const RollerRecord* m1) {
@@ -42,17 +21,15 @@ EnergyLedger make_ledger(const EnergyReport& start, const EnergyReport& now, con
   l.bed_dissipated = now.dissipated() - start.dissipated();
   if (m0 && m1) {
     l.has_machine = true;
-    l.excitation = m1->work_excitation - m0->work_excitation;
-    l.drive = m1->work_drive - m0->work_drive;
-    l.machine_gravity = m1->work_gravity - m0->work_gravity;
-    l.reposition = m1->work_reposition - m0->work_reposition;
-    l.contact_on_machine = m1->work_contact - m0->work_contact;
-    l.reposition_released = m1->reposition_released - m0->reposition_released;
-    l.machine_kinetic = m1->kinetic - m0->kinetic;
-    l.coupling = m1->coupling_energy - m0->coupling_energy;
-    l.coupling_dissipated = m1->coupling_dissipated - m0->coupling_dissipated;
-    l.support = m1->support_energy - m0->support_energy;
-    l.support_dissipated = m1->support_dissipated - m0->support_dissipated;
+    RollerRecord before = *m0, after = *m1;
+    std::vector<double> v0, v1;
+    visit_ledger_fields(before, [&](const char*, double& v) { v0.push_back(v); });
+    visit_ledger_fields(after, [&](const char*, double& v) { v1.push_back(v); });
+    std::size_t k = 0;
+    visit_ledger_fields(l.machine, [&](const char*, double& v) {
+      v = v1[k] - v0[k];
+      ++k;
+    });
   }
   return l;
 }

@@ -12,32 +12,29 @@
 // The whole system's error is the bed's + the machine's + the interface mismatch (the drum's work on the bed as
 // the engine books it plus the bed's work on the drum as the machine books it).
 #pragma once
-#include <string>
-#include <utility>
-#include <vector>
-
 #include "core/roller.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
 
 struct EnergyLedger {
-  // put in since the start (J)
-  double bed_gravity = 0, wall_work = 0;  // gravity on the particles; every wall's work on them (drum included)
-  double excitation = 0, drive = 0, machine_gravity = 0, reposition = 0;
-  double contact_on_machine = 0;  // work of the particles on the machine (interface)
-  // held or dissipated: change since the start (J)
+  // the bed, change since the start (J): put in by gravity and every wall (the drum included); held or dissipated
+  double bed_gravity = 0, wall_work = 0;
   double bed_kinetic = 0, bed_elastic = 0, bed_dissipated = 0;
-  double machine_kinetic = 0, coupling = 0, coupling_dissipated = 0, support = 0, support_dissipated = 0;
-  double reposition_released = 0;  // the bed's: stored in its contacts with the machine when it was set back
+  // the machine: the change since the start of each field visit_ledger_fields(RollerRecord&) lists (the others
+  // zero), J. Its works are put in; work_contact is the particles' (the interface); reposition_released is the
+  // bed's (energy stored in its contacts with the machine when the machine was set back)
+  RollerRecord machine;
   bool has_machine = false;
 
-  double bed_held() const { return bed_kinetic + bed_elastic + bed_dissipated + reposition_released; }
-  double machine_held() const { return machine_kinetic + coupling + coupling_dissipated + support + support_dissipated; }
-  double machine_input() const { return excitation + drive + machine_gravity + reposition; }
+  double bed_held() const { return bed_kinetic + bed_elastic + bed_dissipated + machine.reposition_released; }
+  double machine_held() const {
+    return machine.kinetic + machine.coupling_energy + machine.coupling_dissipated + machine.support_energy + machine.support_dissipated;
+  }
+  double machine_input() const { return machine.work_excitation + machine.work_drive + machine.work_gravity + machine.work_reposition; }
   // held - put in (J) of each part
   double bed_error() const { return bed_held() - (bed_gravity + wall_work); }
-  double machine_error() const { return has_machine ? machine_held() - (machine_input() + contact_on_machine) : 0.0; }
+  double machine_error() const { return has_machine ? machine_held() - (machine_input() + machine.work_contact) : 0.0; }
   // The whole system; without a machine it is the bed's.
   double input() const { return has_machine ? bed_gravity + machine_input() : bed_gravity + wall_work; }
   double held() const { return bed_held() + (has_machine ? machine_held() : 0.0); }
@@ -45,8 +42,6 @@ struct EnergyLedger {
   double interface_error() const { return has_machine ? error() - bed_error() - machine_error() : 0.0; }
   // error relative to the energy that went through the system: the larger of what was put in and what is held
   double relative_error() const;
-  // every term by name (J), for printing and the energy series
-  std::vector<std::pair<std::string, double>> terms() const;
 };
 
 // Ledger between two engine energy reports, with the machine's record now and at the ledger's start (both

@@ -304,6 +304,15 @@ void Roller::forces(double t, const std::array<double, 6>& load) {
   rec_.excitation = exc_;
 }
 
+// Half of the present forces' work over a step's displacement (dx, dz, and dt_rot of rotation at omega_): the
+// trapezoid over a step is this with the forces at its start (pre_force) plus this with those at its end
+// (post_force). The drive supplies what the particles and supports resist along x and about the axis.
+void Roller::book_work_half(double dx, double dz, double dt_rot) {
+  rec_.work_excitation += 0.5 * exc_ * dz;
+  rec_.work_drive += -0.5 * (fpx_ + fsx_) * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_rot);
+  rec_.work_contact += 0.5 * (fpx_ * dx + rec_.f_contact_z * dz + (torque_ - tsup_) * omega_ * dt_rot);
+}
+
 void Roller::pre_force(IEngine& e) {
   const double t = e.time();  // already advanced by step_begin
   const double z_old = z_, zf_old = zf_, x_old = x_;
@@ -329,9 +338,7 @@ void Roller::pre_force(IEngine& e) {
   const double dz = jump ? 0.0 : z_ - z_old;
   const double dx = jump ? 0.0 : x_ - x_old;
   const double dt_work = jump ? 0.0 : dt_;  // the rotation's share
-  rec_.work_excitation += 0.5 * exc_ * dz;
-  rec_.work_drive += -0.5 * (fpx_ + fsx_) * dx + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * dt_work);
-  rec_.work_contact += 0.5 * (fpx_ * dx + rec_.f_contact_z * dz + (torque_ - tsup_) * omega_ * dt_work);
+  book_work_half(dx, dz, dt_work);
   // gravity works on every change of height, the jump's included (the operator's work holds its opposite)
   rec_.work_gravity += -spec_.mass * g_ * (z_ - z_old) - spec_.frame_mass * g_ * (frame ? zf_ - zf_old : z_ - z_old);
   last_dz_ = dz;
@@ -342,9 +349,7 @@ void Roller::pre_force(IEngine& e) {
 
 void Roller::post_force(IEngine& e) {
   forces(e.time(), e.wall_load(spec_.wall));
-  rec_.work_excitation += 0.5 * exc_ * last_dz_;
-  rec_.work_drive += -0.5 * (fpx_ + fsx_) * last_dx_ + (spec_.rotation_free ? 0.0 : -0.5 * torque_ * omega_ * last_dt_work_);
-  rec_.work_contact += 0.5 * (fpx_ * last_dx_ + rec_.f_contact_z * last_dz_ + (torque_ - tsup_) * omega_ * last_dt_work_);
+  book_work_half(last_dx_, last_dz_, last_dt_work_);
   const double vz_half = vz_;
   vz_ += 0.5 * dt_ * fz_ / spec_.mass;
   const bool frame = spec_.frame_mass > 0.0 && spec_.frame_inertia;

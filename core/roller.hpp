@@ -126,6 +126,7 @@ class Roller {
   void support_forces();
   void push_state(IEngine& e);
   void reposition(IEngine& e, double z_old, double zf_old);
+  void book_work_half(double dx, double dz, double dt_rot);
   double rest_on_support(double x) const;  // polygon: centre height resting at the present angle; NaN if no support
 
   double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0, angle_ = 0;

@@ -230,7 +230,7 @@ template <int D, class Space, class F> std::array<double, 6> wall_load(EngineDat
 template <int D, class Space, class F> double wall_stored_energy(EngineData<D, Space, F>& e, int w) {
   if (!e.cfg.track_energy || w < 0 || w >= e.walls.n) return 0.0;
   auto hd = e.p.wall_hd;
-  return e.bsum.template sum<1>("rd::wall_stored_energy", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) { acc[0] += hd(i, w, D + 1); })[0];
+  return e.bsum.template sum<1>("rd::wall_stored_energy", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) { acc[0] += hd(i, w, ViewTypes<D, Space>::kWdEnergy); })[0];
 }
 
 template <int D, class Space, class F> std::vector<double> wall_forces(EngineData<D, Space, F>& e) {

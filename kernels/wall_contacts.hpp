@@ -101,25 +101,22 @@ template <int D, class Space, class F> struct WallContactKernel {
       : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t), hd(e.p.wall_hd),
         table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls), tdash(e.shear_dashpot) {}
 
-  KOKKOS_FORCEINLINE_FUNCTION static Vec<D> wall_velocity(const WallDev& W) {
-    Vec<D> v;
-    for (int d = 0; d < D; ++d) v[d] = W.vel[d];
-    return v;
-  }
-  KOKKOS_FORCEINLINE_FUNCTION static Vec<R> wall_omega(const WallDev& W) {
-    Vec<R> o;
-    for (int d = 0; d < R; ++d) o[d] = W.omega[D == 2 ? 2 : d];
-    return o;
-  }
   // The previous evaluation's wall force on particle p (minus the recorded force on the wall) and its moment,
   // against the wall's present velocities: the second half of that force's work (velocity Verlet).
   KOKKOS_FORCEINLINE_FUNCTION double previous_work_rate(long long p, int iw, const WallDev& W) const {
-    const Vec<D> vel = wall_velocity(W);
-    const Vec<R> om = wall_omega(W);
+    const Vec<D> vel = wall_velocity<D>(W);
+    const Vec<R> om = wall_omega<D>(W);
     double s = 0.0;
     for (int d = 0; d < D; ++d) s -= wf(p, iw, d) * vel[d];
     for (int d = 0; d < R; ++d) s += hd(p, iw, T::kWdMoment + d) * om[d];
     return s;
+  }
+  // The previous evaluation's tangential dashpot force (zero where no contact of the table has a shear dashpot).
+  KOKKOS_FORCEINLINE_FUNCTION Vec<D> previous_dash_t(long long p, int iw) const {
+    Vec<D> t = Vec<D>::zero();
+    if (tdash)
+      for (int d = 0; d < D; ++d) t[d] = hd(p, iw, 1 + d);
+    return t;
   }
 
   // Adds particle p's wall forces and torques to fs, ts, its losses to loss (EnergyChannel) and the energy
@@ -155,14 +152,10 @@ template <int D, class Space, class F> struct WallContactKernel {
           if (energy) {
             Vec<D> vrel = hit.vw - vp;
             if constexpr (F::rotation) vrel -= cross(load<R>(w, p), r * hit.n);
-            Vec<D> dash_t = Vec<D>::zero();
-            if (tdash)
-              for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
-            contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, hit.n, vrel, dt, loss[kLossNormal], loss[kLossShear]);
+            contact::pending_dashpot_loss<D>(hd(p, iw, 0), previous_dash_t(p, iw), hit.n, vrel, dt, loss[kLossNormal], loss[kLossShear]);
             loss[kWallWork] += 0.5 * previous_work_rate(p, iw, W) * dt;
-            if (dt > 0.0)
-              for (int d = 0; d < D + 2 + R; ++d) hd(p, iw, d) = 0.0;
-            hd(p, iw, T::kWdEnergy) = 0.0;
+            for (int d = 0; d < D + 2 + R; ++d)  // (dt = 0 keeps what the next step's halves need)
+              if (dt > 0.0 || d == T::kWdEnergy) hd(p, iw, d) = 0.0;
           }
           for (int d = 0; d < D; ++d) hs(p, iw, d) = wf(p, iw, d) = 0.0;
           for (int d = 0; d < R; ++d) hr(p, iw, d) = wt(p, iw, d) = 0.0;
@@ -185,7 +178,7 @@ template <int D, class Space, class F> struct WallContactKernel {
       if constexpr (F::rotation) {
         const Vec<R> wp = load<R>(w, p);
         g.vrel -= cross(wp, (r - 0.5 * overlap) * n);
-        g.wrel = wall_omega(W) - wp;  // a turning drum or module bends the rolling spring as a partner would
+        g.wrel = wall_omega<D>(W) - wp;  // a turning drum or module bends the rolling spring as a partner would
       }
       contact::History<D> h;
       for (int d = 0; d < D; ++d) h.shear[d] = hs(p, iw, d);
@@ -195,15 +188,14 @@ template <int D, class Space, class F> struct WallContactKernel {
       for (int d = 0; d < R; ++d) hr(p, iw, d) = res.hist.rolling[d];
       fs += res.f_i;
       ts += res.t_i;
+      // moment about the wall's centre of the wall's force on the particle, less the rolling moment on the wall
+      // (minus the torque on the wall)
+      Vec<R> moment = Vec<R>::zero();
+      if (energy || record) moment = cross(xp + (r - 0.5 * overlap) * n - cen, res.f_i) - res.t_j;
       if (energy) {
-        Vec<D> dash_t = Vec<D>::zero();
-        if (tdash)
-          for (int d = 0; d < D; ++d) dash_t[d] = hd(p, iw, 1 + d);
-        contact::pending_dashpot_loss<D>(hd(p, iw, 0), dash_t, n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
-        // the wall's force on the particle and its moment about the wall's centre (less the rolling moment on the
-        // wall): their power with the wall's velocity and angular velocity is the rigid wall's work on the particle
-        const Vec<R> moment = cross(xp + (r - 0.5 * overlap) * n - cen, res.f_i) - res.t_j;
-        loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(res.f_i, wall_velocity(W)) + dot(moment, wall_omega(W))) * dt;
+        contact::pending_dashpot_loss<D>(hd(p, iw, 0), previous_dash_t(p, iw), n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
+        // the force's power with the wall's velocity and the moment's with its angular velocity: the rigid wall's work
+        loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(res.f_i, wall_velocity<D>(W)) + dot(moment, wall_omega<D>(W))) * dt;
         if (dt > 0.0) {
           hd(p, iw, 0) = res.dash_n;
           if (tdash)
@@ -214,12 +206,8 @@ template <int D, class Space, class F> struct WallContactKernel {
       }
       if (record || energy)
         for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
-      if (record) {
-        if (W.type >= 2) {  // torque on the rigid body about its centre
-          const Vec<R> tq = cross(xp + (r - 0.5 * overlap) * n - cen, -res.f_i) + res.t_j;
-          for (int d = 0; d < R; ++d) wt(p, iw, d) = tq[d];
-        }
-      }
+      if (record && W.type >= 2)  // torque on the rigid body about its centre
+        for (int d = 0; d < R; ++d) wt(p, iw, d) = -moment[d];
       if (energy) {
         loss[kLossNormal] += res.loss_normal;
         loss[kLossShear] += res.loss_shear;

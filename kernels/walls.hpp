@@ -70,9 +70,21 @@ template <int D> struct WallHit {
 // 3D (rotation about +y turns z towards x), so that d(a, b)/dt = omega x r for the axis component of omega.
 template <int D> KOKKOS_FORCEINLINE_FUNCTION constexpr double axis_sign() { return D == 2 ? 1.0 : -1.0; }
 
+// The wall's translation velocity and angular velocity (in 2D its z component), as set from the host.
+template <int D> KOKKOS_FORCEINLINE_FUNCTION Vec<D> wall_velocity(const WallDev& W) {
+  Vec<D> v;
+  for (int d = 0; d < D; ++d) v[d] = W.vel[d];
+  return v;
+}
+template <int D> KOKKOS_FORCEINLINE_FUNCTION Vec<rot_dim(D)> wall_omega(const WallDev& W) {
+  Vec<rot_dim(D)> o;
+  for (int d = 0; d < rot_dim(D); ++d) o[d] = W.omega[D == 2 ? 2 : d];
+  return o;
+}
+
 template <int D> KOKKOS_FORCEINLINE_FUNCTION WallHit<D> wall_hit(const WallDev& W, const Vec<D>& xp, double tau) {
   WallHit<D> h;
-  for (int d = 0; d < D; ++d) h.vw[d] = W.vel[d];
+  h.vw = wall_velocity<D>(W);
   h.cen = Vec<D>::zero();
   if (W.type == 0) {  // plane
     Vec<D> nw, pw;
@@ -142,9 +154,7 @@ template <int D> KOKKOS_FORCEINLINE_FUNCTION WallHit<D> wall_hit(const WallDev& 
   }
   h.n = -grad;
   h.c = xp - h.dist * grad;
-  Vec<rot_dim(D)> w;
-  for (int d = 0; d < rot_dim(D); ++d) w[d] = W.omega[D == 2 ? 2 : d];
-  h.vw += cross(w, h.c - h.cen);
+  h.vw += cross(wall_omega<D>(W), h.c - h.cen);
   return h;
 }
 

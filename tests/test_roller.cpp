@@ -162,13 +162,14 @@ TEST_CASE("vibrating drum + frame rolling over the bed: the energy balance close
     INFO("dt x " << r.dt_scale << ", perturbation " << r.member.perturbation << (r.failed.empty() ? "" : ": " + r.failed));
     REQUIRE(r.failed.empty());
     const EnergyLedger& l = r.run;
-    INFO("put in " << l.input() << " J (excitation " << l.excitation << ", drive " << l.drive << ", machine gravity " << l.machine_gravity
-                   << ", bed gravity " << l.bed_gravity << "); error " << l.error() << " J: bed " << l.bed_error() << ", machine "
+    INFO("put in " << l.input() << " J (excitation " << l.machine.work_excitation << ", drive " << l.machine.work_drive << ", machine gravity "
+                   << l.machine.work_gravity << ", bed gravity " << l.bed_gravity << "); error " << l.error() << " J: bed " << l.bed_error() << ", machine "
                    << l.machine_error() << ", interface " << l.interface_error());
     CHECK(l.has_machine);
-    CHECK(std::fabs(l.excitation) > 0.0);
-    CHECK(l.drive != 0.0);
-    // 0.03 % measured at the auto step; booking the dashpots at the half-step velocity left 2.5 % here
+    CHECK(std::fabs(l.machine.work_excitation) > 0.0);
+    CHECK(l.machine.work_drive != 0.0);
+    // 0.034 % measured at the auto step (verify energy on this scene, 4 members); the old test's comment gave
+    // 2.5 % for this bed at the auto step with the half-step bookkeeping
     CHECK(std::fabs(l.relative_error()) < 0.001);
     // each part closes on its own, so that no term can cancel another: the machine to its integrator's error, the
     // drum-bed interface (the drum's work on the bed as the engine books it, the bed's on the drum as the machine
