@@ -18,6 +18,7 @@
 #include "core/machine.hpp"
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
+#include "core/specimen.hpp"
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
 #include "apps/sweep.hpp"
@@ -230,6 +231,7 @@ int main(int argc, char** argv) {
   run->add_option("--load-prepared", opt.load_prepared, "start from a prepared specimen instead of generating and depositing")
       ->check(CLI::ExistingFile);
   run->add_flag("--prepare-only", opt.prepare_only, "stop at the end of deposition");
+  run->add_option("--save-packing", opt.save_packing, "write the bed at the end of deposition as a packing file ([[particles]] file = ...)");
   run->add_option("--summary", summary_file, "write the run's results as a one-row CSV file (sweeps)");
   run->add_option("--checkpoint-at", opt.checkpoint_at, "write a checkpoint at the first series row at or after this simulated time (s)");
   run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at)");
@@ -359,6 +361,19 @@ int main(int argc, char** argv) {
       const rd::TimestepChoice tc = rd::check_scene(scene);
       fmt::print("{}", rd::describe(scene, tc));
       if (!opt.kernel.empty()) scene.engine.kernel = opt.kernel;
+      rd::count_gradations(scene);
+      for (const auto& bp : scene.prep) {
+        if (!bp.plan) continue;
+        long long n = 0;
+        double n4 = 0, v = 0;
+        for (const auto& iv : bp.plan->intervals) {
+          n += iv.count;
+          n4 += iv.n_eq4;
+          v += iv.generated_volume;
+        }
+        fmt::print("gradation of {}: {} grains (eq. 4: {:.0f}) of {:.6g} m^3 in {} intervals, {:.1f} % of the table's mass dropped\n", bp.name, n, n4,
+                   v, bp.plan->intervals.size(), 100 * bp.plan->dropped);
+      }
       fmt::print("{}: valid; kernel {}, {} particles to generate\n", scene_path, rd::choose_kernel(scene.engine, rd::needs_of(scene.engine)), [&] {
         long long n = 0;
         for (const auto& b : scene.engine.blocks) n += b.count;

@@ -7,6 +7,10 @@
 
 namespace rd {
 
+namespace {
+constexpr double kHuge = 1e300;
+}
+
 double relative_density(double n3d, double e_min, double e_max) {
   const double e = n3d / (1.0 - n3d);
   return (e_max - e) / (e_max - e_min);
@@ -76,6 +80,32 @@ std::pair<double, std::vector<double>> layer_porosities(IEngine& e, const Layers
     bands.push_back(b);
   }
   return {top, top > sp.bottom ? e.layer_porosity(bands) : std::vector<double>(sp.bands, 1.0)};
+}
+
+double bed_porosity(IEngine& e, const Scene& s) {
+  LayersSpec sp;
+  if (s.layers) {
+    sp = *s.layers;
+  } else {
+    const EngineConfig& ec = e.config();
+    const int V = ec.dim - 1;
+    sp.x = {kHuge, -kHuge};
+    sp.y = {kHuge, -kHuge};
+    sp.bottom = kHuge;
+    double rmax = 0.0;
+    for (const auto& g : ec.blocks) {
+      sp.x = {std::min(sp.x[0], g.lo[0]), std::max(sp.x[1], g.hi[0])};
+      if (ec.dim == 3) sp.y = {std::min(sp.y[0], g.lo[1]), std::max(sp.y[1], g.hi[1])};
+      sp.bottom = std::min(sp.bottom, g.lo[V]);
+      rmax = std::max(rmax, g.rmax());
+    }
+    sp.bands = 1;
+    sp.column_width = std::min(4.0 * rmax, sp.x[1] - sp.x[0]);
+  }
+  const auto bands = layer_porosities(e, sp).second;
+  double m = 0.0;
+  for (double p : bands) m += p;
+  return bands.empty() ? 1.0 : m / static_cast<double>(bands.size());
 }
 
 void SettlementLayers::place(IEngine& e, const SettlementSpec& sp, const std::string& scene_path) {

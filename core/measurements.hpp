@@ -27,6 +27,11 @@ std::vector<RegionStats> measure_regions(IEngine& e, const std::vector<MeasureSp
 // porosity of each band between layers.bottom and the top.
 std::pair<double, std::vector<double>> layer_porosities(IEngine& e, const LayersSpec& spec);
 
+// The bed's porosity (2D: of the plane) at rest: the mean of the [layers] bands when the scene has them, else of
+// one band over the blocks' horizontal extent from their lowest region bottom to the moving top (columns 4 r_max
+// wide).
+double bed_porosity(IEngine& e, const Scene& s);
+
 // [settlement]: layers at the given depths below the region's top when the roller is placed, selected by the
 // particles' reference positions (set by place()), and their mean downward displacement since.
 struct SettlementLayers {

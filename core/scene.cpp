@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -20,9 +21,11 @@ using namespace scene_detail;
 
 namespace {
 
-// A packing as text, one particle per line: x y r (2D) or x y z r (3D), in m; '#' starts a comment. Relative paths
+// A packing as text, one particle per line: x y r (2D) or x y z r (3D), in m, optionally followed by a material name
+// (else the block's `material`); '#' starts a comment (core/specimen.hpp write_packing writes it). Relative paths
 // are read from the scene file's folder. Every particle must lie inside the domain.
-ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineConfig& ec, GenerationSpec& g) {
+ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineConfig& ec, GenerationSpec& g,
+                           const std::vector<std::string>& materials) {
   const int D = ec.dim;
   std::filesystem::path file = b.string("file");
   if (file.is_relative()) file = std::filesystem::path(scene_path).parent_path() / file;
@@ -39,9 +42,16 @@ ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineC
     double c[4];
     int got = 0;
     while (got < D + 1 && ss >> c[got]) ++got;
-    std::string rest;
-    if (got != D + 1 || (ss >> rest))
-      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m), got '{}'", file.string(), ln, D + 1, D == 2 ? "x y" : "x y z", line));
+    std::string name, rest;
+    if (got != D + 1 || ((ss >> name) && (ss >> rest)))
+      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m) and optionally a material name, got '{}'", file.string(), ln, D + 1,
+                                 D == 2 ? "x y" : "x y z", line));
+    int mat = g.material;
+    if (!name.empty()) {
+      const auto it = std::find(materials.begin(), materials.end(), name);
+      if (it == materials.end()) b.fail("file", fmt::format("{}:{}: unknown material '{}'", file.string(), ln, name));
+      mat = static_cast<int>(it - materials.begin());
+    }
     const double r = c[D];
     if (!(r > 0) || !std::isfinite(r)) b.fail("file", fmt::format("{}:{}: radius {:g} m must be > 0", file.string(), ln, r));
     for (int d = 0; d < D; ++d) {
@@ -53,7 +63,7 @@ ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineC
       hi[d] = std::max(hi[d], c[d] + r);
     }
     p.radius.push_back(r);
-    p.material.push_back(g.material);
+    p.material.push_back(mat);
     rmin = std::min(rmin, r);
     rmax = std::max(rmax, r);
   }
@@ -331,14 +341,21 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   if (blocks.empty()) throw SceneError(fmt::format("{}: key 'particles' is missing: a scene needs at least one [[particles]] block", path));
   for (auto& b : blocks) {
     GenerationSpec g;
+    BlockPrep bp;
+    bp.name = b.string_or("name", fmt::format("particles[{}]", ec.blocks.size()));
+    for (const auto& other : s.prep)
+      if (other.name == bp.name) b.fail("name", "duplicate [[particles]] name");
     g.material = material_index(b, "material", s.materials);
     if (b.has("file")) {
       if (blocks.size() > 1) b.fail("file", "a packing read from a file must be the only [[particles]] block");
-      s.packing = read_packing(b, path, ec, g);
+      s.packing = read_packing(b, path, ec, g, s.materials);
       b.finish();
       ec.blocks.push_back(g);
+      s.prep.push_back(bp);
       continue;
     }
+    bp.stage = static_cast<int>(b.integer_or("stage", 0, 0, 15));
+    bp.dense = b.string_or("placement", "lattice", {"lattice", "dense"}) == "dense";
     g.lo = b.vec("region_lo", D, "m");
     g.hi = b.vec("region_hi", D, "m");
     for (int d = 0; d < D; ++d) {
@@ -352,7 +369,46 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       return c > a ? (std::pow(c, D + 1) - std::pow(a, D + 1)) / ((D + 1) * (c - a)) : std::pow(a, D);
     };
     const double shape = D == 2 ? M_PI * ec.thickness : 4.0 * M_PI / 3.0;
-    if (b.has("size_classes")) {
+    double region = D == 2 ? ec.thickness : 1.0;
+    for (int d = 0; d < D; ++d) region *= g.hi[d] - g.lo[d];
+    if (b.has("gradation")) {
+      if (b.has("size_classes") || b.has("radius_min") || b.has("radius_max"))
+        b.fail("gradation", "give one of gradation, size_classes or radius_min/radius_max");
+      if (!b.has("fill")) b.fail("fill", "a gradation needs fill, the solid fraction of the region its grains make up (V = fill x region)");
+      Node t = b.table("gradation");
+      Gradation gr;
+      gr.sieves = t.numbers("sieves", 2, kMaxSizeClasses + 1, 0.0, kInf, "m");
+      gr.passing = t.numbers("passing", 2, kMaxSizeClasses + 1, 0.0, 100.0, "%");
+      if (gr.passing.size() != gr.sieves.size())
+        t.fail("passing", fmt::format("must give one value per sieve ({} sieves, {} values)", gr.sieves.size(), gr.passing.size()));
+      for (std::size_t k = 0; k < gr.sieves.size(); ++k) {
+        if (!(gr.sieves[k] > 0)) t.fail("sieves", fmt::format("entry {} must be > 0 m", k));
+        if (k > 0 && !(gr.sieves[k] < gr.sieves[k - 1])) t.fail("sieves", fmt::format("must decrease strictly (largest first): entry {} = {:g} m follows {:g} m", k, gr.sieves[k], gr.sieves[k - 1]));
+        if (k > 0 && gr.passing[k] > gr.passing[k - 1]) t.fail("passing", fmt::format("must not increase from one sieve to the next smaller one: entry {} = {:g} % follows {:g} %", k, gr.passing[k], gr.passing[k - 1]));
+      }
+      if (gr.passing[0] != 100.0) t.fail("passing", "must be 100 % at the largest sieve");
+      gr.drop_below = t.number_or("drop_below", 0.0, 0.0, kInf, "m");
+      if (gr.drop_below > 0) {
+        bool found = false;
+        for (double sv : gr.sieves) found = found || std::abs(sv - gr.drop_below) <= 1e-12 * sv;
+        if (!found) t.fail("drop_below", "must be one of the sieves (the smallest size generated)");
+        if (std::abs(gr.drop_below - gr.sieves[0]) <= 1e-12 * gr.sieves[0]) t.fail("drop_below", "must be below the largest sieve");
+      }
+      gr.renormalise = t.boolean_or("renormalise", true);
+      gr.within = t.string_or("within", "uniform", {"uniform", "normal"}) == "normal" ? GenerationSpec::Within::normal : GenerationSpec::Within::uniform;
+      gr.deviation = t.number_or("deviation", 0.25, 0.0, 10.0, "-", true);
+      t.finish();
+      const double cap = bp.dense ? (D == 2 ? 0.95 : 0.74) : 0.9;
+      const double f = b.number("fill", 0.0, cap, "-", true);
+      bp.fill_volume = f * region;
+      const GradationPlan plan = plan_gradation(gr, bp.fill_volume, D, ec.thickness);
+      if (plan.intervals.empty()) t.fail("drop_below", "leaves no size interval");
+      double kept = 0;
+      for (const auto& iv : plan.intervals) kept += iv.p;
+      if (!(kept > 0)) t.fail("passing", "leaves no mass above drop_below");
+      apply_gradation(plan, gr, g);
+      bp.gradation = gr;
+    } else if (b.has("size_classes")) {
       if (b.has("radius_min") || b.has("radius_max")) b.fail("size_classes", "give either size_classes or radius_min/radius_max");
       const auto& t = b.get("size_classes");
       if (!t.is_array() || t.as_array().empty() || t.as_array().size() > static_cast<std::size_t>(kMaxSizeClasses))
@@ -395,23 +451,49 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     }
     g.gap = b.number_or("gap", 0.05, 0.0, 10.0, "-");
     g.random_velocity = b.number_or("random_velocity", 0.0, 0.0, kInf, "m/s");
-    if (b.has("count") == b.has("fill")) b.fail("count", "give either count (particles) or fill (solid fraction of the region)");
-    if (b.has("count")) {
+    if (bp.gradation) {
+      if (b.has("count")) b.fail("count", "a gradation is generated until each interval's volume is reached: give fill, not count");
+    } else if (b.has("count") == b.has("fill")) {
+      b.fail("count", "give either count (particles) or fill (solid fraction of the region)");
+    } else if (b.has("count")) {
       g.count = b.integer("count", 1, 2000000000LL);
     } else {
-      const double f = b.number("fill", 0.0, 0.9, "-", true);
-      double region = D == 2 ? ec.thickness : 1.0;
-      for (int d = 0; d < D; ++d) region *= g.hi[d] - g.lo[d];
+      const double f = b.number("fill", 0.0, bp.dense ? (D == 2 ? 0.95 : 0.74) : 0.9, "-", true);
       g.count = std::max(1LL, static_cast<long long>(std::llround(f * region / mean_vol)));
+      bp.fill_volume = f * region;
     }
-    const long long cap = g.capacity(D);
+    if (bp.dense && !bp.gradation) bp.fill_volume = g.count * mean_vol;
+    if (bp.stage > 0 && !bp.dense) b.fail("stage", "a later stage fills the space the settled ones leave free: it needs placement = \"dense\"");
+    const long long cap = bp.dense ? std::numeric_limits<long long>::max() : g.capacity(D);
     if (g.count > cap)
       b.fail(b.has("count") ? "count" : "fill",
              fmt::format("{} particles do not fit the region without overlap: the placement lattice (spacing 2 r_max (1 + gap) = {:g} m) has "
                          "{} sites; enlarge the region or lower the count",
                          g.count, 2.0 * g.rmax() * (1.0 + g.gap), cap));
     b.finish();
+    // blocks of one stage are placed together: their regions must not overlap
+    for (std::size_t k = 0; k < ec.blocks.size(); ++k) {
+      if (s.prep[k].stage != bp.stage || s.packing) continue;
+      bool apart = false;
+      for (int d = 0; d < D; ++d) apart = apart || g.lo[d] >= ec.blocks[k].hi[d] || ec.blocks[k].lo[d] >= g.hi[d];
+      if (!apart)
+        b.fail("region_lo", fmt::format("the regions of [[particles]] '{}' and '{}' overlap in stage {}: blocks placed together need disjoint regions "
+                                        "(or put one into a later stage)",
+                                        s.prep[k].name, bp.name, bp.stage));
+    }
     ec.blocks.push_back(g);
+    s.prep.push_back(bp);
+  }
+  if (top.has("placement")) {
+    Node pl = top.table("placement");
+    PlacementSpec& P = s.placement;
+    P.initial_scale = pl.number_or("initial_scale", P.initial_scale, 0.05, 1.0, "-");
+    P.increments = static_cast<int>(pl.integer_or("increments", P.increments, 1, 1000));
+    P.cycles = pl.integer_or("cycles", P.cycles, 1, 100000000);
+    P.overlap = pl.number_or("overlap", P.overlap, 0.0, 1.0, "-", true);
+    P.local_damping = pl.number_or("local_damping", P.local_damping, 0.0, 0.99, "-");
+    P.max_cycles = pl.integer_or("max_cycles", P.max_cycles, 0, 2000000000LL);
+    pl.finish();
   }
 
   if (top.has("roller")) {

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "core/roller.hpp"
+#include "core/specimen.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
@@ -81,6 +82,9 @@ struct Scene {
   // and radius range, for the time step and skin estimates); the engine takes it instead of generating.
   std::optional<ParticleInput> packing;
   std::vector<WallMotion> wall_motions;
+  // per [[particles]] block (engine.blocks' order): name, stage, placement and gradation (core/specimen.hpp)
+  std::vector<BlockPrep> prep;
+  PlacementSpec placement;
   std::vector<std::string> materials;
   DepositionSpec deposition;
   double run_time = 0.0;            // s, after deposition

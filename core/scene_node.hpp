@@ -130,6 +130,22 @@ class Node {
     }
     return r;
   }
+  // An array of numbers, each in [lo, hi], with a length in [min_len, max_len].
+  std::vector<double> numbers(const std::string& key, std::size_t min_len, std::size_t max_len, double lo, double hi, const std::string& units) {
+    const auto& x = get(key);
+    const std::string want = fmt::format("must be an array of {} to {} numbers in {}", min_len, max_len, range_text(lo, hi, false, units));
+    if (!x.is_array() || x.as_array().size() < min_len || x.as_array().size() > max_len) fail(key, want);
+    std::vector<double> r;
+    for (const auto& e : x.as_array()) {
+      double d = 0.0;
+      if (e.is_floating()) d = e.as_floating();
+      else if (e.is_integer()) d = static_cast<double>(e.as_integer());
+      else fail(key, want);
+      if (!std::isfinite(d) || d < lo || d > hi) fail(key, fmt::format("entry {} = {:g} out of range: allowed {}", r.size(), d, range_text(lo, hi, false, units)));
+      r.push_back(d);
+    }
+    return r;
+  }
   std::array<double, 3> vec_or(const std::string& key, int n, const std::array<double, 3>& dflt, const std::string& units) {
     used_.insert(key);
     return has(key) ? vec(key, n, units) : dflt;

@@ -143,4 +143,33 @@ void relative_settlement(Row& r, const SettlementSpec& spec, double passes, cons
     r.add(fmt::format("rsr_{:g}mm", 1e3 * spec.depths[k]), "1", "relative settlement ratio (u_final - u_i) / u_final (seed 000 eq. 10)", ratio[k]);
 }
 
+void gradation(Row& r, int block, const GradationInterval& iv) {
+  r.add("block", "1", "[[particles]] block index", block);
+  r.add("d_lo", "m", "interval's smaller sieve (diameter)", iv.d_lo);
+  r.add("d_hi", "m", "interval's larger sieve (diameter)", iv.d_hi);
+  r.add("p", "1", "eq. 1: mass fraction of the interval (renormalised over the kept intervals when gradation.renormalise)", iv.p);
+  r.add("target_volume", "m^3", "eq. 2: V_i = V p_i (2D: area x thickness)", iv.volume);
+  r.add("mean_volume_eq3", "m^3", "eq. 3 as printed: (V_i,max + V_i,min) / 2", iv.mean_volume);
+  r.add("count_eq4", "1", "eq. 4: N_i = V_i / mean_volume_eq3", iv.n_eq4);
+  r.add("count", "1", "grains generated until V_i was reached", static_cast<double>(iv.count));
+  r.add("generated_volume", "m^3", "their summed volume", iv.generated_volume);
+}
+
+void psd(Row& r, int block, const PsdRow& p) {
+  r.add("block", "1", "[[particles]] block index", block);
+  r.add("size", "m", "sieve size (grain diameter)", p.size);
+  r.add("target", "%", "passing by mass in the table, over the kept sizes (above drop_below)", p.target);
+  r.add("generated", "%", "passing by mass among the generated grains", p.generated);
+  r.add("tolerance", "%", "max(1 % of the mass, one grain of the size below the sieve)", p.tolerance);
+}
+
+void placement(Row& r, int block, const PlacementReport& p) {
+  r.add("block", "1", "[[particles]] block index", block);
+  r.add("stage", "1", "deposition stage", p.stage);
+  r.add("particles", "1", "particles placed", static_cast<double>(p.particles));
+  r.add("solid_fraction", "1", "generated solid volume / region volume", p.solid_fraction);
+  r.add("max_overlap", "1", "largest overlap at the end of the placement / smallest radius of the stage", p.max_overlap);
+  r.add("steps", "1", "steps of growth and relaxation", static_cast<double>(p.cycles));
+}
+
 }  // namespace rd::series

@@ -35,4 +35,11 @@ void settlement(Row& r, const SettlementSpec& spec, double passes, double t, con
 // /series/relative_settlement: seed 000 eq. 10 per layer after each pass.
 void relative_settlement(Row& r, const SettlementSpec& spec, double passes, const std::vector<double>& ratio);
 
+// /series/gradation: one row per size interval of every gradation block (seed 002 eq. 1-4), smallest first.
+void gradation(Row& r, int block, const GradationInterval& iv);
+// /series/psd: % passing at every kept sieve of every gradation block, the table's and the generated one.
+void psd(Row& r, int block, const PsdRow& p);
+// /series/placement: one row per dense block (core/specimen.hpp).
+void placement(Row& r, int block, const PlacementReport& p);
+
 }  // namespace rd::series

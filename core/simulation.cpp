@@ -11,7 +11,9 @@
 
 #include "core/io/state_file.hpp"
 #include "core/scene_checks.hpp"
+#include "core/measurements.hpp"
 #include "core/series.hpp"
+#include "core/specimen.hpp"
 #include "rollerdem_version.hpp"
 
 namespace rd {
@@ -62,6 +64,51 @@ PhaseSeconds Simulation::phases_now() const {
   p.gather = e.gather;
   p.integrate = e.integrate;
   return p;
+}
+
+void Simulation::write_specimen(const RunSummary& sum) {
+  auto& h5 = out_->h5();
+  const EngineConfig& ec = scene_.engine;
+  bool first = true;
+  for (std::size_t b = 0; b < scene_.prep.size(); ++b) {
+    const BlockPrep& bp = scene_.prep[b];
+    if (!bp.plan) continue;
+    const int k = static_cast<int>(b);
+    if (first) {
+      declare_series(h5, "gradation", [&](Row& r) { series::gradation(r, k, bp.plan->intervals[0]); });
+      declare_series(h5, "psd", [&](Row& r) { series::psd(r, k, PsdRow{}); });
+      first = false;
+    }
+    for (const auto& iv : bp.plan->intervals) append_row(h5, "gradation", [&](Row& r) { series::gradation(r, k, iv); });
+    const auto rows = psd_table(*bp.plan, *bp.gradation, ec.dim, ec.thickness);
+    double worst = 0.0;
+    for (const auto& p : rows) {
+      append_row(h5, "psd", [&](Row& r) { series::psd(r, k, p); });
+      worst = std::max(worst, std::abs(p.generated - p.target));
+    }
+    if (opt_.quiet) continue;
+    fmt::print("gradation of {} (seed 002 eq. 1-4; V = {:.6g} m^3{}):\n", bp.name, bp.plan->target_volume,
+               bp.plan->dropped > 0 ? fmt::format(", {:.1f} % of the table's mass below {:g} mm dropped{}", 100 * bp.plan->dropped,
+                                                  1e3 * bp.plan->intervals[0].d_lo, bp.gradation->renormalise ? ", p_i renormalised" : "")
+                                    : std::string());
+    fmt::print("  {:>9} {:>9} {:>8} {:>12} {:>12} {:>10}\n", "d_lo mm", "d_hi mm", "p_i", "N_i eq. 4", "generated", "V_gen/V_i");
+    for (const auto& iv : bp.plan->intervals)
+      fmt::print("  {:9.4g} {:9.4g} {:8.4f} {:12.1f} {:12d} {:10.5f}\n", 1e3 * iv.d_lo, 1e3 * iv.d_hi, iv.p, iv.n_eq4, iv.count,
+                 iv.volume > 0 ? iv.generated_volume / iv.volume : 0.0);
+    fmt::print("  {:>9} {:>10} {:>10} {:>10}\n", "sieve mm", "target %", "rollerdem", "tolerance");
+    for (const auto& p : rows) fmt::print("  {:9.4g} {:10.2f} {:10.2f} {:10.2f}\n", 1e3 * p.size, p.target, p.generated, p.tolerance);
+    fmt::print("  largest deviation from the table: {:.3f} % of the mass\n", worst);
+  }
+  if (!sum.placements.empty()) {
+    declare_series(h5, "placement", [&](Row& r) { series::placement(r, 0, sum.placements[0]); });
+    for (const auto& p : sum.placements) {
+      int k = 0;
+      for (std::size_t b = 0; b < scene_.prep.size(); ++b)
+        if (scene_.prep[b].name == p.block) k = static_cast<int>(b);
+      append_row(h5, "placement", [&](Row& r) { series::placement(r, k, p); });
+    }
+  }
+  h5.flush();
 }
 
 // One row of every series the run writes at a series interval.
@@ -324,8 +371,16 @@ RunSummary Simulation::run() {
       throw SceneError(fmt::format("{}: {}: prepare the specimen again", file, e.what()));
     }
   } else {
-    if (scene_.packing) engine_->set_particles(*scene_.packing);
-    else engine_->generate();
+    if (scene_.packing) {
+      engine_->set_particles(*scene_.packing);
+    } else if (needs_preparation(scene_)) {
+      PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet);
+      engine_->set_particles(ps.particles);
+      sum.preparation_wall_seconds = ps.wall_seconds;
+      sum.placements = ps.placements;
+    } else {
+      engine_->generate();
+    }
     engine_->set_reference();  // displacements during deposition count from the bed as generated
   }
   engine_->set_profiling(opt_.profile);
@@ -341,8 +396,9 @@ RunSummary Simulation::run() {
   } else {
     // a packing may start with overlaps: its stored elastic energy counts as energy put in (a generated bed has
     // none, and its first force evaluation must wait for the deposition's damping and contact table)
-    if (scene_.packing) engine_->run(0);
+    if (scene_.packing || needs_preparation(scene_)) engine_->run(0);
     energy_start_ = engine_->energies();
+    if (out_) write_specimen(sum);
   }
   snapshot();
   record(resumed ? "run" : "deposition");
@@ -372,8 +428,24 @@ RunSummary Simulation::run() {
     sum.deposition_time = engine_->time();
     sum.deposition_wall_seconds = wall_now() - wall_start_;
     progress("deposition", engine_->time(), true);
-    if (!opt_.quiet) fmt::print("{}deposition settled at t = {:.4f} s\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time());
+    sum.settled_porosity = bed_porosity(*engine_, scene_);
+    if (out_) {
+      out_->h5().set_attr("/", "settled_porosity", sum.settled_porosity);
+      out_->h5().set_attr("/", "settled_porosity_of", scene_.layers ? "mean of the [layers] bands" : "below the moving top over the blocks' width");
+    }
+    if (!opt_.quiet)
+      fmt::print("{}deposition settled at t = {:.4f} s (mean kinetic energy below {:.3g} J per particle); porosity {:.4f} ({})\n",
+                 isatty(fileno(stdout)) ? "\n" : "", engine_->time(), scene_.deposition.ke_per_particle, sum.settled_porosity,
+                 scene_.layers ? "mean of the [layers] bands" : "below the moving top over the blocks' width");
     snapshot();
+  }
+  if (!opt_.save_packing.empty() && !resumed) {
+    try {
+      write_packing(opt_.save_packing, engine_->snapshot(), scene_.materials, scene_.path);
+    } catch (const std::runtime_error& e) {
+      throw SimulationError(e.what());
+    }
+    if (!opt_.quiet) fmt::print("packing of {} particles written to {}\n", engine_->num_particles(), opt_.save_packing);
   }
   if (!opt_.save_prepared.empty() && !loaded) {  // (a resumed run is past its preparation)
     io::SavedState st;

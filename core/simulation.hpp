@@ -39,6 +39,9 @@ struct RunOptions {
   // there; or start from such a file instead of generating and depositing. A run started from a saved state
   // is bitwise identical to the run that saved it from that point on.
   std::string save_prepared, load_prepared;
+  // the bed at the end of deposition as a packing file (core/specimen.hpp write_packing), for another scene's
+  // [[particles]] file = ...
+  std::string save_packing;
   bool prepare_only = false;
   // Restarts during the run phase: write a checkpoint (engine, machine and run state) at the first series row at
   // or after simulated time checkpoint_at; resume from one. A resumed run ends bitwise identical to the
@@ -62,6 +65,12 @@ struct RunSummary {
   long long steps = 0, particles = 0, contacts = 0;
   double sim_time = 0, wall_seconds = 0, deposition_time = 0;
   double deposition_wall_seconds = 0;  // wall time until the roller was placed
+  // a prepared specimen (core/specimen.hpp): wall time of the placement and the earlier stages' depositions, the
+  // dense blocks' placements, and the bed's porosity when deposition ended ([layers] bands' mean; 1 - solid
+  // fraction of the particles below their highest top over the domain's width otherwise)
+  double preparation_wall_seconds = 0;
+  std::vector<PlacementReport> placements;
+  double settled_porosity = 0;
   std::uint64_t state_hash = 0;
   std::string h5_path, xdmf_path;
   EnergyReport energy;
@@ -107,6 +116,8 @@ class Simulation {
   void advance_to(long long target, double t_end, const char* phase, bool deposition);
   void steps(long long n);  // particle steps, with the roller and oscillating walls in lockstep
   void record(const char* phase);
+  // /series/gradation, /series/psd and /series/placement of a prepared specimen, and the PSD table on stdout
+  void write_specimen(const RunSummary& sum);
   void snapshot();
   void check_stability();
   void progress(const char* phase, double t_end, bool force);

@@ -78,7 +78,8 @@ struct BoxStats {
   double top = 0.0;                      // highest particle top (centre + radius, last axis) among them now (m)
 };
 
-// One block of generated particles: random radii on a jittered lattice inside [lo, hi], never overlapping.
+// One block of generated particles: random radii on a jittered lattice inside [lo, hi], never overlapping, or
+// (random_positions) at uniformly random centres, overlapping, for the dense placement (core/specimen.hpp).
 struct GenerationSpec {
   int material = 0;
   std::array<double, 3> lo{}, hi{};
@@ -86,6 +87,16 @@ struct GenerationSpec {
   // size classes by number: radius uniform in [class_lo[c], class_hi[c]] with cumulative number fraction cum[c]
   int nclasses = 1;
   std::array<double, kMaxSizeClasses> class_lo{}, class_hi{}, cum{};
+  // exact_counts (a gradation, core/specimen.hpp): class c holds exactly class_count[c] particles, the classes
+  // one after the other in id order, instead of each particle's class drawn by the number fractions.
+  bool exact_counts = false;
+  std::array<long long, kMaxSizeClasses> class_count{};
+  // Radius law inside a class: uniform, or normal with mean class_mean[c] and deviation class_sd[c] (m of
+  // radius) truncated to the class.
+  enum class Within : int { uniform = 0, normal = 1 };
+  Within within = Within::uniform;
+  std::array<double, kMaxSizeClasses> class_mean{}, class_sd{};
+  bool random_positions = false;
   double gap = 0.05;               // lattice spacing = 2 r_max (1 + gap)
   double random_velocity = 0.0;    // amplitude of a uniform random initial velocity per component (m/s)
   double rmax() const;
@@ -257,6 +268,17 @@ class IEngine {
   virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // every particle's velocity (m/s)
   virtual std::array<double, 3> wall_position(int wall) const = 0;
   virtual void force_rebuild(bool resort) = 0;  // a pair-list build now (with a spatial re-sort); results unchanged
+  // Dense placement (radius expansion): every particle that is not fixed gets radius *= factor (factor <= 1 after
+  // the set-up keeps the grid valid: its cells were sized for the set-up radii); masses, inertias and the time
+  // step stay those of the set-up radii. The pair list is rebuilt and the forces evaluated anew.
+  virtual void scale_radii(double factor) = 0;
+  // Dense placement beside fixed particles: every free particle overlapping a fixed one gets a new random centre in
+  // its region (regions[b] holds the free particles with ids below id_end[b] and not below id_end[b - 1]); a new
+  // `round` draws anew. Returns how many were moved.
+  virtual long long redraw_blocked(const std::vector<Box>& regions, const std::vector<long long>& id_end, std::uint64_t seed, int round) = 0;
+  // Largest overlap of a particle that is not fixed with another particle or a wall at the present state (m; <= 0:
+  // no contact; -inf without pairs or walls). Fixed particles against each other or a wall are left out.
+  virtual double max_free_overlap() = 0;
   virtual NeighborList neighbor_list() = 0;
   virtual NeighborStats neighbor_stats() const = 0;
   virtual PhaseTimes phase_times() const = 0;
@@ -277,5 +299,10 @@ int device_count();  // GPUs the build's device space (CUDA or HIP) sees; 0 with
 FeatureNeeds needs_of(const EngineConfig& cfg);  // from the contact table and particle flags
 // The table entry a kernel without a pair table uses for every contact: the first one that can be read.
 int representative_entry(const EngineConfig& cfg);
+// Generation until a volume is reached (a gradation interval, seed 002 eq. 2): the number N of particles of class
+// c of block g, the first with id first_id, whose summed volume (2D: pi r^2 thickness) comes closest to target
+// (m^3); the radii are the ones generate() gives those ids. `volume` receives their summed volume.
+long long count_to_volume(const GenerationSpec& g, int c, long long first_id, std::uint64_t seed, int dim, double thickness, double target,
+                          double& volume);
 
 }  // namespace rd

@@ -190,6 +190,31 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         });
   }
   void force_rebuild(bool resort) override { rebuild(resort); }
+  void scale_radii(double factor) override {
+    rd::scale_radii(e_, factor);
+    e_.forces_valid = false;  // the next run() rebuilds the list and evaluates the forces of the new radii
+  }
+  long long redraw_blocked(const std::vector<Box>& regions, const std::vector<long long>& id_end, std::uint64_t seed, int round) override {
+    if (regions.size() != id_end.size() || regions.empty() || regions.size() > static_cast<std::size_t>(kMaxBoxes))
+      throw std::runtime_error("engine: redraw_blocked needs 1 to 16 regions with their id ranges");
+    PlacementRegions reg;
+    reg.n = static_cast<int>(regions.size());
+    for (int b = 0; b < reg.n; ++b) {
+      for (int d = 0; d < 3; ++d) {
+        reg.lo[b][d] = regions[b].lo[d];
+        reg.hi[b][d] = regions[b].hi[d];
+      }
+      reg.id_end[b] = id_end[b];
+    }
+    rebuild(false);
+    const long long moved = rd::redraw_blocked(e_, reg, seed, round);
+    e_.forces_valid = false;
+    return moved;
+  }
+  double max_free_overlap() override {
+    if (!e_.forces_valid) run(0);
+    return rd::max_free_overlap(e_);
+  }
 
  private:
   // Kokkos profiling regions of the step's phases (named once: pushRegion takes a std::string)

@@ -265,6 +265,44 @@ template <int D, class Space, class F> long long count_contacts(EngineData<D, Sp
   return c;
 }
 
+// Largest overlap of a particle that is not fixed, with another particle (r_i + r_j - |x_i - x_j| over the listed
+// pairs: every pair within the skin when the list is current) or with a wall (m; -inf with none). Fixed particles
+// overlapping each other or a wall are left out: they do not move (a dense placement's settled earlier stages).
+template <int D, class Space, class F> double max_free_overlap(EngineData<D, Space, F>& e) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  auto flags = e.p.flags;
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  double m = -std::numeric_limits<double>::infinity(), mw = m;
+  Kokkos::parallel_reduce(
+      "rd::max_free_overlap", Policy(0, e.pairs.npairs),
+      KOKKOS_LAMBDA(const long long k, double& acc) {
+        const int i = own(k), j = par(k);
+        if ((flags(i) & kFlagFixed) && (flags(j) & kFlagFixed)) return;
+        double d2 = 0.0;
+        for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+        const double o = rad(i) + rad(j) - compat::sqrt(d2);
+        if (o > acc) acc = o;
+      },
+      Kokkos::Max<double>(m));
+  const int nw = e.walls.n;
+  auto walls = e.walls.dev;
+  const double time = e.time;
+  Kokkos::parallel_reduce(
+      "rd::max_free_wall_overlap", Policy(0, nw > 0 ? e.p.n : 0),
+      KOKKOS_LAMBDA(const long long i, double& acc) {
+        if (flags(i) & kFlagFixed) return;
+        for (int w = 0; w < nw; ++w) {
+          const WallHit<D> hit = wall_hit<D>(walls(w), load<D>(x, i), time - walls(w).t_ref);
+          const double o = rad(i) - hit.dist;
+          if (o > acc) acc = o;
+        }
+      },
+      Kokkos::Max<double>(mw));
+  return m > mw ? m : mw;
+}
+
 // ---- geometric questions a machine asks about its wall ---------------------------------------------
 template <int D, class Space, class F> double wall_max_overlap(EngineData<D, Space, F>& e, int iw) {
   using Policy = typename ViewTypes<D, Space>::Policy;

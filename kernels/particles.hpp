@@ -14,9 +14,13 @@ namespace rd {
 struct GenDev {
   int material, nclasses;
   long long count, offset;
-  double lo[3], cell, vrand;
+  double lo[3], hi[3], cell, vrand;
   int nx[3];
   double clo[kMaxSizeClasses], chi[kMaxSizeClasses], cum[kMaxSizeClasses];
+  int exact, within, random;
+  unsigned long long perm_a, perm_b;  // exact counts on a lattice: particle k takes site (perm_a k + perm_b) mod count
+  long long cend[kMaxSizeClasses];  // exact counts: class c holds block indices [cend[c-1], cend[c])
+  double cmean[kMaxSizeClasses], csd[kMaxSizeClasses];
 };
 
 // Counter-based random numbers: the same (seed, particle, stream) always gives the same value on any backend.
@@ -28,7 +32,22 @@ KOKKOS_INLINE_FUNCTION double hash_uniform(std::uint64_t seed, std::uint64_t id,
   return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
-// Random radii on a jittered lattice per block of cfg.blocks (allocated by the caller).
+// The radius of particle `id` in a class [lo, hi]: uniform, or (within = normal) normal with mean and deviation sd,
+// truncated to the class by rejection (Box-Muller on counter-based numbers; after 64 rejections, a class deep in
+// the normal's tail, uniform). count_to_volume() counts with the same radii.
+KOKKOS_INLINE_FUNCTION double class_radius(std::uint64_t seed, long long id, double lo, double hi, int within, double mean, double sd) {
+  if (within == static_cast<int>(GenerationSpec::Within::normal) && sd > 0.0 && hi > lo) {
+    for (int k = 0; k < 64; ++k) {
+      const double u1 = hash_uniform(seed, id, 16 + 2 * k), u2 = hash_uniform(seed, id, 17 + 2 * k);
+      const double r = mean + sd * compat::sqrt(-2.0 * compat::log(1.0 - u1)) * compat::cos(2.0 * M_PI * u2);
+      if (r >= lo && r <= hi) return r;
+    }
+  }
+  return lo + hash_uniform(seed, id, 1) * (hi - lo);
+}
+
+// Random radii on a jittered lattice per block of cfg.blocks (allocated by the caller); a block with
+// random_positions puts each centre uniformly at random in its region, at least one radius inside it.
 template <int D, class Space, class F> void generate_particles(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   long long offset = 0;
@@ -46,26 +65,64 @@ template <int D, class Space, class F> void generate_particles(EngineData<D, Spa
     g.vrand = b.random_velocity;
     for (int d = 0; d < 3; ++d) {
       g.lo[d] = b.lo[d];
+      g.hi[d] = b.hi[d];
       g.nx[d] = d < D ? std::max(1, static_cast<int>(std::floor((b.hi[d] - b.lo[d]) / g.cell))) : 1;
     }
+    long long end = 0;
     for (int c = 0; c < kMaxSizeClasses; ++c) {
       g.clo[c] = b.class_lo[c];
       g.chi[c] = b.class_hi[c];
       g.cum[c] = b.cum[c];
+      end += b.class_count[c];
+      g.cend[c] = end;
+      g.cmean[c] = b.class_mean[c];
+      g.csd[c] = b.class_sd[c];
+    }
+    g.exact = b.exact_counts ? 1 : 0;
+    g.within = static_cast<int>(b.within);
+    g.random = b.random_positions ? 1 : 0;
+    // exact counts fill the classes one after the other: spread them over the lattice by a golden-ratio stride
+    // (coprime to the count, so every site is taken once) instead of stacking the classes
+    g.perm_a = 1;
+    g.perm_b = 0;
+    if (b.exact_counts && b.count > 2) {
+      const auto n = static_cast<unsigned long long>(b.count);
+      unsigned long long a = static_cast<unsigned long long>(0.6180339887498949 * static_cast<double>(n)) | 1ull;
+      auto gcd = [](unsigned long long u, unsigned long long w) {
+        while (w) {
+          const unsigned long long t = u % w;
+          u = w;
+          w = t;
+        }
+        return u;
+      };
+      while (gcd(a, n) != 1) a += 2;
+      g.perm_a = a % n;
+      g.perm_b = static_cast<unsigned long long>(hash_uniform(seed, static_cast<std::uint64_t>(offset), 15) * static_cast<double>(n)) % n;
     }
     Kokkos::parallel_for(
         "rd::generate", Policy(0, b.count), KOKKOS_LAMBDA(const long long k) {
           const long long gid = g.offset + k;
-          const double u0 = hash_uniform(seed, gid, 0);
           int c = 0;
-          while (c < g.nclasses - 1 && u0 > g.cum[c]) ++c;
-          const double r = g.clo[c] + hash_uniform(seed, gid, 1) * (g.chi[c] - g.clo[c]);
-          long long rest = k;
+          if (g.exact) {
+            while (c < g.nclasses - 1 && k >= g.cend[c]) ++c;
+          } else {
+            const double u0 = hash_uniform(seed, gid, 0);
+            while (c < g.nclasses - 1 && u0 > g.cum[c]) ++c;
+          }
+          const double r = g.exact || g.within ? class_radius(seed, gid, g.clo[c], g.chi[c], g.within, g.cmean[c], g.csd[c])
+                                               : g.clo[c] + hash_uniform(seed, gid, 1) * (g.chi[c] - g.clo[c]);
+          long long rest = g.exact ? static_cast<long long>((g.perm_a * static_cast<unsigned long long>(k) + g.perm_b) % static_cast<unsigned long long>(g.count)) : k;
           for (int d = 0; d < D; ++d) {
-            const long long site = (d == D - 1) ? rest : rest % g.nx[d];
-            rest = (d == D - 1) ? 0 : rest / g.nx[d];
-            const double free = 0.5 * g.cell - r;
-            x(gid, d) = g.lo[d] + (static_cast<double>(site) + 0.5) * g.cell + free * (2.0 * hash_uniform(seed, gid, 2 + d) - 1.0);
+            if (g.random) {
+              const double a = g.lo[d] + r, span = g.hi[d] - g.lo[d] - 2.0 * r;
+              x(gid, d) = span > 0.0 ? a + span * hash_uniform(seed, gid, 2 + d) : 0.5 * (g.lo[d] + g.hi[d]);
+            } else {
+              const long long site = (d == D - 1) ? rest : rest % g.nx[d];
+              rest = (d == D - 1) ? 0 : rest / g.nx[d];
+              const double free = 0.5 * g.cell - r;
+              x(gid, d) = g.lo[d] + (static_cast<double>(site) + 0.5) * g.cell + free * (2.0 * hash_uniform(seed, gid, 2 + d) - 1.0);
+            }
             v(gid, d) = g.vrand * (2.0 * hash_uniform(seed, gid, 5 + d) - 1.0);
           }
           rad(gid) = r;
@@ -116,6 +173,65 @@ template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& 
         if (flags(i) & kFlagNoRotation)
           for (int c = 0; c < R; ++c) w(i, c) = 0.0;
       });
+}
+
+// Radius expansion of the dense placement: radius *= factor for every particle that is not fixed.
+template <int D, class Space, class F> void scale_radii(EngineData<D, Space, F>& e, double factor) {
+  auto rad = e.p.radius;
+  auto flags = e.p.flags;
+  Kokkos::parallel_for(
+      "rd::scale_radii", typename ViewTypes<D, Space>::Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) {
+        if (!(flags(i) & kFlagFixed)) rad(i) *= factor;
+      });
+}
+
+// Regions of a dense placement by id range: particle id in [id_end[b-1], id_end[b]) belongs to box b.
+struct PlacementRegions {
+  int n = 0;
+  double lo[kMaxBoxes][3], hi[kMaxBoxes][3];
+  long long id_end[kMaxBoxes];
+};
+
+// A dense placement's start beside fixed particles (settled earlier stages): every free particle that overlaps a
+// fixed one at its present radius gets a new uniformly random centre in its region (streams by `round`, so that
+// repeated rounds draw anew). The pair list must be current for the present positions and radii. Returns how
+// many were moved.
+template <int D, class Space, class F>
+long long redraw_blocked(EngineData<D, Space, F>& e, const PlacementRegions& reg, std::uint64_t seed, int round) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  const long long n = e.p.n;
+  Kokkos::View<int*, Space> hit("rd::blocked", n);
+  auto x = e.p.x;
+  auto rad = e.p.radius;
+  auto flags = e.p.flags;
+  auto id = e.p.id;
+  auto own = e.pairs.owner, par = e.pairs.partner;
+  Kokkos::parallel_for(
+      "rd::placement_blocked", Policy(0, e.pairs.npairs), KOKKOS_LAMBDA(const long long k) {
+        const int i = own(k), j = par(k);
+        const bool fi = flags(i) & kFlagFixed, fj = flags(j) & kFlagFixed;
+        if (fi == fj) return;
+        double d2 = 0.0;
+        for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+        const double rs = rad(i) + rad(j);
+        if (d2 < rs * rs) Kokkos::atomic_fetch_or(&hit(fi ? j : i), 1);
+      });
+  long long moved = 0;
+  Kokkos::parallel_reduce(
+      "rd::placement_redraw", Policy(0, n),
+      KOKKOS_LAMBDA(const long long i, long long& acc) {
+        if (!hit(i)) return;
+        int b = 0;
+        while (b < reg.n - 1 && id(i) >= reg.id_end[b]) ++b;
+        const double r = rad(i);
+        for (int d = 0; d < D; ++d) {
+          const double a = reg.lo[b][d] + r, span = reg.hi[b][d] - reg.lo[b][d] - 2.0 * r;
+          x(i, d) = span > 0.0 ? a + span * hash_uniform(seed, static_cast<std::uint64_t>(id(i)), 64 + 4 * round + d) : 0.5 * (reg.lo[b][d] + reg.hi[b][d]);
+        }
+        ++acc;
+      },
+      moved);
+  return moved;
 }
 
 // v = src[perm] row by row, for any per-particle view (a view not sized to n, like an unset reference, is left).

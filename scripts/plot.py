@@ -12,6 +12,8 @@ Draws what the file holds, each figure only when its series exist:
   machine.png     drum (and frame) height and the drum-soil contact force vs time
   snapshot.png    the last snapshot coloured by displacement since the prepared bed, with the force chains of
                   its contacts (line width by normal force); 3D: a slab across the lane, seen along y
+  psd.png         % passing by mass against sieve size (log axis) of every gradation block: the table's
+                  (over the kept sizes) and the generated grains'
   sweep.png       (--sweep) final porosity per layer vs the swept parameter (seed 001 Fig. 11)
 Needs Debian's python3-h5py and python3-matplotlib. Prints the files it wrote.
 """
@@ -176,6 +178,25 @@ def plot_sweep(path, out):
     return save(fig, out, "sweep.png")
 
 
+def plot_psd(f, out):
+    s = series(f, "psd")
+    if s is None or len(s["size"]) == 0:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for b in np.unique(s["block"]):
+        m = s["block"] == b
+        size = s["size"][m] * 1e3
+        ax.semilogx(size, s["target"][m], "k-o", ms=4, label=f"block {int(b)}: table (kept sizes)")
+        ax.semilogx(size, s["generated"][m], "r--s", ms=4, label=f"block {int(b)}: rollerdem")
+    ax.set_xlabel("sieve size (grain diameter), mm")
+    ax.set_ylabel("passing by mass, %")
+    ax.set_ylim(0, 100)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("particle size distribution")
+    return save(fig, out, "psd.png")
+
+
 def save(fig, out, name):
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, name)
@@ -199,7 +220,7 @@ def main(argv=None):
     if a.h5:
         out = a.out or os.path.dirname(os.path.abspath(a.h5))
         with h5py.File(a.h5, "r") as f:
-            for fn in (plot_porosity, plot_settlement, plot_machine, plot_snapshot):
+            for fn in (plot_porosity, plot_settlement, plot_machine, plot_snapshot, plot_psd):
                 written.append(fn(f, out))
     for w in written:
         if w:

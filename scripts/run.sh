@@ -26,5 +26,18 @@ echo
 echo "==> $exe run apps/scenes/seed001_roundtrip_reduced.toml --out $out --plot $*"
 "$exe" run apps/scenes/seed001_roundtrip_reduced.toml --out "$out" --plot "$@"
 
+# the main job's numbers beside seed 001's (sec. 3.1: 2D porosity 0.18; about 20 mm settlement after one roundtrip
+# simulated, 12 mm measured by Wersäll et al.)
+py=python3
+[[ -x /usr/bin/python3 ]] && py=/usr/bin/python3   # Debian's, with python3-h5py (setup.sh installs it)
+"$py" - "$out/seed001.h5" <<'PY' || true
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as f:
+    n = f.attrs.get("settled_porosity")
+    s = f["/series/settlement/settlement_0mm"][-1] if "/series/settlement/settlement_0mm" in f else float("nan")
+print(f"starting 2D porosity {n:.3f} (seed 001: 0.18); surface-layer settlement after the roundtrip {1e3 * s:.1f} mm "
+      f"(seed 001: about 20 mm simulated, 12 mm measured; negative: the surface rose)")
+PY
+
 echo
 echo "output: $(cd "$out" 2>/dev/null && pwd || echo "$out")"

@@ -1,0 +1,375 @@
+#include "core/specimen.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
+
+namespace rd {
+
+namespace {
+
+double grain_volume(double d, int dim, double thickness) {
+  const double r = 0.5 * d;
+  return dim == 2 ? M_PI * r * r * thickness : 4.0 / 3.0 * M_PI * r * r * r;
+}
+
+double wall_seconds_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+double region_volume(const GenerationSpec& g, int dim, double thickness) {
+  double v = dim == 2 ? thickness : 1.0;
+  for (int d = 0; d < dim; ++d) v *= g.hi[d] - g.lo[d];
+  return v;
+}
+
+// Appends particles (id order) of a snapshot to `in`, at rest, with the given flags.
+void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, long long first = 0) {
+  const int R = dim == 2 ? 1 : 3;
+  for (long long i = first; i < s.n; ++i) {
+    for (int d = 0; d < dim; ++d) {
+      in.x.push_back(s.x[i * dim + d]);
+      in.v.push_back(0.0);
+    }
+    for (int c = 0; c < R; ++c) in.w.push_back(0.0);
+    in.radius.push_back(s.radius[i]);
+    in.material.push_back(s.material[i]);
+    in.flags.push_back(flags);
+  }
+}
+
+// The planes closing a box, normals inward.
+void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
+  for (int d = 0; d < dim; ++d)
+    for (int side = 0; side < 2; ++side) {
+      WallSpec w;
+      w.type = WallSpec::Type::plane;
+      w.point = side == 0 ? g.lo : g.hi;
+      w.normal[d] = side == 0 ? 1.0 : -1.0;
+      w.material = g.material;
+      walls.push_back(w);
+    }
+  if (walls.size() > static_cast<std::size_t>(kMaxWalls))
+    throw SceneError(fmt::format("[[particles]] '{}': the dense placement closes each dense block of a stage by {} planes, at most {} in all: "
+                                 "put dense blocks into fewer stages' blocks or merge their regions",
+                                 block, 2 * dim, kMaxWalls));
+}
+
+}  // namespace
+
+GradationPlan plan_gradation(const Gradation& g, double target_volume, int dim, double thickness) {
+  GradationPlan plan;
+  plan.target_volume = target_volume;
+  const std::size_t n = g.sieves.size();
+  const double cut = g.drop_below > 0 ? g.drop_below : g.sieves.back();
+  double kept = 0.0, p_cut = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::abs(g.sieves[k] - cut) <= 1e-12 * cut) p_cut = g.passing[k];
+  plan.dropped = p_cut / 100.0;
+  for (std::size_t k = n - 1; k >= 1; --k) {  // smallest interval first
+    if (g.sieves[k] < cut * (1.0 - 1e-12)) continue;
+    GradationInterval iv;
+    iv.d_lo = g.sieves[k];
+    iv.d_hi = g.sieves[k - 1];
+    iv.p = (g.passing[k - 1] - g.passing[k]) / 100.0;  // eq. 1
+    kept += iv.p;
+    plan.intervals.push_back(iv);
+  }
+  for (auto& iv : plan.intervals) {
+    if (g.renormalise && kept > 0) iv.p /= kept;
+    iv.volume = target_volume * iv.p;                                                                  // eq. 2
+    iv.mean_volume = 0.5 * (grain_volume(iv.d_hi, dim, thickness) + grain_volume(iv.d_lo, dim, thickness));  // eq. 3
+    iv.n_eq4 = iv.volume / iv.mean_volume;                                                             // eq. 4
+  }
+  return plan;
+}
+
+void apply_gradation(const GradationPlan& plan, const Gradation& g, GenerationSpec& b) {
+  b.nclasses = static_cast<int>(plan.intervals.size());
+  b.exact_counts = true;
+  b.within = g.within;
+  b.count = 0;
+  for (int c = 0; c < b.nclasses; ++c) {
+    const auto& iv = plan.intervals[c];
+    b.class_lo[c] = 0.5 * iv.d_lo;
+    b.class_hi[c] = 0.5 * iv.d_hi;
+    b.class_mean[c] = 0.25 * (iv.d_lo + iv.d_hi);
+    b.class_sd[c] = 0.5 * g.deviation * (iv.d_hi - iv.d_lo);
+    b.class_count[c] = iv.count > 0 ? iv.count : std::max<long long>(iv.volume > 0 ? 1 : 0, std::llround(iv.n_eq4));
+    b.count += b.class_count[c];
+    b.cum[c] = 0.0;
+  }
+  if (b.nclasses > 0) b.cum[b.nclasses - 1] = 1.0;
+}
+
+std::vector<PsdRow> psd_table(const GradationPlan& plan, const Gradation& g, int dim, double thickness) {
+  std::vector<PsdRow> rows;
+  double total = 0.0;
+  for (const auto& iv : plan.intervals) total += iv.generated_volume;
+  const double cut = plan.dropped * 100.0;
+  // sieves from the largest kept one down to the cut
+  double below = total;
+  for (int c = static_cast<int>(plan.intervals.size()) - 1; c >= -1; --c) {
+    PsdRow r;
+    r.size = c >= 0 ? plan.intervals[c].d_hi : plan.intervals[0].d_lo;
+    double table = 0.0;
+    for (std::size_t k = 0; k < g.sieves.size(); ++k)
+      if (std::abs(g.sieves[k] - r.size) <= 1e-12 * r.size) table = g.passing[k];
+    r.target = (table - cut) / (100.0 - cut) * 100.0;
+    r.generated = total > 0 ? below / total * 100.0 : 0.0;
+    const double grain = c >= 0 ? grain_volume(plan.intervals[c].d_hi, dim, thickness) : 0.0;
+    r.tolerance = std::max(1.0, total > 0 ? grain / total * 100.0 : 0.0);
+    rows.push_back(r);
+    if (c >= 0) below -= plan.intervals[c].generated_volume;
+  }
+  return rows;
+}
+
+std::uint64_t stage_seed(const Scene& s, int stage) { return s.engine.seed + static_cast<std::uint64_t>(stage) * 0x9E3779B97F4A7C15ull; }
+
+void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long first_id) {
+  const EngineConfig& ec = s.engine;
+  BlockPrep& bp = s.prep[k];
+  GenerationSpec& g = s.engine.blocks[k];
+  GradationPlan plan = plan_gradation(*bp.gradation, bp.fill_volume, ec.dim, ec.thickness);
+  apply_gradation(plan, *bp.gradation, g);
+  for (int c = 0; c < g.nclasses; ++c) {
+    auto& iv = plan.intervals[c];
+    iv.count = count_to_volume(g, c, first_id, seed, ec.dim, ec.thickness, iv.volume, iv.generated_volume);
+    first_id += iv.count;
+  }
+  apply_gradation(plan, *bp.gradation, g);
+  bp.plan = plan;
+  if (!bp.dense && g.count > g.capacity(ec.dim))
+    throw SceneError(fmt::format("{}: [[particles]] '{}': the gradation gives {} grains, more than the placement lattice's {} sites (spacing 2 r_max "
+                                 "(1 + gap) = {:g} m): lower fill, enlarge the region or use placement = \"dense\"",
+                                 s.path, bp.name, g.count, g.capacity(ec.dim), 2.0 * g.rmax() * (1.0 + g.gap)));
+}
+
+void count_gradations(Scene& s) {
+  int nstages = 0;
+  for (const auto& b : s.prep) nstages = std::max(nstages, b.stage + 1);
+  for (int stage = 0; stage < nstages; ++stage) {
+    long long offset = 0;  // ids in the stage's generation, blocks in scene order (as prepare_specimen generates)
+    for (std::size_t k = 0; k < s.prep.size(); ++k) {
+      if (s.prep[k].stage != stage) continue;
+      if (s.prep[k].gradation) count_gradation(s, k, stage_seed(s, stage), offset);
+      offset += s.engine.blocks[k].count;
+    }
+  }
+}
+
+bool needs_preparation(const Scene& s) {
+  for (const auto& b : s.prep)
+    if (b.stage > 0 || b.dense || b.gradation) return true;
+  return false;
+}
+
+PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
+  const double w0 = wall_seconds_now();
+  const EngineConfig& ec = s.engine;
+  const int D = ec.dim;
+  PreparedSpecimen out;
+  int nstages = 0;
+  for (const auto& b : s.prep) nstages = std::max(nstages, b.stage + 1);
+  ParticleInput settled;  // every earlier stage, at rest
+  count_gradations(s);
+  for (int stage = 0; stage < nstages; ++stage) {
+    const std::uint64_t seed = stage_seed(s, stage);
+    EngineConfig gen = ec;
+    gen.seed = seed;
+    gen.walls.clear();
+    gen.blocks.clear();
+    std::vector<std::size_t> members;  // block indices of this stage
+    long long offset = 0;
+    for (std::size_t k = 0; k < s.prep.size(); ++k) {
+      if (s.prep[k].stage != stage) continue;
+      GenerationSpec& g = s.engine.blocks[k];
+      BlockPrep& bp = s.prep[k];
+      g.random_positions = bp.dense;
+      offset += g.count;
+      gen.blocks.push_back(g);
+      members.push_back(k);
+    }
+    if (members.empty()) continue;
+    auto ge = make_engine(gen, needs_of(gen));
+    ge->generate();
+    const HostSnapshot fresh = ge->snapshot();
+    ge.reset();
+
+    ParticleInput placed = settled;
+    bool any_dense = false;
+    {
+      long long i0 = 0;
+      ParticleInput tmp;
+      append(tmp, fresh, D, 0u);
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const long long cnt = gen.blocks[m].count;
+        const bool dense = s.prep[members[m]].dense;
+        any_dense = any_dense || dense;
+        for (long long i = i0; i < i0 + cnt; ++i) {
+          for (int d = 0; d < D; ++d) placed.x.push_back(tmp.x[i * D + d]);
+          placed.radius.push_back(tmp.radius[i]);
+          placed.material.push_back(tmp.material[i]);
+          placed.flags.push_back(dense ? 0u : kFlagFixed);
+        }
+        i0 += cnt;
+      }
+      placed.v.assign(placed.x.size(), 0.0);
+      placed.w.assign(placed.radius.size() * (D == 2 ? 1 : 3), 0.0);
+    }
+    const long long n_old = static_cast<long long>(settled.radius.size());
+    if (any_dense) {
+      EngineConfig pe = ec;
+      pe.walls.clear();
+      pe.gravity = {0.0, 0.0, 0.0};
+      pe.track_energy = false;
+      pe.local_damping = s.placement.local_damping;
+      for (auto& c : pe.table) {
+        c.mu = 0.0;
+        c.mu_r = 0.0;
+      }
+      for (std::size_t m = 0; m < members.size(); ++m)
+        if (s.prep[members[m]].dense) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
+      pe.blocks = gen.blocks;
+      pe.kernel = "auto";
+      auto eng = make_engine(pe, needs_of(pe));
+      eng->set_particles(placed);
+      double rmin = std::numeric_limits<double>::infinity();
+      for (const auto& g : gen.blocks) rmin = std::min(rmin, g.rmin());
+      const PlacementSpec& P = s.placement;
+      if (n_old > 0 || placed.flags.end() != std::find(placed.flags.begin(), placed.flags.end(), kFlagFixed)) {
+        // centres drawn inside a fixed grain, or in a pore between fixed grains too small for the grown radius, could
+        // never get out: draw those again (at the full radius) until none is left
+        std::vector<Box> regions;
+        std::vector<long long> id_end;
+        long long end = n_old;
+        for (std::size_t m = 0; m < members.size(); ++m) {
+          end += gen.blocks[m].count;
+          Box b;
+          b.lo = gen.blocks[m].lo;
+          b.hi = gen.blocks[m].hi;
+          regions.push_back(b);
+          id_end.push_back(end);
+        }
+        long long left = 1;
+        for (int round = 0; round < 1000 && left > 0; ++round) left = eng->redraw_blocked(regions, id_end, seed, round);
+        if (left > 0)
+          throw SimulationError(fmt::format("{}: stage {}: {} grains find no free place beside the fixed ones after 1000 draws: the space left "
+                                            "free is too small for the stage's fill",
+                                            s.path, stage, left));
+      }
+      eng->scale_radii(P.initial_scale);
+      const double f = std::pow(1.0 / P.initial_scale, 1.0 / P.increments);
+      for (int k = 0; k < P.increments; ++k) {
+        eng->run(P.cycles);
+        // the last increment sets the scale to 1 up to rounding; the radii handed on are the generated ones
+        eng->scale_radii(f);
+      }
+      auto worst = [&] {
+        return eng->max_free_overlap() / rmin;
+      };
+      long long cycles = 0;
+      double ov = worst();
+      while (ov >= P.overlap) {
+        if (cycles >= P.max_cycles) {
+          double fill = 0.0;
+          for (std::size_t m = 0; m < members.size(); ++m) fill = std::max(fill, s.prep[members[m]].fill_volume / region_volume(gen.blocks[m], D, ec.thickness));
+          throw SimulationError(fmt::format(
+              "{}: stage {}: the dense placement did not relax within placement.max_cycles = {} steps: largest overlap {:.3g} of the smallest "
+              "radius ({:.3g} m), criterion placement.overlap = {:g}; solid fraction asked up to {:.3f}: lower `fill` (the gradation jams "
+              "below it) or raise placement.max_cycles",
+              s.path, stage, P.max_cycles, ov, rmin, P.overlap, fill));
+        }
+        eng->run(P.cycles);
+        cycles += P.cycles;
+        ov = worst();
+      }
+      const HostSnapshot done = eng->snapshot();
+      for (long long i = n_old; i < done.n; ++i)
+        for (int d = 0; d < D; ++d) placed.x[i * D + d] = done.x[i * D + d];
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        if (!s.prep[members[m]].dense) continue;
+        PlacementReport r;
+        r.block = s.prep[members[m]].name;
+        r.stage = stage;
+        r.particles = gen.blocks[m].count;
+        double v = 0.0;  // the generated radii's
+        long long first = n_old;
+        for (std::size_t q = 0; q < m; ++q) first += gen.blocks[q].count;
+        for (long long i = first; i < first + gen.blocks[m].count; ++i)
+          v += D == 2 ? M_PI * placed.radius[i] * placed.radius[i] * ec.thickness : 4.0 / 3.0 * M_PI * std::pow(placed.radius[i], 3);
+        r.solid_fraction = v / region_volume(gen.blocks[m], D, ec.thickness);
+        r.max_overlap = ov;
+        r.cycles = cycles + static_cast<long long>(P.increments) * P.cycles;
+        out.placements.push_back(r);
+        if (!quiet)
+          fmt::print("placement: {} (stage {}): {} particles at solid fraction {:.4f}, largest overlap {:.2g} of r_min after {} steps\n",
+                     r.block, stage, r.particles, r.solid_fraction, r.max_overlap, r.cycles);
+      }
+    }
+    for (auto& fl : placed.flags) fl = 0u;
+    if (stage == nstages - 1) {
+      out.particles = placed;
+      break;
+    }
+    // settle this stage under gravity in the scene's container before the next one fills what it leaves free
+    EngineConfig de = ec;
+    de.kernel = "auto";
+    for (auto& c : de.table) {
+      if (s.deposition.friction) c.mu = *s.deposition.friction;
+      if (s.deposition.dashpot_mode) c.dashpot_mode = *s.deposition.dashpot_mode;
+    }
+    de.local_damping = s.deposition.local_damping;
+    de.track_energy = false;
+    auto eng = make_engine(de, needs_of(de));
+    eng->set_particles(placed);
+    const long long every = std::max<long long>(1, std::llround(s.deposition.check_interval / ec.dt));
+    bool ok = false;
+    while (eng->time() < s.deposition.max_time) {
+      eng->run(every);
+      const Diagnosis dg = eng->diagnose();
+      if (!dg.ok)
+        throw SimulationError(fmt::format("{}: stage {} deposition became unstable at t = {:.4g} s (particle id {})", s.path, stage, eng->time(),
+                                          dg.worst_id));
+      if (eng->time() >= s.deposition.min_time && eng->kinetic_energy() / eng->num_particles() < s.deposition.ke_per_particle) {
+        ok = true;
+        break;
+      }
+    }
+    if (!ok)
+      throw SimulationError(fmt::format("{}: stage {} did not settle within deposition.max_time = {:g} s (mean kinetic energy {:.3g} J per "
+                                        "particle, threshold deposition.ke_per_particle = {:.3g} J)",
+                                        s.path, stage, s.deposition.max_time, eng->kinetic_energy() / eng->num_particles(),
+                                        s.deposition.ke_per_particle));
+    out.stage_settle_time.push_back(eng->time());
+    if (!quiet) fmt::print("stage {} settled at t = {:.4f} s ({} particles)\n", stage, eng->time(), eng->num_particles());
+    settled = ParticleInput{};
+    append(settled, eng->snapshot(), D, kFlagFixed);
+  }
+  out.wall_seconds = wall_seconds_now() - w0;
+  return out;
+}
+
+void write_packing(const std::string& path, const HostSnapshot& s, const std::vector<std::string>& materials, const std::string& origin) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(fmt::format("cannot write the packing file {}", path));
+  const int D = s.dim;
+  f << fmt::format("# rollerdem packing: {} particles, {}D, from {}\n# {} r (m) material\n", s.n, D, origin, D == 2 ? "x y" : "x y z");
+  for (int i = 0; i < s.n; ++i) {
+    for (int d = 0; d < D; ++d) f << fmt::format("{:.17g} ", s.x[static_cast<std::size_t>(i) * D + d]);
+    f << fmt::format("{:.17g} {}\n", s.radius[i], materials.at(static_cast<std::size_t>(s.material[i])));
+  }
+  if (!f) throw std::runtime_error(fmt::format("writing the packing file {} failed", path));
+}
+
+}  // namespace rd

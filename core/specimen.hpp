@@ -1,0 +1,122 @@
+// Specimens as the seeds build them: gradations by seed 002 eq. 1-4, dense placement by radius expansion, and
+// deposition in stages (seed 000's class-by-class recipe). The scene keys are in apps/scenes/README.md
+// ("[[particles]] gradation", "[placement]"); the run calls prepare_specimen() instead of IEngine::generate()
+// when a block asks for any of it.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kernels/engine.hpp"
+
+namespace rd {
+
+struct Scene;
+
+// A sieve table: sizes are grain diameters (the 2D or 3D equivalent: 2 r), percentages passing by mass.
+struct Gradation {
+  std::vector<double> sieves;   // m, strictly decreasing
+  std::vector<double> passing;  // %, non-increasing, same length
+  double drop_below = 0.0;      // m: no grains below this sieve (seed 002: 0.25 mm); 0: the smallest sieve
+  // true: the kept intervals' fractions p_i are divided by their sum, so the generated grains make up the whole
+  // target volume; false: V_i = V p_i with p_i of the whole table, and the generated volume falls short by the
+  // dropped fraction.
+  bool renormalise = true;
+  GenerationSpec::Within within = GenerationSpec::Within::uniform;
+  // within = normal: the diameter is normal about each interval's centre with this standard deviation, as a
+  // fraction of the interval's width, truncated to the interval (seed 004: 6-10 mm, mean 8 mm)
+  double deviation = 0.25;
+};
+
+// One size interval between consecutive kept sieves (seed 002 eq. 1-4), smallest first.
+struct GradationInterval {
+  double d_lo = 0, d_hi = 0;        // m, diameters
+  double p = 0;                     // eq. 1: mass fraction of the interval (renormalised when asked)
+  double volume = 0;                // eq. 2: V_i = V p_i, m^3 (2D: area x thickness)
+  double mean_volume = 0;           // eq. 3 as printed: (V_i,max + V_i,min) / 2, m^3
+  double n_eq4 = 0;                 // eq. 4: N_i = V_i / mean_volume
+  long long count = 0;              // generated until V_i is reached
+  double generated_volume = 0;      // m^3
+};
+
+struct GradationPlan {
+  std::vector<GradationInterval> intervals;
+  double target_volume = 0;   // V, m^3
+  double dropped = 0;         // mass fraction below drop_below in the table
+};
+
+// Eq. 1-4 for a target solid volume V (counts not yet generated).
+GradationPlan plan_gradation(const Gradation& g, double target_volume, int dim, double thickness);
+// The block's classes from the plan (radii d/2, normal law parameters); counts from eq. 4 as an estimate.
+void apply_gradation(const GradationPlan& plan, const Gradation& g, GenerationSpec& block);
+
+// % passing at each sieve: the table's (renormalised over the kept sizes when asked) and the generated one,
+// with the tolerance the tests apply: max(1 % of the total mass, one grain of the interval's largest size).
+struct PsdRow {
+  double size = 0;                          // m
+  double target = 0, generated = 0, tolerance = 0;  // %
+};
+std::vector<PsdRow> psd_table(const GradationPlan& plan, const Gradation& g, int dim, double thickness);
+
+// What a [[particles]] block asks of the preparation.
+struct BlockPrep {
+  std::string name;      // its `name`, or "particles[k]"
+  int stage = 0;         // deposition stage: stage k is placed in the space stages < k leave after settling
+  bool dense = false;    // placement = "dense": radius expansion with friction off
+  double fill_volume = 0;  // m^3: the target solid volume V, fill x the region's volume (2D: area x thickness)
+  std::optional<Gradation> gradation;
+  std::optional<GradationPlan> plan;  // filled by prepare_specimen
+};
+
+// [placement]: the radius expansion of dense blocks (PFC's way): centres at random in the block's region, radii
+// scaled by initial_scale, grown back in `increments` equal factors with `cycles` steps after each, friction and
+// rolling resistance off, no gravity, local damping `local_damping`, the region closed by planes; then relaxed
+// until the largest overlap (pair or box plane) is below `overlap` times the smallest radius of the stage.
+struct PlacementSpec {
+  double initial_scale = 0.5;
+  int increments = 20;
+  long long cycles = 200;
+  double overlap = 0.01;
+  double local_damping = 0.7;
+  long long max_cycles = 200000;  // relaxation steps after the growth before the placement gives up
+};
+
+struct PlacementReport {
+  std::string block;
+  int stage = 0;
+  long long particles = 0;
+  double solid_fraction = 0;  // generated volume / region volume
+  double max_overlap = 0;     // largest overlap / smallest radius of the stage at the end
+  long long cycles = 0;
+};
+
+struct PreparedSpecimen {
+  ParticleInput particles;  // every stage's, at rest; the last stage as placed (the run deposits it)
+  std::vector<PlacementReport> placements;
+  std::vector<double> stage_settle_time;  // s, simulated deposition of each stage but the last
+  double wall_seconds = 0;
+};
+
+// The random seed of a deposition stage's generation.
+std::uint64_t stage_seed(const Scene& s, int stage);
+// Counts block k's gradation (its plan, into s.prep[k].plan, and its exact class counts, into s.engine.blocks[k]) as
+// prepare_specimen generates it when the block's first particle has id first_id in its stage's generation.
+void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long first_id);
+
+// count_gradation for every gradation block, stage by stage (what `rollerdem check` prints and a run generates).
+void count_gradations(Scene& s);
+
+// Whether the scene's blocks need prepare_specimen (a gradation, a dense block or more than one stage).
+bool needs_preparation(const Scene& s);
+// Generates, places and (stage by stage) deposits. Scene.engine.dt must be set. Fills each BlockPrep's plan.
+// Throws SimulationError with a diagnosis when a placement does not reach its overlap criterion or a stage does
+// not settle.
+PreparedSpecimen prepare_specimen(Scene& s, bool quiet);
+
+// A packing file ([[particles]] file = ..., apps/scenes/README.md): one particle per line, x y (z) r and its
+// material's name, in id order, every number with 17 significant digits, so that reading it back gives the same
+// doubles. Throws std::runtime_error if the file cannot be written.
+void write_packing(const std::string& path, const HostSnapshot& s, const std::vector<std::string>& materials, const std::string& origin);
+
+}  // namespace rd

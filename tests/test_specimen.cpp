@@ -1,0 +1,371 @@
+// Specimens (core/specimen.hpp): a sieve table becomes counts by seed 002 eq. 1-4 and is generated interval by
+// interval until each volume is reached; the dense placement reaches its solid fraction with overlaps below 1 %
+// of the smallest radius; a later stage fills only the space the settled earlier one leaves; bad input is named.
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
+#include "core/specimen.hpp"
+#include "helpers.hpp"
+
+using namespace rd;
+
+namespace {
+
+const char* kTable2 = R"(sieves = [10e-3, 5e-3, 2e-3, 1e-3, 0.5e-3, 0.25e-3, 0.075e-3]
+passing = [100, 72.5, 42.7, 36.5, 21.2, 18.4, 7.8]
+)";
+
+// A box of sand (2D: w x h at z = 0; 3D: w x w x h) with [[particles]] blocks given as text.
+std::string box_scene(int dim, double w, double h, const std::string& blocks, const std::string& extra = "") {
+  auto vec = [&](double x, double y, double z) {
+    char b[128];
+    if (dim == 2) std::snprintf(b, sizeof b, "[%.17g, %.17g]", x, y);
+    else std::snprintf(b, sizeof b, "[%.17g, %.17g, %.17g]", x, y, z);
+    return std::string(b);
+  };
+  std::string s = "[scene]\ndimension = " + std::to_string(dim) + "\nseed = 7\n";
+  s += "[domain]\nlo = " + vec(0, 0, 0) + "\nhi = " + vec(w, dim == 2 ? 2 * h : w, 2 * h) + "\n";
+  s += "[[material]]\nname = \"sand\"\ndensity = 2650.0\n";
+  s += "[[contact]]\npair = [\"sand\", \"sand\"]\nmodel = \"linear\"\nkn = 1e5\nks = 1e5\nmu = 0.5\nbeta_n = 0.3\nbeta_s = 0.3\n";
+  auto plane = [&](std::array<double, 3> p, std::array<double, 3> n) {
+    return "[[wall]]\ntype = \"plane\"\npoint = " + vec(p[0], p[1], p[2]) + "\nnormal = " + vec(n[0], n[1], n[2]) + "\nmaterial = \"sand\"\n";
+  };
+  if (dim == 2) s += plane({0, 0, 0}, {0, 1, 0}) + plane({0, 0, 0}, {1, 0, 0}) + plane({w, 0, 0}, {-1, 0, 0});
+  else
+    s += plane({0, 0, 0}, {0, 0, 1}) + plane({0, 0, 0}, {1, 0, 0}) + plane({w, 0, 0}, {-1, 0, 0}) + plane({0, 0, 0}, {0, 1, 0}) +
+         plane({0, w, 0}, {0, -1, 0});
+  s += blocks;
+  s += "[deposition]\nmax_time = 3.0\nmin_time = 0.05\nke_per_particle = 1e-8\nlocal_damping = 0.7\n";
+  s += "[run]\ntime = 0.0\ndt = \"auto\"\n" + extra;
+  return s;
+}
+
+std::string block(int dim, const std::string& name, double w, double h, const std::string& body) {
+  const std::string hi = dim == 2 ? "[" + std::to_string(w) + ", " + std::to_string(h) + "]"
+                                  : "[" + std::to_string(w) + ", " + std::to_string(w) + ", " + std::to_string(h) + "]";
+  return "[[particles]]\nname = \"" + name + "\"\nmaterial = \"sand\"\nregion_lo = " + std::string(dim == 2 ? "[0.0, 0.0]" : "[0.0, 0.0, 0.0]") +
+         "\nregion_hi = " + hi + "\n" + body;
+}
+
+Scene with_dt(Scene s) {
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  Simulation sim(s, opt);  // chooses the step
+  s.engine.dt = sim.engine().config().dt;
+  return s;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "bad.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("seed 002 eq. 1-4: p_i, V_i, the eq. 3 mean volume and N_i of Table 2 without grains below 0.25 mm", "[specimen]") {
+  Gradation g;
+  g.sieves = {10e-3, 5e-3, 2e-3, 1e-3, 0.5e-3, 0.25e-3, 0.075e-3};
+  g.passing = {100, 72.5, 42.7, 36.5, 21.2, 18.4, 7.8};
+  g.drop_below = 0.25e-3;
+  const double V = 0.4 * 1.0;  // m^3 (2D, thickness 1 m)
+  const GradationPlan p = plan_gradation(g, V, 2, 1.0);
+  REQUIRE(p.intervals.size() == 5);
+  CHECK(p.dropped == Approx(0.184));
+  // 5-10 mm: p = 27.5 / 81.6 renormalised; eq. 3 (pi 5^2 + pi 2.5^2) / 2 mm^2
+  const auto& top = p.intervals.back();
+  CHECK(top.d_lo == 5e-3);
+  CHECK(top.p == Approx(27.5 / 81.6));
+  CHECK(top.volume == Approx(V * 27.5 / 81.6));
+  CHECK(top.mean_volume == Approx(0.5 * M_PI * (25e-6 + 6.25e-6)));
+  CHECK(top.n_eq4 == Approx(V * 27.5 / 81.6 / (0.5 * M_PI * (25e-6 + 6.25e-6))));
+  double sum = 0;
+  for (const auto& iv : p.intervals) sum += iv.p;
+  CHECK(sum == Approx(1.0));
+  g.renormalise = false;
+  const GradationPlan q = plan_gradation(g, V, 2, 1.0);
+  double sq = 0;
+  for (const auto& iv : q.intervals) sq += iv.volume;
+  CHECK(sq == Approx(V * 0.816));
+}
+
+TEST_CASE("a gradation is generated interval by interval to its volume: every sieve within tolerance", "[specimen]") {
+  // Table 2 in a 2D box, and a uniform 5-10 mm interval, where eq. 4's count is 7 % short of what fills V_i
+  const std::string grad = std::string("fill = 0.8\nplacement = \"dense\"\n[particles.gradation]\n") + kTable2 + "drop_below = 0.25e-3\n";
+  Scene s = with_dt(parse_scene(box_scene(2, 0.08, 0.04, block(2, "sand", 0.08, 0.04, grad)), "table2.toml"));
+  const PreparedSpecimen ps = prepare_specimen(s, true);
+  REQUIRE(s.prep[0].plan);
+  const GradationPlan& plan = *s.prep[0].plan;
+  double total = 0;
+  for (const auto& iv : plan.intervals) {
+    const double grain = M_PI * 0.25 * iv.d_hi * iv.d_hi;
+    CHECK(std::abs(iv.generated_volume - iv.volume) <= 0.5 * grain + 1e-12);  // the closest count
+    total += iv.generated_volume;
+  }
+  // the radii handed on are the ones counted
+  double handed = 0;
+  for (double r : ps.particles.radius) handed += M_PI * r * r;
+  CHECK(handed == Approx(total).epsilon(1e-9));
+  for (const PsdRow& r : psd_table(plan, *s.prep[0].gradation, 2, 1.0)) {
+    INFO("sieve " << r.size << " m: target " << r.target << " %, generated " << r.generated << " %");
+    CHECK(std::abs(r.generated - r.target) <= r.tolerance);
+  }
+
+  Scene u = with_dt(parse_scene(box_scene(2, 0.5, 0.25, block(2, "u", 0.5, 0.25, "fill = 0.35\n[particles.gradation]\nsieves = [10e-3, 5e-3]\npassing = [100, 0]\n")),
+                                "uniform.toml"));
+  prepare_specimen(u, true);
+  const auto& iv = u.prep[0].plan->intervals[0];
+  // mean of pi r^2 for r uniform on [2.5, 5] mm is 14.58 pi mm^2; eq. 3 gives 15.625 pi: 7.1 % more grains needed
+  CHECK(iv.count / iv.n_eq4 == Approx(15.625 / (875.0 / 60.0)).epsilon(0.03));
+}
+
+TEST_CASE("a normal law by diameter truncated to the interval (seed 004: 6-10 mm, mean 8 mm)", "[specimen]") {
+  const std::string grad = "fill = 0.18\n[particles.gradation]\nsieves = [10e-3, 6e-3]\npassing = [100, 0]\nwithin = \"normal\"\ndeviation = 0.25\n";
+  Scene s = with_dt(parse_scene(box_scene(3, 0.12, 0.12, block(3, "bed", 0.12, 0.12, grad)), "normal.toml"));
+  const PreparedSpecimen ps = prepare_specimen(s, true);
+  const auto& r = ps.particles.radius;
+  REQUIRE(r.size() > 500);
+  double m = 0, m2 = 0;
+  for (double x : r) {
+    CHECK(2 * x >= 6e-3);
+    CHECK(2 * x <= 10e-3);
+    m += 2 * x;
+    m2 += 4 * x * x;
+  }
+  m /= r.size();
+  const double sd = std::sqrt(m2 / r.size() - m * m);
+  CHECK(m == Approx(8e-3).epsilon(0.01));
+  // a normal of sd 1 mm truncated at +-2 sd has sd 0.880 mm
+  CHECK(sd == Approx(0.880e-3).epsilon(0.06));
+}
+
+TEST_CASE("dense placement: 0.80 in 2D and 0.60 in 3D with overlaps below 1 % of the smallest radius", "[specimen]") {
+  for (int dim : {2, 3}) {
+    // 3D: a box of 25 mean diameters (4,800 spheres); in one of 10 the walls' looser layers jam it near 0.60
+    const double w = dim == 2 ? 0.2 : 0.1, h = 0.1;
+    const std::string body = std::string("placement = \"dense\"\nfill = ") + (dim == 2 ? "0.80" : "0.60") +
+                             "\nradius_min = 0.002\nradius_max = 0.004\n";
+    Scene s = with_dt(parse_scene(box_scene(dim, w, h, block(dim, "dense", w, h, body)), "dense.toml"));
+    const PreparedSpecimen ps = prepare_specimen(s, true);
+    REQUIRE(ps.placements.size() == 1);
+    const PlacementReport& p = ps.placements[0];
+    INFO(dim << "D: solid fraction " << p.solid_fraction << ", overlap " << p.max_overlap << " of r_min after " << p.cycles << " steps");
+    CHECK(p.solid_fraction == Approx(dim == 2 ? 0.80 : 0.60).epsilon(0.02));
+    // brute force over the placed particles: the largest overlap, and every particle inside the region
+    const auto& x = ps.particles.x;
+    const auto& r = ps.particles.radius;
+    const std::size_t n = r.size();
+    double rmin = 1, worst = -1, solid = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      rmin = std::min(rmin, r[i]);
+      solid += dim == 2 ? M_PI * r[i] * r[i] : 4.0 / 3.0 * M_PI * r[i] * r[i] * r[i];
+      for (int d = 0; d < dim; ++d) {
+        worst = std::max(worst, r[i] - x[i * dim + d]);
+        worst = std::max(worst, x[i * dim + d] + r[i] - (d == dim - 1 ? h : w));
+      }
+      for (std::size_t j = i + 1; j < n; ++j) {
+        double d2 = 0;
+        for (int d = 0; d < dim; ++d) d2 += (x[i * dim + d] - x[j * dim + d]) * (x[i * dim + d] - x[j * dim + d]);
+        worst = std::max(worst, r[i] + r[j] - std::sqrt(d2));
+      }
+    }
+    CHECK(worst < 0.01 * rmin);
+    CHECK(worst / 0.002 == Approx(p.max_overlap).margin(1e-9));  // the report's unit: the block's radius_min
+    CHECK(solid / (dim == 2 ? w * h : w * w * h) == Approx(p.solid_fraction).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("a later stage fills only the space the settled earlier stage leaves free", "[specimen]") {
+  const double w = 0.1, h = 0.08;
+  const std::string coarse = "placement = \"dense\"\nfill = 0.4\n[particles.gradation]\nsieves = [16e-3, 8e-3]\npassing = [100, 0]\n";
+  const std::string fine = "stage = 1\nplacement = \"dense\"\nfill = 0.3\n[particles.gradation]\nsieves = [6e-3, 3e-3]\npassing = [100, 0]\n";
+  Scene s = with_dt(parse_scene(box_scene(2, w, h, block(2, "coarse", w, h, coarse) + block(2, "fine", w, h, fine)), "stages.toml"));
+  const PreparedSpecimen ps = prepare_specimen(s, true);
+  REQUIRE(ps.stage_settle_time.size() == 1);
+  const auto& x = ps.particles.x;
+  const auto& r = ps.particles.radius;
+  const std::size_t nc = static_cast<std::size_t>(s.prep[0].plan->intervals[0].count);
+  double rmin = 1, worst = -1, coarse_top = 0;
+  for (std::size_t i = 0; i < nc; ++i) coarse_top = std::max(coarse_top, x[2 * i + 1] + r[i]);
+  std::size_t between = 0;
+  for (std::size_t j = nc; j < r.size(); ++j) {
+    rmin = std::min(rmin, r[j]);
+    if (x[2 * j + 1] < coarse_top) ++between;
+    for (std::size_t i = 0; i < nc; ++i) worst = std::max(worst, r[i] + r[j] - std::hypot(x[2 * i] - x[2 * j], x[2 * i + 1] - x[2 * j + 1]));
+  }
+  CHECK(worst < 0.01 * rmin);  // no fine grain inside a settled coarse one
+  CHECK(between > 10);          // fine grains between the coarse ones, not only above them
+  CHECK(coarse_top < 0.75 * h);  // the coarse stage settled before the fine one was placed
+}
+
+TEST_CASE("bad specimen input is named with the key and the allowed range", "[specimen][scene]") {
+  const std::string ok = std::string("fill = 0.5\n[particles.gradation]\n") + kTable2;
+  struct Case {
+    std::string body, key, also;
+  };
+  const std::vector<Case> cases = {
+      {"fill = 0.5\n[particles.gradation]\nsieves = [1e-3, 2e-3]\npassing = [100, 0]\n", "particles[0].gradation.sieves", "decrease"},
+      {"fill = 0.5\n[particles.gradation]\nsieves = [2e-3, 1e-3]\npassing = [100, 110]\n", "particles[0].gradation.passing", "[0, 100]"},
+      {"fill = 0.5\n[particles.gradation]\nsieves = [4e-3, 2e-3, 1e-3]\npassing = [100, 20, 40]\n", "particles[0].gradation.passing",
+       "must not increase"},
+      {"fill = 0.5\n[particles.gradation]\nsieves = [2e-3, 1e-3]\npassing = [100]\n", "particles[0].gradation.passing", "2 to 17 numbers"},
+      {ok + "drop_below = 0.3e-3\n", "particles[0].gradation.drop_below", "one of the sieves"},
+      {"[particles.gradation]\nsieves = [2e-3, 1e-3]\npassing = [100, 0]\n", "particles[0].fill", "needs fill"},
+      {"fill = 0.97\nplacement = \"dense\"\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].fill", "(0, 0.95]"},
+      {"fill = 0.5\nstage = 1\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].stage", "placement = \"dense\""},
+      {"fill = 0.5\nplacement = \"tight\"\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].placement", "lattice, dense"},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = error_of(box_scene(2, 0.1, 0.05, block(2, "b", 0.1, 0.05, c.body)));
+    INFO(c.body << " -> " << msg);
+    CHECK(msg.find("bad.toml") != std::string::npos);
+    CHECK(msg.find(c.key) != std::string::npos);
+    CHECK(msg.find(c.also) != std::string::npos);
+  }
+  // two blocks of one stage with overlapping regions: both names
+  const std::string b = "fill = 0.3\nradius_min = 0.002\nradius_max = 0.003\n";
+  const std::string msg = error_of(box_scene(2, 0.1, 0.05, block(2, "left", 0.1, 0.05, b) + block(2, "right", 0.06, 0.05, b)));
+  CHECK(msg.find("'left'") != std::string::npos);
+  CHECK(msg.find("'right'") != std::string::npos);
+  CHECK(msg.find("overlap") != std::string::npos);
+  // a placement that cannot relax: a diagnosis naming the overlap reached
+  Scene jam = with_dt(parse_scene(box_scene(2, 0.05, 0.05, block(2, "jam", 0.05, 0.05, "placement = \"dense\"\nfill = 0.93\nradius_min = 0.002\nradius_max = 0.0021\n"),
+                                            "[placement]\nmax_cycles = 2000\n"),
+                                  "jam.toml"));
+  try {
+    prepare_specimen(jam, true);
+    FAIL("a jammed placement was accepted");
+  } catch (const SimulationError& e) {
+    const std::string m = e.what();
+    CHECK(m.find("jam.toml") != std::string::npos);
+    CHECK(m.find("largest overlap") != std::string::npos);
+    CHECK(m.find("placement.max_cycles") != std::string::npos);
+  }
+}
+
+TEST_CASE("a packing written and read back gives the same doubles and a bitwise identical run", "[specimen]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rollerdem_packing_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const double w = 0.1, h = 0.05;
+  const std::string p1 = (dir / "p1.txt").string(), p2 = (dir / "p2.txt").string();
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  opt.save_packing = p1;
+  Simulation prep(parse_scene(box_scene(2, w, h, block(2, "bed", w, h, "placement = \"dense\"\nfill = 0.75\nradius_min = 0.002\nradius_max = 0.004\n")),
+                              "prep.toml"),
+                  opt);
+  prep.run();
+  const HostSnapshot bed = prep.engine().snapshot();
+
+  // the packing as the only block, run for a while from rest
+  auto from = [&](const std::string& file) {
+    std::string t = box_scene(2, w, h, "[[particles]]\nfile = \"" + file + "\"\nmaterial = \"sand\"\n");
+    t.replace(t.find("[deposition]"), t.find("[run]") - t.find("[deposition]"), "");
+    t.replace(t.find("time = 0.0"), 10, "time = 0.02");
+    return parse_scene(t, (dir / "from.toml").string());
+  };
+  const Scene t1 = from(p1);
+  REQUIRE(t1.packing);
+  CHECK(t1.packing->x == bed.x);  // bitwise: 17 significant digits
+  CHECK(t1.packing->radius == bed.radius);
+  RunOptions o1;
+  o1.quiet = true;
+  o1.write_output = false;
+  o1.save_packing = p2;
+  Simulation s1(t1, o1);
+  const RunSummary r1 = s1.run();
+  auto bytes = [](const std::string& f) {
+    std::ifstream in(f);
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return all.substr(all.find('\n', all.find('\n') + 1));  // past the two comment lines (they name the origin)
+  };
+  CHECK(bytes(p1) == bytes(p2));
+  RunOptions o2;
+  o2.quiet = true;
+  o2.write_output = false;
+  Simulation s2(from(p2), o2);
+  const RunSummary r2 = s2.run();
+  CHECK(r1.steps > 100);
+  CHECK(r1.state_hash == r2.state_hash);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the shipped seed gradations give the seeds' stated grain counts and their tables within tolerance", "[specimen][scenes]") {
+  auto load = [](const std::string& name) { return load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/" + name); };
+  auto grains = [](Scene& s) {
+    count_gradations(s);
+    long long n = 0;
+    for (const auto& bp : s.prep) {
+      if (!bp.plan) continue;
+      for (const auto& iv : bp.plan->intervals) n += iv.count;
+      for (const PsdRow& r : psd_table(*bp.plan, *bp.gradation, s.engine.dim, s.engine.thickness)) {
+        INFO(s.path << " " << bp.name << ": sieve " << r.size << " m, target " << r.target << " %, generated " << r.generated << " %");
+        CHECK(std::abs(r.generated - r.target) <= r.tolerance);
+      }
+    }
+    return n;
+  };
+  Scene s000 = load("seed000_rockfill_yzt16.toml");  // seed 000: 537 grains in the 6.0 x 0.8 m pavement
+  CHECK(grains(s000) == Approx(537).epsilon(0.05));
+  Scene s001 = load("seed001_roundtrip.toml");  // seed 001: about 20,000 grains in 7.0 x 1.0 m
+  CHECK(grains(s001) == Approx(20000).epsilon(0.10));
+  Scene s002 = load("seed002_single_point_table2.toml");  // seed 002 Table 2 above 0.25 mm: about a million
+  const long long n002 = grains(s002);
+  CHECK(n002 > 500000);
+  CHECK(n002 < 2000000);
+  Scene s004 = load("seed004_impact_roller.toml");  // seed 004: about 42,000 spheres of 6-10 mm
+  CHECK(grains(s004) == Approx(42000).epsilon(0.03));
+}
+
+TEST_CASE("segregated class-by-class deposition (seed 000 sec. 2.2): the lower half is coarser than the upper", "[specimen]") {
+  const double w = 0.3, h = 0.15;
+  auto cls = [&](const std::string& name, int stage, const std::string& sieves) {
+    return block(2, name, w, h,
+                 "stage = " + std::to_string(stage) + "\nplacement = \"dense\"\nfill = 0.2\n[particles.gradation]\nsieves = " + sieves +
+                     "\npassing = [100.0, 0.0]\n");
+  };
+  const std::string blocks = cls("coarse", 0, "[0.032, 0.016]") + cls("medium", 1, "[0.016, 0.008]") + cls("fine", 2, "[0.008, 0.004]");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  Simulation sim(parse_scene(box_scene(2, w, h, blocks), "segregated.toml"), opt);
+  sim.run();
+  const HostSnapshot b = sim.engine().snapshot();
+  double top = 0;
+  for (int i = 0; i < b.n; ++i) top = std::max(top, b.x[2 * i + 1] + b.radius[i]);
+  // mass-median diameter of the particles whose centre lies in each half
+  auto d50 = [&](bool lower) {
+    std::vector<std::pair<double, double>> dm;
+    double total = 0;
+    for (int i = 0; i < b.n; ++i)
+      if ((b.x[2 * i + 1] < 0.5 * top) == lower) {
+        dm.push_back({2 * b.radius[i], b.mass[i]});
+        total += b.mass[i];
+      }
+    std::sort(dm.begin(), dm.end());
+    double cum = 0;
+    for (const auto& p : dm)
+      if ((cum += p.second) >= 0.5 * total) return p.first;
+    return 0.0;
+  };
+  const double lo = d50(true), up = d50(false);
+  INFO("mass-median diameter: lower half " << lo << " m, upper half " << up << " m");
+  CHECK(lo >= 2.0 * up);
+}
