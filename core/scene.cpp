@@ -376,28 +376,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
         b.fail("gradation", "give one of gradation, size_classes or radius_min/radius_max");
       if (!b.has("fill")) b.fail("fill", "a gradation needs fill, the solid fraction of the region its grains make up (V = fill x region)");
       Node t = b.table("gradation");
-      Gradation gr;
-      gr.sieves = t.numbers("sieves", 2, kMaxSizeClasses + 1, 0.0, kInf, "m");
-      gr.passing = t.numbers("passing", 2, kMaxSizeClasses + 1, 0.0, 100.0, "%");
-      if (gr.passing.size() != gr.sieves.size())
-        t.fail("passing", fmt::format("must give one value per sieve ({} sieves, {} values)", gr.sieves.size(), gr.passing.size()));
-      for (std::size_t k = 0; k < gr.sieves.size(); ++k) {
-        if (!(gr.sieves[k] > 0)) t.fail("sieves", fmt::format("entry {} must be > 0 m", k));
-        if (k > 0 && !(gr.sieves[k] < gr.sieves[k - 1])) t.fail("sieves", fmt::format("must decrease strictly (largest first): entry {} = {:g} m follows {:g} m", k, gr.sieves[k], gr.sieves[k - 1]));
-        if (k > 0 && gr.passing[k] > gr.passing[k - 1]) t.fail("passing", fmt::format("must not increase from one sieve to the next smaller one: entry {} = {:g} % follows {:g} %", k, gr.passing[k], gr.passing[k - 1]));
-      }
-      if (gr.passing[0] != 100.0) t.fail("passing", "must be 100 % at the largest sieve");
-      gr.drop_below = t.number_or("drop_below", 0.0, 0.0, kInf, "m");
-      if (gr.drop_below > 0) {
-        bool found = false;
-        for (double sv : gr.sieves) found = found || std::abs(sv - gr.drop_below) <= 1e-12 * sv;
-        if (!found) t.fail("drop_below", "must be one of the sieves (the smallest size generated)");
-        if (std::abs(gr.drop_below - gr.sieves[0]) <= 1e-12 * gr.sieves[0]) t.fail("drop_below", "must be below the largest sieve");
-      }
-      gr.renormalise = t.boolean_or("renormalise", true);
-      gr.within = t.string_or("within", "uniform", {"uniform", "normal"}) == "normal" ? GenerationSpec::Within::normal : GenerationSpec::Within::uniform;
-      gr.deviation = t.number_or("deviation", 0.25, 0.0, 10.0, "-", true);
-      t.finish();
+      Gradation gr = parse_gradation(t);
       const double cap = bp.dense ? (D == 2 ? 0.95 : 0.74) : 0.9;
       const double f = b.number("fill", 0.0, cap, "-", true);
       bp.fill_volume = f * region;
@@ -470,8 +449,33 @@ Scene parse_scene(const std::string& text, const std::string& path) {
              fmt::format("{} particles do not fit the region without overlap: the placement lattice (spacing 2 r_max (1 + gap) = {:g} m) has "
                          "{} sites; enlarge the region or lower the count",
                          g.count, 2.0 * g.rmax() * (1.0 + g.gap), cap));
+    // [particles.mixture] (seed 003): a second material mixed at random into the block, a volume fraction of its solid
+    std::optional<std::pair<GenerationSpec, BlockPrep>> mixed;
+    if (b.has("mixture")) {
+      if (!bp.gradation || !bp.dense) b.fail("mixture", "a mixture needs a gradation and placement = \"dense\" (the grains are mixed at random)");
+      Node t = b.table("mixture");
+      const int mat = material_index(t, "material", s.materials);
+      if (mat == g.material) t.fail("material", "must differ from the block's material");
+      const double f = t.number("volume_fraction", 0.0, 1.0, "-");
+      const double ratio = t.number_or("size_ratio", 1.0, 0.0, 10.0, "-", true);
+      t.finish();
+      const double V = bp.fill_volume;
+      if (f > 0.0) {
+        BlockPrep mp = bp;
+        mp.name = bp.name + "+" + s.materials[mat];
+        for (double& sv : mp.gradation->sieves) sv *= ratio;
+        if (mp.gradation->drop_below > 0) mp.gradation->drop_below *= ratio;
+        mp.fill_volume = f * V;
+        GenerationSpec mg = g;
+        mg.material = mat;
+        apply_gradation(plan_gradation(*mp.gradation, mp.fill_volume, D, ec.thickness), *mp.gradation, mg);
+        mixed.emplace(mg, mp);
+      }
+      bp.fill_volume = (1.0 - f) * V;
+      apply_gradation(plan_gradation(*bp.gradation, bp.fill_volume, D, ec.thickness), *bp.gradation, g);
+    }
     b.finish();
-    // blocks of one stage are placed together: their regions must not overlap
+    // blocks of one stage are placed together: their regions must not overlap (a mixture's two parts share theirs)
     for (std::size_t k = 0; k < ec.blocks.size(); ++k) {
       if (s.prep[k].stage != bp.stage || s.packing) continue;
       bool apart = false;
@@ -483,17 +487,15 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     }
     ec.blocks.push_back(g);
     s.prep.push_back(bp);
+    if (mixed) {
+      mixed->second.mixed_with = static_cast<int>(s.prep.size()) - 1;
+      ec.blocks.push_back(mixed->first);
+      s.prep.push_back(mixed->second);
+    }
   }
   if (top.has("placement")) {
     Node pl = top.table("placement");
-    PlacementSpec& P = s.placement;
-    P.initial_scale = pl.number_or("initial_scale", P.initial_scale, 0.05, 1.0, "-");
-    P.increments = static_cast<int>(pl.integer_or("increments", P.increments, 1, 1000));
-    P.cycles = pl.integer_or("cycles", P.cycles, 1, 100000000);
-    P.overlap = pl.number_or("overlap", P.overlap, 0.0, 1.0, "-", true);
-    P.local_damping = pl.number_or("local_damping", P.local_damping, 0.0, 0.99, "-");
-    P.max_cycles = pl.integer_or("max_cycles", P.max_cycles, 0, 2000000000LL);
-    pl.finish();
+    s.placement = parse_placement(pl);
   }
 
   if (top.has("roller")) {

@@ -186,6 +186,10 @@ inline int material_index(Node& n, const std::string& key, const std::vector<std
   n.fail(key, "unknown material (defined: " + list + ")");
 }
 
+// [particles.gradation] and [placement] (core/scene_specimen.cpp).
+Gradation parse_gradation(Node& t);
+PlacementSpec parse_placement(Node& pl);
+
 // [roller]: the machine, its drum (or module) wall and its supports; adds the wall to s.engine.walls.
 void parse_roller(Node& r, Scene& s);
 

@@ -125,7 +125,7 @@ std::vector<PsdRow> psd_table(const GradationPlan& plan, const Gradation& g, int
     for (std::size_t k = 0; k < g.sieves.size(); ++k)
       if (std::abs(g.sieves[k] - r.size) <= 1e-12 * r.size) table = g.passing[k];
     r.target = (table - cut) / (100.0 - cut) * 100.0;
-    r.generated = total > 0 ? below / total * 100.0 : 0.0;
+    r.generated = total > 0 ? std::max(0.0, below / total * 100.0) : 0.0;
     const double grain = c >= 0 ? grain_volume(plan.intervals[c].d_hi, dim, thickness) : 0.0;
     r.tolerance = std::max(1.0, total > 0 ? grain / total * 100.0 : 0.0);
     rows.push_back(r);
@@ -238,8 +238,8 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         c.mu = 0.0;
         c.mu_r = 0.0;
       }
-      for (std::size_t m = 0; m < members.size(); ++m)
-        if (s.prep[members[m]].dense) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
+      for (std::size_t m = 0; m < members.size(); ++m)  // a mixture's second part shares its block's box
+        if (s.prep[members[m]].dense && s.prep[members[m]].mixed_with < 0) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
       pe.blocks = gen.blocks;
       pe.kernel = "auto";
       auto eng = make_engine(pe, needs_of(pe));
@@ -268,29 +268,54 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
                                             "free is too small for the stage's fill",
                                             s.path, stage, left));
       }
+      auto worst = [&] { return eng->max_free_overlap() / rmin; };
+      // P.cycles steps, checked for instability, with a progress line every scene progress interval
+      double next_print = wall_seconds_now() + s.progress_interval;
+      auto cycle = [&](const char* what) {
+        eng->run(P.cycles);
+        const Diagnosis dg = eng->diagnose();
+        if (!dg.ok)
+          throw SimulationError(fmt::format("{}: stage {}: the dense placement became unstable while {} ({} particles non-finite, {} outside the "
+                                            "domain; particle id {}): lower placement.initial_scale's overlaps or the time step",
+                                            s.path, stage, what, dg.non_finite, dg.outside, dg.worst_id));
+        if (!quiet && wall_seconds_now() >= next_print) {
+          next_print = wall_seconds_now() + s.progress_interval;
+          fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
+        }
+      };
       eng->scale_radii(P.initial_scale);
       const double f = std::pow(1.0 / P.initial_scale, 1.0 / P.increments);
       for (int k = 0; k < P.increments; ++k) {
-        eng->run(P.cycles);
+        cycle("growing");
         // the last increment sets the scale to 1 up to rounding; the radii handed on are the generated ones
         eng->scale_radii(f);
       }
-      auto worst = [&] {
-        return eng->max_free_overlap() / rmin;
-      };
       long long cycles = 0;
       double ov = worst();
       while (ov >= P.overlap) {
         if (cycles >= P.max_cycles) {
           double fill = 0.0;
           for (std::size_t m = 0; m < members.size(); ++m) fill = std::max(fill, s.prep[members[m]].fill_volume / region_volume(gen.blocks[m], D, ec.thickness));
+          // the densest state that does relax: shrink every radius by 0.5 % at a time (a radius servo) until it does
+          const double ov_end = ov;
+          double scale = 1.0;
+          for (int k = 0; k < 100 && ov >= P.overlap; ++k) {
+            eng->scale_radii(0.995);
+            scale *= 0.995;
+            cycle("shrinking");
+            ov = worst() / scale;
+          }
+          const std::string reached =
+              ov < P.overlap ? fmt::format("the lowest porosity reached with the criterion met is {:.4f} (solid fraction {:.4f}, radii shrunk by {:.1f} %)",
+                                           1.0 - fill * std::pow(scale, D), fill * std::pow(scale, D), 100.0 * (1.0 - scale))
+                             : std::string("shrinking the radii by 40 % did not relax it either");
           throw SimulationError(fmt::format(
               "{}: stage {}: the dense placement did not relax within placement.max_cycles = {} steps: largest overlap {:.3g} of the smallest "
-              "radius ({:.3g} m), criterion placement.overlap = {:g}; solid fraction asked up to {:.3f}: lower `fill` (the gradation jams "
-              "below it) or raise placement.max_cycles",
-              s.path, stage, P.max_cycles, ov, rmin, P.overlap, fill));
+              "radius ({:.3g} m), criterion placement.overlap = {:g}, at the solid fraction asked, up to {:.4f} (porosity {:.4f}); {}: lower "
+              "`fill` or raise placement.max_cycles",
+              s.path, stage, P.max_cycles, ov_end, rmin, P.overlap, fill, 1.0 - fill, reached));
         }
-        eng->run(P.cycles);
+        cycle("relaxing");
         cycles += P.cycles;
         ov = worst();
       }
@@ -335,8 +360,14 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
     eng->set_particles(placed);
     const long long every = std::max<long long>(1, std::llround(s.deposition.check_interval / ec.dt));
     bool ok = false;
+    double next_print = wall_seconds_now() + s.progress_interval;
     while (eng->time() < s.deposition.max_time) {
       eng->run(every);
+      if (!quiet && wall_seconds_now() >= next_print) {
+        next_print = wall_seconds_now() + s.progress_interval;
+        fmt::print("[stage {} deposition] t = {:.4f} / {:g} s, mean kinetic energy {:.3g} J per particle\n", stage, eng->time(), s.deposition.max_time,
+                   eng->kinetic_energy() / eng->num_particles());
+      }
       const Diagnosis dg = eng->diagnose();
       if (!dg.ok)
         throw SimulationError(fmt::format("{}: stage {} deposition became unstable at t = {:.4g} s (particle id {})", s.path, stage, eng->time(),

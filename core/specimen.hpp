@@ -67,6 +67,7 @@ struct BlockPrep {
   double fill_volume = 0;  // m^3: the target solid volume V, fill x the region's volume (2D: area x thickness)
   std::optional<Gradation> gradation;
   std::optional<GradationPlan> plan;  // filled by prepare_specimen
+  int mixed_with = -1;  // a mixture's second material: the index of the block it is mixed into (same region)
 };
 
 // [placement]: the radius expansion of dense blocks (PFC's way): centres at random in the block's region, radii

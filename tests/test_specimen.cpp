@@ -227,6 +227,10 @@ TEST_CASE("bad specimen input is named with the key and the allowed range", "[sp
       {"fill = 0.97\nplacement = \"dense\"\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].fill", "(0, 0.95]"},
       {"fill = 0.5\nstage = 1\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].stage", "placement = \"dense\""},
       {"fill = 0.5\nplacement = \"tight\"\nradius_min = 0.002\nradius_max = 0.003\n", "particles[0].placement", "lattice, dense"},
+      {"fill = 0.1\n[particles.gradation]\nsieves = [4e-3, 2e-3]\npassing = [100, 0]\n[particles.mixture]\nmaterial = \"sand\"\nvolume_fraction = 0.2\n",
+       "particles[0].mixture", "placement = \"dense\""},
+      {"placement = \"dense\"\n" + ok + "[particles.mixture]\nmaterial = \"sand\"\nvolume_fraction = 1.5\n", "particles[0].mixture.material",
+       "must differ"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(box_scene(2, 0.1, 0.05, block(2, "b", 0.1, 0.05, c.body)));
@@ -234,6 +238,14 @@ TEST_CASE("bad specimen input is named with the key and the allowed range", "[sp
     CHECK(msg.find("bad.toml") != std::string::npos);
     CHECK(msg.find(c.key) != std::string::npos);
     CHECK(msg.find(c.also) != std::string::npos);
+  }
+  {  // a mixture fraction outside 0-1
+    std::string t = box_scene(2, 0.1, 0.05, block(2, "b", 0.1, 0.05, "placement = \"dense\"\n" + ok + "[particles.mixture]\nmaterial = \"rubber\"\nvolume_fraction = 1.5\n"));
+    t.replace(t.find("[[contact]]"), 0, "[[material]]\nname = \"rubber\"\ndensity = 1680.0\n");
+    const std::string m = error_of(t);
+    INFO(m);
+    CHECK(m.find("particles[0].mixture.volume_fraction") != std::string::npos);
+    CHECK(m.find("[0, 1]") != std::string::npos);
   }
   // two blocks of one stage with overlapping regions: both names
   const std::string b = "fill = 0.3\nradius_min = 0.002\nradius_max = 0.003\n";
@@ -253,6 +265,7 @@ TEST_CASE("bad specimen input is named with the key and the allowed range", "[sp
     CHECK(m.find("jam.toml") != std::string::npos);
     CHECK(m.find("largest overlap") != std::string::npos);
     CHECK(m.find("placement.max_cycles") != std::string::npos);
+    CHECK(m.find("lowest porosity reached") != std::string::npos);
   }
 }
 
@@ -368,4 +381,58 @@ TEST_CASE("segregated class-by-class deposition (seed 000 sec. 2.2): the lower h
   const double lo = d50(true), up = d50(false);
   INFO("mass-median diameter: lower half " << lo << " m, upper half " << up << " m");
   CHECK(lo >= 2.0 * up);
+}
+
+TEST_CASE("seed 003's mixture: Table 1's counts, and the rubber fraction even over depth", "[specimen]") {
+  const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/seed003_rubber_sand_vf20.toml";
+  auto counts = [&](const std::string& vf) {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    Scene s = parse_scene(set_scene_key(text, path, "particles[0].mixture.volume_fraction", vf), path);
+    count_gradations(s);
+    std::vector<long long> n;
+    for (const auto& bp : s.prep) {
+      long long c = 0;
+      for (const auto& iv : bp.plan->intervals) c += iv.count;
+      n.push_back(c);
+    }
+    return n;
+  };
+  const auto vf20 = counts("0.2");
+  REQUIRE(vf20.size() == 2);
+  CHECK(vf20[0] == Approx(48204).epsilon(0.02));  // Table 1, VF 20 %
+  CHECK(vf20[1] == Approx(10446).epsilon(0.02));
+  const auto vf0 = counts("0.0");
+  REQUIRE(vf0.size() == 1);
+  CHECK(vf0[0] == Approx(60356).epsilon(0.02));  // Table 1, VF 0
+
+  // a small bed of the mixture: placed, deposited; rubber's share of the solid in five depth bands
+  const double w = 0.9, h = 0.12;  // about 3,700 grains: 150 rubber grains per band
+  std::string blocks = block(2, "mix", w, h,
+                             "placement = \"dense\"\nfill = 0.8\n[particles.gradation]\nsieves = [0.008, 0.004]\npassing = [100.0, 0.0]\n"
+                             "[particles.mixture]\nmaterial = \"rubber\"\nvolume_fraction = 0.2\nsize_ratio = 1.074\n");
+  std::string text = box_scene(2, w, h, blocks);
+  text.replace(text.find("[[contact]]"), 0,
+               "[[material]]\nname = \"rubber\"\ndensity = 1680.0\n[[contact]]\npair = [\"rubber\", \"rubber\"]\nmodel = \"linear\"\nkn = 2e4\nks = 2e4\n"
+               "mu = 0.5\nbeta_n = 0.3\n[[contact]]\npair = [\"sand\", \"rubber\"]\nmodel = \"linear\"\nkn = 2e4\nks = 2e4\nmu = 0.5\nbeta_n = 0.3\n");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  Simulation sim(parse_scene(text, "mixture.toml"), opt);
+  sim.run();
+  const HostSnapshot b = sim.engine().snapshot();
+  double top = 0;
+  for (int i = 0; i < b.n; ++i) top = std::max(top, b.x[2 * i + 1]);
+  double rub[5] = {0, 0, 0, 0, 0}, all[5] = {0, 0, 0, 0, 0};
+  for (int i = 0; i < b.n; ++i) {
+    const int k = std::min(4, static_cast<int>(5 * b.x[2 * i + 1] / top));
+    const double a = M_PI * b.radius[i] * b.radius[i];
+    all[k] += a;
+    if (b.material[i] == 1) rub[k] += a;
+  }
+  for (int k = 0; k < 5; ++k) {
+    INFO("band " << k << ": rubber " << rub[k] / all[k] << " of the solid");
+    CHECK(std::abs(rub[k] / all[k] - 0.2) < 0.03);
+  }
 }
