@@ -371,8 +371,12 @@ int main(int argc, char** argv) {
           n4 += iv.n_eq4;
           v += iv.generated_volume;
         }
-        fmt::print("gradation of {}: {} grains (eq. 4: {:.0f}) of {:.6g} m^3 in {} intervals, {:.1f} % of the table's mass dropped\n", bp.name, n, n4,
-                   v, bp.plan->intervals.size(), 100 * bp.plan->dropped);
+        double worst = 0.0;
+        for (const auto& r : rd::psd_table(*bp.plan, *bp.gradation, scene.engine.dim, scene.engine.thickness))
+          worst = std::max(worst, std::abs(r.generated - r.target));
+        fmt::print("gradation of {}: {} grains (eq. 4: {:.0f}) of {:.6g} m^3 in {} intervals, {:.1f} % of the table's mass dropped; largest "
+                   "deviation from the table {:.3f} % of the mass\n",
+                   bp.name, n, n4, v, bp.plan->intervals.size(), 100 * bp.plan->dropped, worst);
       }
       fmt::print("{}: valid; kernel {}, {} particles to generate\n", scene_path, rd::choose_kernel(scene.engine, rd::needs_of(scene.engine)), [&] {
         long long n = 0;

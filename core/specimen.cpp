@@ -273,11 +273,13 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       double next_print = wall_seconds_now() + s.progress_interval;
       auto cycle = [&](const char* what) {
         eng->run(P.cycles);
+        // a grain shot out of the region while the radii grow is pushed back by its planes (the end's overlap
+        // criterion holds only with every grain inside), so only non-finite values are an instability here
         const Diagnosis dg = eng->diagnose();
-        if (!dg.ok)
-          throw SimulationError(fmt::format("{}: stage {}: the dense placement became unstable while {} ({} particles non-finite, {} outside the "
-                                            "domain; particle id {}): lower placement.initial_scale's overlaps or the time step",
-                                            s.path, stage, what, dg.non_finite, dg.outside, dg.worst_id));
+        if (dg.non_finite > 0)
+          throw SimulationError(fmt::format("{}: stage {}: the dense placement became unstable while {} ({} particles non-finite; particle id "
+                                            "{}): raise placement.initial_scale (smaller initial overlaps) or lower the time step",
+                                            s.path, stage, what, dg.non_finite, dg.worst_id));
         if (!quiet && wall_seconds_now() >= next_print) {
           next_print = wall_seconds_now() + s.progress_interval;
           fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
