@@ -167,7 +167,7 @@ void placement(Row& r, int block, const PlacementReport& p) {
   r.add("block", "1", "[[particles]] block index", block);
   r.add("stage", "1", "deposition stage", p.stage);
   r.add("particles", "1", "particles placed", static_cast<double>(p.particles));
-  r.add("solid_fraction", "1", "generated solid volume / region volume", p.solid_fraction);
+  r.add("solid_fraction", "1", "1 - porosity of the block's region at the end of the placement (every particle in it)", p.solid_fraction);
   r.add("max_overlap", "1", "largest overlap at the end of the placement / smallest radius of the stage", p.max_overlap);
   r.add("steps", "1", "steps of growth and relaxation", static_cast<double>(p.cycles));
 }

@@ -11,14 +11,17 @@
 
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "kernels/shape.hpp"
 
 namespace rd {
 
 namespace {
 
+// The volume of a grain of diameter d (2D: area x thickness): the mass of unit density.
 double grain_volume(double d, int dim, double thickness) {
-  const double r = 0.5 * d;
-  return dim == 2 ? M_PI * r * r * thickness : 4.0 / 3.0 * M_PI * r * r * r;
+  double v, inertia;
+  ball_mass_inertia(dim, 1.0, 0.5 * d, thickness, v, inertia);
+  return v;
 }
 
 double wall_seconds_now() {
@@ -33,18 +36,14 @@ double region_volume(const GenerationSpec& g, int dim, double thickness) {
 }
 
 // Appends particles (id order) of a snapshot to `in`, at rest, with the given flags.
-void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, long long first = 0) {
-  const int R = dim == 2 ? 1 : 3;
-  for (long long i = first; i < s.n; ++i) {
-    for (int d = 0; d < dim; ++d) {
-      in.x.push_back(s.x[i * dim + d]);
-      in.v.push_back(0.0);
-    }
-    for (int c = 0; c < R; ++c) in.w.push_back(0.0);
-    in.radius.push_back(s.radius[i]);
-    in.material.push_back(s.material[i]);
-    in.flags.push_back(flags);
-  }
+void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags) {
+  const auto n = static_cast<std::size_t>(s.n);
+  in.x.insert(in.x.end(), s.x.begin(), s.x.end());
+  in.v.resize(in.v.size() + n * dim, 0.0);
+  in.w.resize(in.w.size() + n * (dim == 2 ? 1 : 3), 0.0);
+  in.radius.insert(in.radius.end(), s.radius.begin(), s.radius.end());
+  in.material.insert(in.material.end(), s.material.begin(), s.material.end());
+  in.flags.resize(in.flags.size() + n, flags);
 }
 
 // The planes closing a box, normals inward.
@@ -206,28 +205,19 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
     const HostSnapshot fresh = ge->snapshot();
     ge.reset();
 
+    const long long n_old = static_cast<long long>(settled.radius.size());
     ParticleInput placed = settled;
+    append(placed, fresh, D, 0u);
     bool any_dense = false;
     {
-      long long i0 = 0;
-      ParticleInput tmp;
-      append(tmp, fresh, D, 0u);
+      auto first = placed.flags.begin() + n_old;  // lattice blocks of the stage stay where they are while it is placed
       for (std::size_t m = 0; m < members.size(); ++m) {
-        const long long cnt = gen.blocks[m].count;
         const bool dense = s.prep[members[m]].dense;
         any_dense = any_dense || dense;
-        for (long long i = i0; i < i0 + cnt; ++i) {
-          for (int d = 0; d < D; ++d) placed.x.push_back(tmp.x[i * D + d]);
-          placed.radius.push_back(tmp.radius[i]);
-          placed.material.push_back(tmp.material[i]);
-          placed.flags.push_back(dense ? 0u : kFlagFixed);
-        }
-        i0 += cnt;
+        if (!dense) std::fill(first, first + gen.blocks[m].count, kFlagFixed);
+        first += gen.blocks[m].count;
       }
-      placed.v.assign(placed.x.size(), 0.0);
-      placed.w.assign(placed.radius.size() * (D == 2 ? 1 : 3), 0.0);
     }
-    const long long n_old = static_cast<long long>(settled.radius.size());
     if (any_dense) {
       EngineConfig pe = ec;
       pe.walls.clear();
@@ -330,12 +320,10 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         r.block = s.prep[members[m]].name;
         r.stage = stage;
         r.particles = gen.blocks[m].count;
-        double v = 0.0;  // the generated radii's
-        long long first = n_old;
-        for (std::size_t q = 0; q < m; ++q) first += gen.blocks[q].count;
-        for (long long i = first; i < first + gen.blocks[m].count; ++i)
-          v += D == 2 ? M_PI * placed.radius[i] * placed.radius[i] * ec.thickness : 4.0 / 3.0 * M_PI * std::pow(placed.radius[i], 3);
-        r.solid_fraction = v / region_volume(gen.blocks[m], D, ec.thickness);
+        Box box;  // every particle of the region, a mixture's both parts and earlier stages' included
+        box.lo = gen.blocks[m].lo;
+        box.hi = gen.blocks[m].hi;
+        r.solid_fraction = 1.0 - eng->layer_porosity({box})[0];
         r.max_overlap = ov;
         r.cycles = cycles + static_cast<long long>(P.increments) * P.cycles;
         out.placements.push_back(r);
@@ -344,7 +332,7 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
                      r.block, stage, r.particles, r.solid_fraction, r.max_overlap, r.cycles);
       }
     }
-    for (auto& fl : placed.flags) fl = 0u;
+    std::fill(placed.flags.begin(), placed.flags.end(), 0u);
     if (stage == nstages - 1) {
       out.particles = placed;
       break;

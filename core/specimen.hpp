@@ -87,7 +87,7 @@ struct PlacementReport {
   std::string block;
   int stage = 0;
   long long particles = 0;
-  double solid_fraction = 0;  // generated volume / region volume
+  double solid_fraction = 0;  // 1 - porosity of the block's region at the end (every particle in it)
   double max_overlap = 0;     // largest overlap / smallest radius of the stage at the end
   long long cycles = 0;
 };
