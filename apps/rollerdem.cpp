@@ -5,6 +5,7 @@
 //   rollerdem verify energy    a scene's energy balance at dt, dt/2, dt/4 over an ensemble of beds
 //   rollerdem verify two-dof   the roller (drum + frame) on a spring-dashpot soil against the Yoo-Selig 2-DOF solution
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
+//   rollerdem calibrate SCENE [--out DIR] [--set KEY=VALUE]   biaxial / triaxial test of the scene's [calibration]
 //   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
 //   rollerdem sweep SCENE --axis KEY=V1,V2 [--axis ...] | --preset NAME [--out DIR] [--jobs N]   sweeps (apps/sweep.hpp)
 #include <CLI/CLI.hpp>
@@ -13,7 +14,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
+#include "core/calibration.hpp"
 #include "core/energy_study.hpp"
 #include "core/machine.hpp"
 #include "core/runtime.hpp"
@@ -92,14 +95,14 @@ std::pair<std::string, std::vector<std::string>> sweep_preset(const std::string&
   return {};
 }
 
-// Runs scripts/plot.py (its PNG list goes to stdout); returns its exit status.
-int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep) {
+// Runs scripts/plot.py, or another script of scripts/ (its PNG list goes to stdout); returns its exit status.
+int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep, const std::string& script = "plot.py") {
   auto quote = [](const std::string& a) {
     std::string q = "'";
     for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
   };
-  std::string cmd = rd::app::python() + " " + quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/plot.py");
+  std::string cmd = rd::app::python() + " " + quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/" + script);
   if (!h5.empty()) cmd += " " + quote(h5);
   if (!out.empty()) cmd += " --out " + quote(out);
   if (!sweep.empty()) cmd += " --sweep " + quote(sweep);
@@ -237,6 +240,19 @@ int main(int argc, char** argv) {
   run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at)");
   run->add_option("--resume", opt.resume, "continue a run from its checkpoint (same scene and build)")->check(CLI::ExistingFile);
 
+  auto* calibrate = app.add_subcommand("calibrate", "biaxial (2D) or triaxial (3D) test of a scene's [calibration]: curves (CSV, HDF5, PNG), "
+                                                   "friction angles and dilatancy per confining pressure");
+  std::string cal_scene, cal_out = "calibration";
+  std::vector<std::string> cal_set;
+  bool cal_no_plot = false;
+  calibrate->add_option("scene", cal_scene, "scene file (TOML) with a [calibration] table")->required()->check(CLI::ExistingFile);
+  calibrate->add_option("--out", cal_out, "output folder: calibration.h5, curves.csv, tests.csv, calibration.png")->capture_default_str();
+  calibrate->add_option("--set", cal_set, "KEY=VALUE (TOML value): change one scene key first, e.g. calibration.specimens=1 (repeatable)");
+  calibrate->add_option("--kernel", opt.kernel, "kernel menu entry (default: chosen from the scene)");
+  calibrate->add_option("--threads", threads, "OpenMP threads");
+  calibrate->add_flag("--quiet", opt.quiet, "no progress lines");
+  calibrate->add_flag("--no-plot", cal_no_plot, "no calibration.png");
+
   auto* sweep = app.add_subcommand("sweep", "run a base scene for every combination of axis values; summary table and plot");
   rd::app::SweepOptions sw;
   std::vector<std::string> axis_specs;
@@ -356,6 +372,23 @@ int main(int argc, char** argv) {
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
+    if (calibrate->parsed()) {
+      std::ifstream in(cal_scene, std::ios::binary);
+      std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      for (const auto& kv : cal_set) {
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos) throw rd::SceneError(fmt::format("calibrate: --set '{}' must be KEY=VALUE", kv));
+        text = rd::set_scene_key(text, cal_scene, kv.substr(0, eq), kv.substr(eq + 1));
+      }
+      const rd::Scene cs = rd::parse_scene(text, cal_scene);
+      rd::CalibrationOptions co;
+      co.out_dir = cal_out;
+      co.quiet = opt.quiet;
+      co.kernel = opt.kernel;
+      const rd::CalibrationResult r = rd::run_calibration(cs, co);
+      fmt::print("{}output: {}, curves.csv and tests.csv in {}\n", rd::describe_calibration(cs, r), r.h5_path, cal_out);
+      return cal_no_plot ? 0 : run_plot_script(r.h5_path, cal_out, "", "plot_calibration.py");
+    }
     rd::Scene scene = rd::load_scene(scene_path);
     if (check->parsed()) {  // every check a run makes before it starts, without building an engine
       const rd::TimestepChoice tc = rd::check_scene(scene);

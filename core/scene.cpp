@@ -502,6 +502,10 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     Node r = top.table("roller");
     parse_roller(r, s);
   }
+  if (top.has("calibration")) {
+    Node c = top.table("calibration");
+    s.calibration = parse_calibration(c, s);
+  }
 
   {
     std::set<std::string> names;

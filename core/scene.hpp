@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "core/calibration.hpp"
 #include "core/roller.hpp"
 #include "core/specimen.hpp"
 #include "kernels/engine.hpp"
@@ -103,6 +104,7 @@ struct Scene {
   std::optional<LayersSpec> layers;  // recorded with every series row into /series/regions
   std::optional<FieldGrid> fields;   // [fields]: displacement and velocity on a grid, with every snapshot
   std::optional<RollerSpec> roller;  // [roller]: a vibratory drum (its wall is the last of engine.walls)
+  std::optional<CalibrationSpec> calibration;  // [calibration]: `rollerdem calibrate`'s biaxial / triaxial test
 };
 
 // Parses and validates; `path` names the file in error messages.

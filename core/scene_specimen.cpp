@@ -1,5 +1,5 @@
-// The specimen keys of a scene: [particles.gradation] and [placement] (core/specimen.hpp; keys in
-// apps/scenes/README.md).
+// The specimen keys of a scene: [particles.gradation], [placement] (core/specimen.hpp) and [calibration]
+// (core/calibration.hpp); keys in apps/scenes/README.md.
 #include "core/scene_node.hpp"
 
 namespace rd::scene_detail {
@@ -40,6 +40,56 @@ PlacementSpec parse_placement(Node& pl) {
   P.max_cycles = pl.integer_or("max_cycles", P.max_cycles, 0, 2000000000LL);
   pl.finish();
   return P;
+}
+
+CalibrationSpec parse_calibration(Node& c, const Scene& s) {
+  const EngineConfig& ec = s.engine;
+  CalibrationSpec C;
+  const std::string test = c.string("test", {"biaxial", "triaxial"});
+  C.test = test == "biaxial" ? CalibrationSpec::Test::biaxial : CalibrationSpec::Test::triaxial;
+  if ((C.test == CalibrationSpec::Test::biaxial) != (ec.dim == 2)) c.fail("test", "biaxial is the 2D test, triaxial the 3D one: it must match scene.dimension");
+  if (s.roller) c.fail("test", "a calibration scene has no [roller]");
+  if (!ec.walls.empty()) c.fail("test", "the calibration's walls are the servo box around the particles' region: leave out [[wall]]");
+  if (ec.blocks.empty() || s.packing) c.fail("test", "needs one generated [[particles]] block (its region is the specimen box)");
+  for (std::size_t k = 1; k < ec.blocks.size(); ++k)
+    if (ec.blocks[k].lo != ec.blocks[0].lo || ec.blocks[k].hi != ec.blocks[0].hi || s.prep[k].stage != 0)
+      c.fail("test", "every [[particles]] block must fill the same region (the specimen box) in stage 0");
+  for (int d = 0; d < ec.dim; ++d)
+    if (ec.blocks[0].lo[d] <= ec.domain_lo[d] || ec.blocks[0].hi[d] >= ec.domain_hi[d])
+      c.fail("test", "the specimen box (the particles' region) must lie inside the domain, with room for the walls to move out");
+  C.pressures = c.numbers("pressures", 1, 16, 0.0, 1e10, "Pa");
+  for (double p : C.pressures)
+    if (!(p > 0)) c.fail("pressures", "every confining pressure must be > 0 Pa");
+  C.specimens = static_cast<int>(c.integer_or("specimens", 1, 1, 100));
+  C.wall_material = c.has("wall_material") ? material_index(c, "wall_material", s.materials) : ec.blocks[0].material;
+  const ContactParams& kc = ec.table[static_cast<std::size_t>(C.wall_material) * ec.nmat + ec.blocks[0].material];
+  if (!(kc.kn > 0 || kc.emod > 0 || kc.e_eff > 0))
+    c.fail(c.has("wall_material") ? "wall_material" : "test", "needs a [[contact]] pair between the wall material and the grains' material");
+  if (c.has("platen_velocity") == c.has("strain_rate"))
+    c.fail("platen_velocity", "give either platen_velocity (m/s, constant) or strain_rate (1/s of the present height)");
+  C.platen_velocity = c.number_or("platen_velocity", 0.0, 0.0, 100.0, "m/s", true);
+  C.strain_rate = c.number_or("strain_rate", 0.0, 0.0, 1e4, "1/s", true);
+  C.max_axial_strain = c.number_or("max_axial_strain", C.max_axial_strain, 0.0, 0.6, "-", true);
+  C.record_strain = c.number_or("record_strain", C.record_strain, 0.0, C.max_axial_strain, "-", true);
+  C.residual_from = c.number_or("residual_from", 0.0, 0.0, C.max_axial_strain, "-");
+  if (C.residual_from >= C.max_axial_strain) c.fail("residual_from", "must be below max_axial_strain");
+  C.tolerance = c.number_or("tolerance", C.tolerance, 0.0, 0.5, "-", true);
+  C.ke_per_particle = c.number_or("ke_per_particle", 0.0, 0.0, kInf, "J");
+  C.check_interval = c.number_or("check_interval", C.check_interval, 0.0, kInf, "s", true);
+  C.max_consolidation_time = c.number_or("max_consolidation_time", C.max_consolidation_time, 0.0, kInf, "s", true);
+  C.consolidation_friction = c.number_or("consolidation_friction", -1.0, 0.0, 10.0, "-");
+  C.measure_radius = c.number_or("measure_radius", C.measure_radius, 0.0, 0.5, "-", true);
+  if (c.has("servo")) {
+    Node sv = c.table("servo");
+    C.servo.alpha = sv.number_or("alpha", C.servo.alpha, 0.0, 1.0, "-", true);
+    if (C.servo.alpha >= 1.0) sv.fail("alpha", "must be below 1 (PFC: at most 0.5): the servo overshoots otherwise");
+    C.servo.max_velocity = sv.number_or("max_velocity", C.servo.max_velocity, 0.0, 100.0, "m/s", true);
+    C.servo.integral_steps = sv.number_or("integral_steps", 0.0, 0.0, 1e9, "steps");
+    if (C.servo.integral_steps > 0 && C.servo.integral_steps < 10) sv.fail("integral_steps", "must be 0 (PFC's proportional rule) or at least 10 steps");
+    sv.finish();
+  }
+  c.finish();
+  return C;
 }
 
 }  // namespace rd::scene_detail

@@ -41,6 +41,8 @@ class PhaseTimer {
 }  // namespace
 
 Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
+  if (scene_.calibration)
+    throw SceneError(fmt::format("{}: a scene with [calibration] is a biaxial / triaxial test: run it with `rollerdem calibrate`", scene_.path));
   EngineConfig& ec = scene_.engine;
   if (!opt_.kernel.empty()) ec.kernel = opt_.kernel;
   if (!opt_.space.empty()) ec.space = opt_.space;

@@ -46,17 +46,9 @@ void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags) {
   in.flags.resize(in.flags.size() + n, flags);
 }
 
-// The planes closing a box, normals inward.
+// The planes closing a block's region.
 void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
-  for (int d = 0; d < dim; ++d)
-    for (int side = 0; side < 2; ++side) {
-      WallSpec w;
-      w.type = WallSpec::Type::plane;
-      w.point = side == 0 ? g.lo : g.hi;
-      w.normal[d] = side == 0 ? 1.0 : -1.0;
-      w.material = g.material;
-      walls.push_back(w);
-    }
+  for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
   if (walls.size() > static_cast<std::size_t>(kMaxWalls))
     throw SceneError(fmt::format("[[particles]] '{}': the dense placement closes each dense block of a stage by {} planes, at most {} in all: "
                                  "put dense blocks into fewer stages' blocks or merge their regions",
@@ -64,6 +56,20 @@ void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int di
 }
 
 }  // namespace
+
+std::vector<WallSpec> box_planes(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int dim, int material) {
+  std::vector<WallSpec> walls;
+  for (int d = 0; d < dim; ++d)
+    for (int side = 0; side < 2; ++side) {
+      WallSpec w;
+      w.type = WallSpec::Type::plane;
+      w.point = side == 0 ? lo : hi;
+      w.normal[d] = side == 0 ? 1.0 : -1.0;
+      w.material = material;
+      walls.push_back(w);
+    }
+  return walls;
+}
 
 GradationPlan plan_gradation(const Gradation& g, double target_volume, int dim, double thickness) {
   GradationPlan plan;

@@ -3,6 +3,7 @@
 // ("[[particles]] gradation", "[placement]"); the run calls prepare_specimen() instead of IEngine::generate()
 // when a block asks for any of it.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -114,6 +115,9 @@ bool needs_preparation(const Scene& s);
 // Throws SimulationError with a diagnosis when a placement does not reach its overlap criterion or a stage does
 // not settle.
 PreparedSpecimen prepare_specimen(Scene& s, bool quiet);
+
+// The planes closing the box [lo, hi], normals inward: wall 2a is the lower face along axis a, 2a + 1 the upper.
+std::vector<WallSpec> box_planes(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int dim, int material);
 
 // A packing file ([[particles]] file = ..., apps/scenes/README.md): one particle per line, x y (z) r and its
 // material's name, in id order, every number with 17 significant digits, so that reading it back gives the same

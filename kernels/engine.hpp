@@ -251,6 +251,7 @@ class IEngine {
   virtual double kinetic_energy() = 0;
   virtual long long count_contacts() = 0;
   virtual std::vector<double> wall_forces() = 0;  // force of the particles on each wall (nwalls x 3), last step
+  virtual std::vector<long long> wall_contact_counts() = 0;  // particles touching each wall at the last force evaluation
   virtual void set_record_wall_forces(bool on) = 0;
   virtual HostSnapshot snapshot() = 0;
   virtual EngineState save_state() = 0;

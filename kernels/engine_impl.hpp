@@ -131,6 +131,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   std::array<double, 6> wall_load(int w) override { return rd::wall_load(e_, w); }
   double wall_stored_energy(int w) override { return rd::wall_stored_energy(e_, w); }
   std::vector<double> wall_forces() override { return rd::wall_forces(e_); }
+  std::vector<long long> wall_contact_counts() override { return rd::wall_contact_counts(e_); }
   long long count_contacts() override { return rd::count_contacts(e_); }
   double kinetic_energy() override { return rd::energies(e_, false).kinetic(); }
   EnergyReport energies() override { return rd::energies(e_, true); }

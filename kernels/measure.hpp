@@ -246,6 +246,21 @@ template <int D, class Space, class F> std::vector<double> wall_forces(EngineDat
   return out;
 }
 
+// Contacts on each wall at the last force evaluation: the particles touching it (its bit of the touch mask).
+template <int D, class Space, class F> std::vector<long long> wall_contact_counts(EngineData<D, Space, F>& e) {
+  const int nw = e.walls.n;
+  std::vector<long long> out(nw, 0);
+  if (nw == 0) return out;
+  auto mask = e.p.wall_mask;
+  auto s = e.bsum.template sum<kMaxWalls>("rd::wall_contact_counts", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    const unsigned m = mask(i);
+    for (int w = 0; w < nw; ++w)
+      if (m & (1u << w)) acc[w] += 1.0;
+  });
+  for (int w = 0; w < nw; ++w) out[w] = std::llround(s[w]);
+  return out;
+}
+
 template <int D, class Space, class F> long long count_contacts(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto x = e.p.x;
