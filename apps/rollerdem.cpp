@@ -237,8 +237,14 @@ int main(int argc, char** argv) {
   run->add_option("--save-packing", opt.save_packing, "write the bed at the end of deposition as a packing file ([[particles]] file = ...)");
   run->add_option("--summary", summary_file, "write the run's results as a one-row CSV file (sweeps)");
   run->add_option("--checkpoint-at", opt.checkpoint_at, "write a checkpoint at the first series row at or after this simulated time (s)");
-  run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at)");
-  run->add_option("--resume", opt.resume, "continue a run from its checkpoint (same scene and build)")->check(CLI::ExistingFile);
+  run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at), or the base name FILE of numbered ones FILE.N "
+                                                     "(with --checkpoint-every or --checkpoint-every-minutes)");
+  double ckpt_minutes = 0.0;
+  run->add_option("--checkpoint-every", opt.checkpoint_every, "a numbered checkpoint every this many simulated seconds of the run phase");
+  run->add_option("--checkpoint-every-minutes", ckpt_minutes, "a numbered checkpoint every this many minutes of wall time");
+  run->add_option("--checkpoint-keep", opt.checkpoint_keep, "numbered checkpoints kept (the newest)")->check(CLI::Range(1, 1000))->capture_default_str();
+  run->add_option("--resume", opt.resume, "continue a run from its checkpoint FILE, or from the newest readable FILE.N of a base name (same scene "
+                                         "and build)");
 
   auto* calibrate = app.add_subcommand("calibrate", "biaxial (2D) or triaxial (3D) test of a scene's [calibration]: curves (CSV, HDF5, PNG), "
                                                    "friction angles and dilatancy per confining pressure");
@@ -275,8 +281,14 @@ int main(int argc, char** argv) {
   run->add_flag("--plot", run_plot, "draw the PNG plots into the output folder after the run");
 
   CLI11_PARSE(app, argc, argv);
-  if (run->parsed() && (opt.checkpoint_at >= 0.0) != !opt.checkpoint_file.empty()) {
-    fmt::print(stderr, "error: run: --checkpoint-at and --checkpoint go together\n");
+  opt.checkpoint_every_wall = 60.0 * ckpt_minutes;
+  const bool periodic = opt.checkpoint_every > 0.0 || opt.checkpoint_every_wall > 0.0;
+  if (run->parsed() && (opt.checkpoint_at >= 0.0 || periodic) != !opt.checkpoint_file.empty()) {
+    fmt::print(stderr, "error: run: --checkpoint goes with --checkpoint-at, --checkpoint-every or --checkpoint-every-minutes\n");
+    return 2;
+  }
+  if (run->parsed() && (opt.checkpoint_every < 0.0 || ckpt_minutes < 0.0)) {
+    fmt::print(stderr, "error: run: --checkpoint-every and --checkpoint-every-minutes must be > 0\n");
     return 2;
   }
   if (sweep->parsed()) {

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/simulation.hpp"
 #include "rollerdem_version.hpp"
@@ -27,7 +29,44 @@ template <class Fn> void Simulation::visit_run_values(Fn&& fn) {
   fn("pass_start.dissipated", pass_start_.dissipated);
 }
 
-void Simulation::write_checkpoint(long long target) {
+std::vector<std::pair<long long, std::string>> numbered_checkpoints(const std::string& base) {
+  namespace fs = std::filesystem;
+  std::vector<std::pair<long long, std::string>> out;
+  const fs::path b(base);
+  const fs::path dir = b.has_parent_path() ? b.parent_path() : fs::path(".");
+  const std::string stem = b.filename().string() + ".";
+  std::error_code ec;
+  for (const auto& f : fs::directory_iterator(dir, ec)) {
+    const std::string name = f.path().filename().string();
+    if (name.size() <= stem.size() || name.compare(0, stem.size(), stem) != 0) continue;
+    const std::string num = name.substr(stem.size());
+    if (num.find_first_not_of("0123456789") != std::string::npos || num.size() > 12) continue;
+    out.emplace_back(std::stoll(num), f.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string latest_checkpoint(const std::string& base) {
+  const auto all = numbered_checkpoints(base);
+  for (auto it = all.rbegin(); it != all.rend(); ++it) {
+    try {
+      (void)io::read_state_file(it->second);
+      return it->second;
+    } catch (const std::runtime_error&) {
+      // damaged: try the one before
+    }
+  }
+  return {};
+}
+
+void Simulation::periodic_checkpoint(long long target) {
+  write_checkpoint(target, fmt::format("{}.{}", opt_.checkpoint_file, ++checkpoint_index_));
+  const auto all = numbered_checkpoints(opt_.checkpoint_file);
+  for (std::size_t k = 0; k + static_cast<std::size_t>(std::max(1, opt_.checkpoint_keep)) < all.size(); ++k) std::remove(all[k].second.c_str());
+}
+
+void Simulation::write_checkpoint(long long target, const std::string& path) {
   io::SavedState st;
   st.program_version = ROLLERDEM_VERSION;
   st.git_revision = ROLLERDEM_GIT_REVISION;
@@ -45,8 +84,8 @@ void Simulation::write_checkpoint(long long target) {
   for (const auto& r : settlement_rows_) rows.insert(rows.end(), r.begin(), r.end());
   st.values["settlement_row_length"] = settlement_rows_.empty() ? 0.0 : static_cast<double>(settlement_rows_[0].size());
   st.engine = engine_->save_state();
-  io::write_state_file(opt_.checkpoint_file, st);
-  if (!opt_.quiet) fmt::print("{}checkpoint at t = {:.6g} s written to {}\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time(), opt_.checkpoint_file);
+  io::write_state_file(path, st);
+  if (!opt_.quiet) fmt::print("{}checkpoint at t = {:.6g} s written to {}\n", isatty(fileno(stdout)) ? "\n" : "", engine_->time(), path);
 }
 
 // The run state of a checkpoint (the engine's, reference positions included, came with its state); returns the

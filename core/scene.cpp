@@ -616,6 +616,15 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     d.check_interval = dp.number_or("check_interval", d.check_interval, 0.0, kInf, "s", true);
     if (dp.has("friction")) d.friction = dp.number("friction", 0.0, 100.0, "-");
     if (dp.has("dashpot_mode")) d.dashpot_mode = static_cast<int>(dp.integer("dashpot_mode", 0, 3));
+    if (dp.has("target_porosity")) {
+      if (d.friction) dp.fail("target_porosity", "the friction servo chooses the deposition friction: give friction or target_porosity");
+      d.target_porosity = dp.number("target_porosity", 0.0, 1.0, "-", true);
+      d.porosity_tolerance = dp.number_or("porosity_tolerance", d.porosity_tolerance, 0.0, 0.1, "-", true);
+      const auto fr = dp.vec_or("friction_range", 2, {d.friction_range[0], d.friction_range[1], 0.0}, "-");
+      if (!(fr[0] >= 0 && fr[1] > fr[0] && fr[1] <= 100)) dp.fail("friction_range", "must be [lo, hi] with 0 <= lo < hi <= 100");
+      d.friction_range = {fr[0], fr[1]};
+      d.max_trials = static_cast<int>(dp.integer_or("max_trials", d.max_trials, 3, 100));
+    }
     dp.finish();
   }
 

@@ -38,6 +38,14 @@ struct DepositionSpec {
   // whose uncapped viscous force (2 beta_s sqrt(m_c k_s) v_t, several particle weights at 1 cm/s) otherwise
   // makes a bed creep for seconds instead of settling. Unset: unchanged.
   std::optional<int> dashpot_mode;
+  // Preparation to a target porosity (the friction servo PFC users run): the deposition is repeated from the same
+  // bed at frictions found by bisection in friction_range until the settled porosity (bed_porosity, the one the run
+  // prints) is within porosity_tolerance of target_porosity; that friction is then the deposition's
+  // (core/specimen.hpp, find_deposition_friction).
+  std::optional<double> target_porosity;
+  double porosity_tolerance = 0.005;
+  std::array<double, 2> friction_range{0.0, 1.0};
+  int max_trials = 12;
 };
 
 // [settlement]: mean displacement of horizontal layers of particles, selected by their position when the

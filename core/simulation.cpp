@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <tuple>
 
 #include "core/io/state_file.hpp"
@@ -302,8 +303,15 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
       check_stability();
     }
     if (!deposition && opt_.checkpoint_at >= 0.0 && !checkpointed_ && engine_->time() >= opt_.checkpoint_at && now % series_every_ == 0) {
-      write_checkpoint(target);
+      write_checkpoint(target, opt_.checkpoint_file);
       checkpointed_ = true;
+    }
+    if (!deposition && now % series_every_ == 0 &&
+        ((opt_.checkpoint_every > 0 && engine_->time() >= next_checkpoint_time_) ||
+         (opt_.checkpoint_every_wall > 0 && wall_now() >= next_checkpoint_wall_))) {
+      periodic_checkpoint(target);
+      if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
+      next_checkpoint_wall_ = wall_now() + opt_.checkpoint_every_wall;
     }
     if (snapshot_every_ > 0 && now % snapshot_every_ == 0) snapshot();
     if (deposition && now % dep_every == 0 && engine_->time() - t0 >= scene_.deposition.min_time) {
@@ -346,6 +354,16 @@ RunSummary Simulation::run() {
   wall_start_ = last_progress_ = last_flush_ = wall_now();
   const bool resumed = !opt_.resume.empty();
   const bool loaded = !opt_.load_prepared.empty() || resumed;
+  if (resumed && !std::filesystem::exists(opt_.resume)) {  // a base name: its newest numbered checkpoint
+    const std::string latest = latest_checkpoint(opt_.resume);
+    if (latest.empty()) throw SceneError(fmt::format("{}: no such checkpoint, nor a readable {}.N", opt_.resume, opt_.resume));
+    opt_.resume = latest;
+  }
+  if (!opt_.checkpoint_file.empty()) {
+    const auto numbered = numbered_checkpoints(opt_.checkpoint_file);
+    checkpoint_index_ = numbered.empty() ? 0 : numbered.back().first;  // go on numbering after the ones there
+  }
+  next_checkpoint_wall_ = wall_now() + opt_.checkpoint_every_wall;
   const std::string specimen = fmt::format("{:016x}", fnv1a64(specimen_text(scene_.text, scene_.path)));
   io::SavedState saved;
   if (loaded) {
@@ -355,9 +373,15 @@ RunSummary Simulation::run() {
     } catch (const std::runtime_error& e) {
       throw SceneError(e.what());
     }
-    if (saved.program_version != ROLLERDEM_VERSION || saved.git_revision != ROLLERDEM_GIT_REVISION)
-      throw SceneError(fmt::format("{}: saved by rollerdem {} ({}), this is {} ({}): prepare the specimen again", file, saved.program_version,
-                                   saved.git_revision, ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION));
+    if (saved.layout != io::kStateLayout)
+      throw SceneError(fmt::format("{}: saved by rollerdem {} ({}) with state layout {}; this build ({} {}) reads layout {}: what a state holds "
+                                   "changed meaning in between: prepare the specimen (or run) again",
+                                   file, saved.program_version, saved.git_revision, saved.layout == 0 ? std::string("unversioned") : std::to_string(saved.layout),
+                                   ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION, io::kStateLayout));
+    if (saved.git_revision != ROLLERDEM_GIT_REVISION && !opt_.quiet)
+      fmt::print("note: {} was saved by rollerdem {} ({}); this build ({} {}) reads its state layout and goes on from it (only the build that saved "
+                 "it continues bitwise)\n",
+                 file, saved.program_version, saved.git_revision, ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION);
     const bool checkpoint = saved.values.count("stage") && saved.values.at("stage") == 1.0;
     if (checkpoint != resumed)
       throw SceneError(fmt::format("{}: {}", file, resumed ? "is a prepared specimen, not a checkpoint: use --load-prepared"
@@ -405,6 +429,25 @@ RunSummary Simulation::run() {
   snapshot();
   record(resumed ? "run" : "deposition");
   if (scene_.deposition.enabled && !loaded) {
+    if (scene_.deposition.target_porosity) {
+      FrictionSearch fs;
+      try {
+        fs = find_deposition_friction(*engine_, scene_, opt_.quiet);
+      } catch (const SimulationError&) {
+        if (out_) {
+          out_->h5().set_attr("/", "status", "target porosity not reached");
+          out_->h5().flush();
+        }
+        throw;
+      }
+      scene_.deposition.friction = fs.friction;  // the run deposits at it: the last trial's bed again
+      sum.deposition_friction = fs.friction;
+      sum.porosity_trials = static_cast<int>(fs.trials.size());
+      if (out_) {
+        out_->h5().set_attr("/", "deposition_friction", fs.friction);
+        out_->h5().set_attr("/", "porosity_trials", static_cast<long long>(fs.trials.size()));
+      }
+    }
     engine_->set_local_damping(scene_.deposition.local_damping);
     const bool prep_table = scene_.deposition.friction || scene_.deposition.dashpot_mode;
     if (prep_table) {
@@ -468,6 +511,7 @@ RunSummary Simulation::run() {
   run_step_mark_ = engine_->steps_done();
   engine_->run(0);  // the pair list and forces of the present state (a no-op when a step has built them)
   sum.run_contacts_start = engine_->count_contacts();
+  if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
   if (resumed) {
     const long long target = resume_from(saved);
     advance_to(target, engine_->time() + (target - engine_->steps_done()) * ec.dt, "run", false);

@@ -48,12 +48,25 @@ struct RunOptions {
   // uninterrupted one; its output file starts at the checkpoint.
   double checkpoint_at = -1.0;
   std::string checkpoint_file, resume;
+  // Periodic checkpoints (long runs): during the run phase, at the first series row after every checkpoint_every
+  // simulated seconds (counted from t = 0, so a resumed run writes at the same times) and after every
+  // checkpoint_every_wall wall seconds (0: off), a checkpoint to checkpoint_file + ".N" (N = 1, 2, ...; written to
+  // a temporary file and renamed), keeping the newest checkpoint_keep. `resume` naming the base resumes from the
+  // newest of them that reads back whole (latest_checkpoint), and goes on numbering after it.
+  double checkpoint_every = 0.0, checkpoint_every_wall = 0.0;
+  int checkpoint_keep = 2;
   bool profile = false;  // fence the engine's phases and time every phase of the run (RunSummary::run_phases)
 };
 
 // Wall-clock seconds by phase (RunOptions::profile): the engine's (neighbour list, pair forces, gather of forces
 // with walls, integration) and the orchestration's (machine and moving walls, measurements and series rows,
 // snapshots and flushes).
+// The numbered checkpoints base.N of a run (RunOptions::checkpoint_every), by N ascending.
+std::vector<std::pair<long long, std::string>> numbered_checkpoints(const std::string& base);
+// The newest of them that reads back whole (a checkpoint cut short by a kill was never renamed into place, and a
+// damaged one fails its checksum); empty if none.
+std::string latest_checkpoint(const std::string& base);
+
 struct PhaseSeconds {
   double neighbor = 0, pair = 0, gather = 0, integrate = 0, machine = 0, measure = 0, output = 0;
   PhaseSeconds operator-(const PhaseSeconds& o) const {
@@ -71,6 +84,9 @@ struct RunSummary {
   double preparation_wall_seconds = 0;
   std::vector<PlacementReport> placements;
   double settled_porosity = 0;
+  // [deposition] target_porosity: the friction the servo chose and how many depositions it took (0: no servo)
+  double deposition_friction = 0;
+  int porosity_trials = 0;
   std::uint64_t state_hash = 0;
   std::string h5_path, xdmf_path;
   EnergyReport energy;
@@ -131,7 +147,8 @@ class Simulation {
   PhaseSeconds phases_now() const;
   // restarts (core/restart.cpp): the run values a checkpoint holds, in one list for writing and reading
   template <class Fn> void visit_run_values(Fn&& fn);
-  void write_checkpoint(long long target);
+  void write_checkpoint(long long target, const std::string& path);
+  void periodic_checkpoint(long long target);  // the next numbered one, the oldest beyond checkpoint_keep removed
   long long resume_from(const io::SavedState& saved);  // returns the target step
 
   Scene scene_;
@@ -156,6 +173,8 @@ class Simulation {
   double run_wall_mark_ = 0.0;
   long long run_step_mark_ = 0;
   bool checkpointed_ = false, stopped_ = false, settled_ = false;
+  long long checkpoint_index_ = 0;                   // of the last numbered checkpoint
+  double next_checkpoint_time_ = 0, next_checkpoint_wall_ = 0;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
   // the ledger's starts: the bed at generation (carried by prepared specimens and checkpoints), at the start of
   // the run phase, and the machine's record at placement

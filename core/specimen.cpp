@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/measurements.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
 #include "kernels/shape.hpp"
@@ -385,6 +386,90 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
   }
   out.wall_seconds = wall_seconds_now() - w0;
   return out;
+}
+
+FrictionSearch find_deposition_friction(IEngine& e, const Scene& s, bool quiet) {
+  const DepositionSpec& dep = s.deposition;
+  const EngineConfig& ec = e.config();
+  const EngineState start = e.save_state();
+  auto trial = make_engine(ec, needs_of(ec));
+  const long long every = std::max<long long>(1, std::llround(dep.check_interval / ec.dt));
+  const double target = *dep.target_porosity, tol = dep.porosity_tolerance;
+  FrictionSearch out;
+  // one deposition as the run makes it: its damping, table and settle checks at the same steps
+  auto deposit = [&](double mu) {
+    trial->load_state(start);
+    trial->set_local_damping(dep.local_damping);
+    std::vector<ContactParams> table = ec.table;
+    for (auto& c : table) {
+      c.mu = mu;
+      if (dep.dashpot_mode) c.dashpot_mode = *dep.dashpot_mode;
+    }
+    trial->set_contact_table(table);
+    const double t0 = trial->time();
+    const long long target_steps = trial->steps_done() + std::llround(dep.max_time / ec.dt);
+    for (;;) {
+      const long long now = trial->steps_done();
+      const long long stop = std::min(target_steps, (now / every + 1) * every);
+      trial->run(stop - now);
+      const Diagnosis dg = trial->diagnose();
+      if (!dg.ok)
+        throw SimulationError(fmt::format("{}: deposition.target_porosity: the deposition at friction {:.4g} became unstable at t = {:.4g} s (particle "
+                                          "id {})",
+                                          s.path, mu, trial->time(), dg.worst_id));
+      const double ke = trial->kinetic_energy() / std::max<long long>(1, trial->num_particles());
+      if (stop % every == 0 && trial->time() - t0 >= dep.min_time && ke < dep.ke_per_particle) break;
+      if (trial->steps_done() >= target_steps)
+        throw SimulationError(fmt::format("{}: deposition.target_porosity: the bed did not settle at friction {:.4g} within deposition.max_time = {:g} s "
+                                          "(mean kinetic energy {:.3g} J per particle, threshold {:.3g} J)",
+                                          s.path, mu, dep.max_time, ke, dep.ke_per_particle));
+    }
+    FrictionTrial t{mu, bed_porosity(*trial, s), trial->time() - t0};
+    out.trials.push_back(t);
+    if (!quiet)
+      fmt::print("[porosity servo] trial {}: friction {:.4f} settles at porosity {:.4f} (target {:.4f} +- {:g}) in {:.3f} s\n", out.trials.size(), mu,
+                 t.porosity, target, tol, t.settle_time);
+    return t.porosity;
+  };
+  auto done = [&](double mu, double n) {
+    out.friction = mu;
+    out.porosity = n;
+    return std::abs(n - target) <= tol;
+  };
+  double lo = dep.friction_range[0], hi = dep.friction_range[1];
+  double n_lo = deposit(lo);
+  if (done(lo, n_lo)) return out;
+  if (target < n_lo)
+    throw SimulationError(fmt::format("{}: deposition.target_porosity = {:g} is below the lowest porosity reached, {:.4f} at friction {:g} (the lower "
+                                      "end of deposition.friction_range): the recipe cannot pack this bed that densely",
+                                      s.path, target, n_lo, lo));
+  double n_hi = deposit(hi);
+  if (done(hi, n_hi)) return out;
+  if (target > n_hi)
+    throw SimulationError(fmt::format("{}: deposition.target_porosity = {:g} is above the highest porosity reached, {:.4f} at friction {:g} (the upper "
+                                      "end of deposition.friction_range): raise it",
+                                      s.path, target, n_hi, hi));
+  for (int k = 2; k < dep.max_trials; ++k) {
+    // regula falsi, kept off the ends of the bracket (the porosity is not a smooth function of the friction)
+    const double f = std::clamp((target - n_lo) / (n_hi - n_lo), 0.2, 0.8);
+    const double mu = lo + f * (hi - lo);
+    const double n = deposit(mu);
+    if (done(mu, n)) return out;
+    if (n < target) {
+      lo = mu;
+      n_lo = n;
+    } else {
+      hi = mu;
+      n_hi = n;
+    }
+  }
+  const auto best = *std::min_element(out.trials.begin(), out.trials.end(), [&](const FrictionTrial& a, const FrictionTrial& b) {
+    return std::abs(a.porosity - target) < std::abs(b.porosity - target);
+  });
+  throw SimulationError(fmt::format("{}: deposition.target_porosity = {:g} +- {:g} not reached in deposition.max_trials = {}: closest porosity {:.4f} at "
+                                    "friction {:.4g}; the porosity between frictions {:.4g} ({:.4f}) and {:.4g} ({:.4f}) jumps past the target: "
+                                    "raise porosity_tolerance or max_trials",
+                                    s.path, target, tol, dep.max_trials, best.porosity, best.friction, lo, n_lo, hi, n_hi));
 }
 
 void write_packing(const std::string& path, const HostSnapshot& s, const std::vector<std::string>& materials, const std::string& origin) {

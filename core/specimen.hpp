@@ -116,6 +116,20 @@ bool needs_preparation(const Scene& s);
 // not settle.
 PreparedSpecimen prepare_specimen(Scene& s, bool quiet);
 
+// The friction servo of [deposition] target_porosity: deposits the engine's present bed again and again (in an engine
+// of its own, from the engine's saved state) at frictions bisected in friction_range, each until the run's settle
+// criterion holds, until bed_porosity is within the tolerance of the target. Throws SimulationError naming the
+// lowest (highest) porosity reached when the target lies below (above) what the range gives, or the closest trial
+// when max_trials run out.
+struct FrictionTrial {
+  double friction = 0, porosity = 0, settle_time = 0;  // -, -, s
+};
+struct FrictionSearch {
+  double friction = 0, porosity = 0;
+  std::vector<FrictionTrial> trials;
+};
+FrictionSearch find_deposition_friction(IEngine& e, const Scene& s, bool quiet);
+
 // The planes closing the box [lo, hi], normals inward: wall 2a is the lower face along axis a, 2a + 1 the upper.
 std::vector<WallSpec> box_planes(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int dim, int material);
 

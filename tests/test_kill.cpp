@@ -1,17 +1,26 @@
 // A run killed with SIGKILL part-way leaves an HDF5 file that opens and holds every record up to the last
-// flush: equally spaced series rows with no gap, all columns of equal length, snapshots complete.
+// flush: equally spaced series rows with no gap, all columns of equal length, snapshots complete. A run with
+// periodic checkpoints, killed again and again and resumed each time, ends bitwise equal to the uninterrupted one.
 #include <catch2/catch.hpp>
 #include <hdf5.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "core/scene.hpp"
+#include "core/simulation.hpp"
 
 namespace {
 std::vector<double> column(hid_t f, const std::string& path) {
@@ -76,4 +85,96 @@ TEST_CASE("a run killed with SIGKILL leaves a readable file with every record up
   // the run did not finish: no "complete" status
   CHECK(H5Aexists_by_name(f, "/", "status", H5P_DEFAULT) <= 0);
   H5Fclose(f);
+}
+
+namespace {
+// `rollerdem ARGS` in a child process with its output in `log`; its pid.
+pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    std::vector<char*> argv{const_cast<char*>(ROLLERDEM_BINARY)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(ROLLERDEM_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+std::string state_hash_in(const std::string& log) {
+  std::ifstream f(log);
+  std::string line, hash;
+  while (std::getline(f, line))
+    if (line.rfind("state hash: ", 0) == 0) hash = line.substr(12);
+  return hash;
+}
+}  // namespace
+
+TEST_CASE("periodic checkpoints: a run killed with SIGKILL at random moments and resumed from its newest checkpoint ends bitwise equal",
+          "[io][kill][restart]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rollerdem_test_ckpt_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // tests/scenes/restart.toml (a drum vibrating on a bed: machine state, contact and wall histories) with more passes
+  const std::string src = std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/restart.toml";
+  std::ifstream in(src);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string scene = (dir / "ckpt.toml").string();
+  std::ofstream(scene) << rd::set_scene_key(text, src, "roller.passes", "16");
+  const std::vector<std::string> common = {"run", scene, "--quiet", "--threads", "1", "--print-hash"};
+
+  auto args = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  int status = 0;
+  const pid_t ref = spawn(args({"--no-output"}), (dir / "ref.log").string());
+  waitpid(ref, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  const std::string expected = state_hash_in((dir / "ref.log").string());
+  REQUIRE(expected.size() == 16);
+
+  const std::string base = (dir / "ck").string();
+  const std::vector<std::string> periodic = {"--checkpoint", base, "--checkpoint-every", "0.05", "--checkpoint-keep", "2"};
+  std::mt19937 rng(20261217);
+  std::uniform_int_distribution<int> delay_ms(800, 2500), first_ms(200, 1500);
+  int resumed = 0;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<std::string> a = args({"--out", (dir / ("k" + std::to_string(k))).string()});
+    a.insert(a.end(), periodic.begin(), periodic.end());
+    if (!rd::latest_checkpoint(base).empty()) {
+      a.insert(a.end(), {"--resume", base});
+      ++resumed;
+    }
+    const pid_t pid = spawn(a, (dir / ("k" + std::to_string(k) + ".log")).string());
+    // the first run is killed at a random moment after its first checkpoint (past its deposition), the resumed
+    // ones at random moments after they start
+    if (k == 0)
+      for (int i = 0; i < 1200 && rd::numbered_checkpoints(base).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const int ms = k == 0 ? first_ms(rng) : delay_ms(rng);
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    REQUIRE(WIFSIGNALED(status));  // killed before it ended
+    INFO("kill " << k << " after " << ms << " ms");
+    // the newest two kept; a kill between a new one's rename and the oldest's removal leaves three
+    CHECK(rd::numbered_checkpoints(base).size() <= 3);
+  }
+  CHECK(resumed == 3);
+  std::vector<std::string> a = args({"--out", (dir / "last").string(), "--resume", base});
+  a.insert(a.end(), periodic.begin(), periodic.end());
+  const pid_t last = spawn(a, (dir / "last.log").string());
+  waitpid(last, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(state_hash_in((dir / "last.log").string()) == expected);
+  CHECK(rd::numbered_checkpoints(base).size() == 2);
+  fs::remove_all(dir);
 }

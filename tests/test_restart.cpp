@@ -116,6 +116,25 @@ TEST_CASE("a run from a saved prepared specimen ends bitwise identical to the un
   fs::remove_all(dir);
 }
 
+TEST_CASE("saved states carry a layout version: another build's state of the same layout loads, another layout is refused saying why",
+          "[restart]") {
+  const fs::path dir = fresh_dir("layout");
+  const Scene s = load_scene(kScene);
+  const std::string state = (dir / "bed.state").string(), other = (dir / "other.state").string(), future = (dir / "future.state").string();
+  (void)run(s, dir / "p", state, "", true);
+  io::SavedState st = io::read_state_file(state);
+  CHECK(st.layout == io::kStateLayout);
+  st.git_revision = "0000000 (another build)";
+  io::write_state_file(other, st);
+  const RunSummary a = run(s, dir / "a", "", state), b = run(s, dir / "b", "", other);
+  CHECK(b.state_hash == a.state_hash);  // (this build's code runs both)
+  st.layout = io::kStateLayout + 1;
+  io::write_state_file(future, st);
+  CHECK_THROWS_WITH(run(s, dir / "f", "", future), Catch::Contains("with state layout " + std::to_string(io::kStateLayout + 1)) &&
+                                                       Catch::Contains("reads layout " + std::to_string(io::kStateLayout)));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, machine state included", "[restart]") {
   const fs::path dir = fresh_dir("checkpoint");
   const Scene s = load_scene(kScene);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/scene.hpp"
+#include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
 #include "h5_read.hpp"
 
@@ -48,7 +49,8 @@ TEST_CASE("every shipped scene parses and passes the time-step check", "[scenes]
     o.quiet = true;
     o.write_output = false;
     const Scene s = load_scene(f.path().string());
-    CHECK_NOTHROW(Simulation(s, o));
+    if (s.calibration) CHECK_NOTHROW(check_scene(s));  // `rollerdem calibrate`'s scenes: a run refuses them
+    else CHECK_NOTHROW(Simulation(s, o));
     ++n;
   }
   CHECK(n >= 3);

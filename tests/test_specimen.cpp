@@ -2,6 +2,7 @@
 // interval until each volume is reached; the dense placement reaches its solid fraction with overlaps below 1 %
 // of the smallest radius; a later stage fills only the space the settled earlier one leaves; bad input is named.
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -436,4 +437,41 @@ TEST_CASE("seed 003's mixture: Table 1's counts, and the rubber fraction even ov
     INFO("band " << k << ": rubber " << rub[k] / all[k] << " of the solid");
     CHECK(std::abs(rub[k] / all[k] - 0.2) < 0.03);
   }
+}
+
+TEST_CASE("preparation to a target porosity: the friction servo reaches it within 0.005, or names the porosity the range reaches", "[specimen]") {
+  const std::string base =
+      box_scene(2, 0.2, 0.2, block(2, "bed", 0.2, 0.2, "count = 300\nradius_min = 0.003\nradius_max = 0.005\nrandom_velocity = 0.2\n"));
+  auto run_with = [&](double target) {
+    RunOptions opt;
+    opt.quiet = true;
+    opt.write_output = false;
+    opt.prepare_only = true;
+    Simulation sim(parse_scene(set_scene_key(base, "servo.toml", "deposition.target_porosity", fmt::format("{:.17g}", target)), "servo.toml"), opt);
+    return sim.run();
+  };
+  auto reached = [&](double target, const std::string& what) {
+    try {
+      (void)run_with(target);
+    } catch (const SimulationError& e) {
+      const std::string m = e.what();
+      INFO(m);
+      const auto at = m.find(what);
+      REQUIRE(at != std::string::npos);
+      return std::stod(m.substr(at + what.size()));
+    }
+    FAIL("target " << target << " was reached");
+    return 0.0;
+  };
+  // the ends of the default range, friction 0 and 1: a target beyond either is refused with the porosity it gives
+  const double densest = reached(0.02, "is below the lowest porosity reached, ");
+  const double loosest = reached(0.95, "is above the highest porosity reached, ");
+  INFO("porosity at friction 0: " << densest << ", at friction 1: " << loosest);
+  REQUIRE(loosest > densest + 0.02);
+  const double target = 0.5 * (densest + loosest);
+  const RunSummary s = run_with(target);
+  CHECK(std::abs(s.settled_porosity - target) <= 0.005);  // the run's own deposition, at the friction found
+  CHECK(s.porosity_trials >= 3);
+  CHECK(s.deposition_friction > 0.0);
+  CHECK(s.deposition_friction < 1.0);
 }

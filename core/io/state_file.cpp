@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -75,8 +76,10 @@ void write_state_file(const std::string& path, const SavedState& s) {
   o.str(s.engine.kernel);
   o.str(s.specimen_hash);
   o.i64(s.engine.dim);
-  o.i64(static_cast<long long>(s.values.size()));
-  for (const auto& [k, v] : s.values) {
+  std::map<std::string, double> values = s.values;
+  values["state_layout"] = static_cast<double>(s.layout > 0 ? s.layout : kStateLayout);
+  o.i64(static_cast<long long>(values.size()));
+  for (const auto& [k, v] : values) {
     o.str(k);
     o.f64(v);
   }
@@ -120,7 +123,8 @@ SavedState read_state_file(const std::string& path) {
   if (fnv1a(buf.data(), buf.size() - sizeof stored) != stored) throw std::runtime_error("state file '" + path + "': checksum mismatch (corrupt file)");
   const std::vector<unsigned char> body(buf.begin(), buf.end() - sizeof stored);
   In in{body, path, nm};
-  if (in.i64() != kFormat) throw std::runtime_error("state file '" + path + "': unknown format version");
+  if (const long long v = in.i64(); v != kFormat)
+    throw std::runtime_error("state file '" + path + "': file format version " + std::to_string(v) + ", this build reads version " + std::to_string(kFormat));
   SavedState s;
   s.program_version = in.str();
   s.git_revision = in.str();
@@ -130,6 +134,10 @@ SavedState read_state_file(const std::string& path) {
   for (std::size_t k = 0, n = in.count(); k < n; ++k) {
     const std::string key = in.str();
     s.values[key] = in.f64();
+  }
+  if (const auto lay = s.values.find("state_layout"); lay != s.values.end()) {
+    s.layout = static_cast<long long>(lay->second);
+    s.values.erase(lay);
   }
   for (std::size_t k = 0, n = in.count(); k < n; ++k) {
     const std::string key = in.str();
