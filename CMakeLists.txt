@@ -11,6 +11,7 @@ endif()
 
 option(ROLLERDEM_KERNELS_ONLY "Build only the kernels library (device compile check: no scene parser, I/O or tests)" OFF)
 option(ROLLERDEM_TESTS "Build the tests" ON)
+option(ROLLERDEM_DISCOVER_TESTS "Register each test case with CTest by running the test binary (off for a device build on a machine without the device)" ON)
 
 find_package(Kokkos REQUIRED)
 if(Kokkos_VERSION VERSION_LESS 3.4)

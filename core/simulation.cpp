@@ -126,8 +126,8 @@ void Simulation::record(const char* phase) {
   append_row(h5, "energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
   if (roller_) append_row(h5, "machine", [&](Row& r) { series::machine(r, roller_->record()); });
   if (scene_.layers) {
-    const auto [top, por] = layer_porosities(*engine_, *scene_.layers);
-    append_row(h5, "layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, top, por); });
+    const auto lp = layer_porosities(*engine_, *scene_.layers);  // (a lambda may not capture a structured binding in C++17)
+    append_row(h5, "layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp.first, lp.second); });
   }
   if (!scene_.measures.empty()) {
     const std::vector<RegionStats> stats = measure_regions(*engine_, scene_.measures);

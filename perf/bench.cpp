@@ -183,7 +183,9 @@ int run_case(const Options& o) {
   const auto all = scenes();
   if (!all.count(o.scene)) throw SceneError("unknown scene " + o.scene);
   const BenchScene& b = all.at(o.scene);
-  auto [text, steps] = case_text(b, o);
+  auto case_scene = case_text(b, o);  // (no structured binding: the lambda below captures text, C++17 forbids that)
+  std::string& text = case_scene.first;
+  auto& steps = case_scene.second;
   const std::string label = fmt::format("{}-{}{}", o.scene, o.size, o.bed.empty() ? "" : "-bed");
   fs::create_directories(o.cache);
   const std::string scene_path = (fs::path(o.cache) / (label + ".toml")).string();

@@ -472,15 +472,17 @@ build_cuda_kernels() {
         -DKokkos_ROOT="$k" \
         -DCMAKE_CXX_COMPILER="$k/bin/nvcc_wrapper" \
         -DCMAKE_CXX_EXTENSIONS=OFF \
-        -DROLLERDEM_KERNELS_ONLY=ON \
+        -DROLLERDEM_KERNELS_ONLY=OFF \
+        -DROLLERDEM_DISCOVER_TESTS=OFF \
         -DCMAKE_CXX_FLAGS=-DKOKKOS_IMPL_HALF_TYPE_DEFINED \
         "${extra[@]}"
     local targets=""
     [[ ! -f "$ROOT/build-cuda/Makefile" ]] || targets="$(make -s -C "$ROOT/build-cuda" help 2>/dev/null || true)"
-    if [[ -n "$targets" ]] && ! grep -Eq '^\.\.\. rollerdem_kernels( |$)' <<<"$targets"; then
-        die "the project's CMakeLists.txt defines no target 'rollerdem_kernels' with -DROLLERDEM_KERNELS_ONLY=ON"
+    if [[ -n "$targets" ]] && ! grep -Eq '^\.\.\. rollerdem_tests( |$)' <<<"$targets"; then
+        die "the project's CMakeLists.txt defines no target 'rollerdem_tests' in the CUDA build"
     fi
-    PATH="$(dirname "$NVCC"):$PATH" cmake --build "$ROOT/build-cuda" -j "$JOBS" --target rollerdem_kernels
+    # the whole tree: kernels, program and tests (compiled, not run: CI has no GPU; tests/main.cpp says so)
+    PATH="$(dirname "$NVCC"):$PATH" cmake --build "$ROOT/build-cuda" -j "$JOBS" --target rollerdem_tests
     phase_end ok
 }
 

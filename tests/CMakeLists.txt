@@ -11,6 +11,9 @@ target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJE
                                                    ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")
 add_dependencies(rollerdem_tests rollerdem rollerdem_bench)
 rollerdem_warnings(rollerdem_tests)
+if(NOT ROLLERDEM_DISCOVER_TESTS)  # a device build without its device: compiled, not registered (tests/main.cpp)
+  return()
+endif()
 catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
 # The physics tests (engines built by tests/helpers.hpp) once more on the Serial space, when the build has a

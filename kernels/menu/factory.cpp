@@ -53,15 +53,19 @@ std::string choose_kernel(const EngineConfig& cfg, const FeatureNeeds& needs) {
 }
 
 int device_count() {
+  try {  // without a driver Kokkos throws (CUDA: cudaErrorInsufficientDriver): no device either
 #if defined(KOKKOS_ENABLE_CUDA)
-  return Kokkos::Cuda::detect_device_count();
+    return Kokkos::Cuda::detect_device_count();
 #elif defined(KOKKOS_ENABLE_HIP) && KOKKOS_VERSION >= 40000
-  return Kokkos::HIP::detect_device_count();
+    return Kokkos::HIP::detect_device_count();
 #elif defined(KOKKOS_ENABLE_HIP)
-  return Kokkos::Experimental::HIP::detect_device_count();
+    return Kokkos::Experimental::HIP::detect_device_count();
 #else
-  return 0;
+    return 0;
 #endif
+  } catch (const std::exception&) {
+    return 0;
+  }
 }
 
 std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds& needs) {
