@@ -180,7 +180,7 @@ void test_row(Row& r, const CalibrationTest& t) {
   r.add("peak_strain", "1", "axial strain at the peak deviator", t.peak_strain);
   r.add("phi_peak", "deg", "peak friction angle, sin phi = (s1 - s3) / (s1 + s3)", t.phi_peak);
   r.add("phi_residual", "deg", "mean friction angle over axial strain >= residual_from", t.phi_residual);
-  r.add("dilatancy_peak", "1", "largest -d eps_v / d eps_a over 1 % of axial strain", t.dilatancy_peak);
+  r.add("dilatancy_peak", "1", "largest -d eps_v / d eps_a over 1 % of axial strain (negative: only contracted)", t.dilatancy_peak);
   r.add("psi_peak", "deg", "peak dilatancy angle, sin psi = d / (2 + d), d = -d eps_v / d eps_a", t.psi_peak);
   r.add("max_inertial_number", "1", "largest inertial number while loading", t.max_inertial_number);
   r.add("wall_seconds", "s", "wall time of the test", t.wall_seconds);
@@ -213,12 +213,13 @@ void summarise(CalibrationTest& t, const CalibrationSpec& c) {
   t.phi_residual = res_n > 0 ? std::asin(std::clamp(res_sum / res_n, -1.0, 1.0)) * kDeg : 0.0;
   // dilatancy over a window of 1 % axial strain (at least one row each side)
   const int w = std::max(1, std::min(static_cast<int>(std::lround(0.005 / c.record_strain)), (static_cast<int>(rows.size()) - 1) / 2));
+  double dmax = -std::numeric_limits<double>::infinity();  // negative: the specimen only contracted
   for (int k = w; k + w < static_cast<int>(rows.size()); ++k) {
     const double de = rows[k + w].axial_strain - rows[k - w].axial_strain;
     if (de <= 0) continue;
-    const double d = -(rows[k + w].volumetric_strain - rows[k - w].volumetric_strain) / de;
-    t.dilatancy_peak = std::max(t.dilatancy_peak, d);
+    dmax = std::max(dmax, -(rows[k + w].volumetric_strain - rows[k - w].volumetric_strain) / de);
   }
+  t.dilatancy_peak = std::isfinite(dmax) ? dmax : 0.0;
   t.psi_peak = std::asin(std::clamp(t.dilatancy_peak / (2.0 + t.dilatancy_peak), -1.0, 1.0)) * kDeg;
 }
 

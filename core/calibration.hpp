@@ -80,7 +80,9 @@ struct CalibrationTest {
   std::vector<CalibrationRow> rows;
   double peak_deviator = 0, peak_strain = 0;
   double phi_peak = 0, phi_residual = 0;  // degrees
-  double dilatancy_peak = 0, psi_peak = 0;  // max of -d eps_v / d eps_a (over 1 % of axial strain); angle (degrees)
+  // max of -d eps_v / d eps_a (over 1 % of axial strain; negative when the specimen only contracted); its angle
+  // psi = asin(d / (2 + d)) (degrees)
+  double dilatancy_peak = 0, psi_peak = 0;
   double max_inertial_number = 0;
   double wall_seconds = 0;
 };

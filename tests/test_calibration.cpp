@@ -95,6 +95,10 @@ TEST_CASE("biaxial test (seed 002 Table 3): the servo holds the pressure, the wa
   }
   CHECK(r.tests[0].peak_deviator < r.tests[1].peak_deviator);
   CHECK(r.tests[1].peak_deviator < r.tests[2].peak_deviator);
+  // at 1 MPa these soft contacts (k_n = 0.5e8 N/m) only contract: the peak dilatancy and its angle are negative
+  CHECK(r.tests[2].rows.back().volumetric_strain > 0.01);
+  CHECK(r.tests[2].dilatancy_peak < 0.0);
+  CHECK(r.tests[2].psi_peak < 0.0);
   // the files: every row in calibration.h5 and curves.csv, one test per line of tests.csv
   CHECK(test::read_series(r.h5_path, "/series/curves/deviator").size() == rows);
   std::ifstream csv(opt.out_dir + "/curves.csv");
@@ -123,6 +127,8 @@ TEST_CASE("triaxial test (seed 004 Table 1, reduced specimen): three random spec
         CHECK(t.consolidation_error <= 0.01);
         CHECK(t.lateral_error_mean <= 0.02);
         CHECK(t.max_inertial_number < 1e-3);
+        CHECK(t.dilatancy_peak > 0.0);  // a dense specimen of rotation-locked spheres dilates
+        CHECK(std::abs(std::sin(t.psi_peak * M_PI / 180.0) - t.dilatancy_peak / (2.0 + t.dilatancy_peak)) < 1e-12);
       }
     REQUIRE(q.size() == 3);
     double m = 0;
