@@ -59,6 +59,15 @@ class ServoBox {
   ServoBox(IEngine& e, const CalibrationSpec& c, const ContactParams& wall_contact, double mean_radius, double mean_mass)
       : e_(e), c_(c), kc_(wall_contact), r_(mean_radius), m_(mean_mass), dim_(e.config().dim), nw_(2 * e.config().dim) {}
 
+  // The box the walls close now (m).
+  Box box() const {
+    Box b;
+    for (int a = 0; a < dim_; ++a) {
+      b.lo[a] = e_.wall_position(2 * a)[a];
+      b.hi[a] = e_.wall_position(2 * a + 1)[a];
+    }
+    return b;
+  }
   // Box extents along each axis (m).
   std::array<double, 3> extents() const {
     std::array<double, 3> L{1, 1, 1};
@@ -303,17 +312,9 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
       eng->set_record_wall_forces(true);
       eng->run(0);
       t.particles = eng->num_particles();
-      Box box;  // the servo walls' box now
-      auto box_now = [&] {
-        for (int a = 0; a < D; ++a) {
-          box.lo[a] = eng->wall_position(2 * a)[a];
-          box.hi[a] = eng->wall_position(2 * a + 1)[a];
-        }
-        return box;
-      };
       const ContactParams& kc = ec.table[static_cast<std::size_t>(C.wall_material) * ec.nmat + g0.material];
       ServoBox servo(*eng, C, kc, 0.5 * grain.diameter, grain.mass);
-      t.porosity_placed = eng->layer_porosity({box_now()})[0];
+      t.porosity_placed = eng->layer_porosity({servo.box()})[0];
 
       // consolidation
       if (C.consolidation_friction >= 0) {
@@ -359,7 +360,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
               "{}: not at rest within calibration.max_consolidation_time = {:g} s: wall stresses {} kPa against {:g} kPa (largest error {:.2f} %, "
               "tolerance {:g} %), mean kinetic energy {:.3g} J per particle (limit {:.3g} J); porosity {:.4f}: raise max_consolidation_time or "
               "servo.max_velocity, or check that the specimen can carry the pressure",
-              label, C.max_consolidation_time, walls, 1e-3 * p, 100 * err, 100 * C.tolerance, ke, ke_limit, eng->layer_porosity({box_now()})[0]));
+              label, C.max_consolidation_time, walls, 1e-3 * p, 100 * err, 100 * C.tolerance, ke, ke_limit, eng->layer_porosity({servo.box()})[0]));
         }
         if (!opt.quiet && wall_now() >= next_print) {
           next_print = wall_now() + scene.progress_interval;
@@ -368,7 +369,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
         }
       }
       t.consolidation_time = eng->time() - t0;
-      t.porosity_consolidated = eng->layer_porosity({box_now()})[0];
+      t.porosity_consolidated = eng->layer_porosity({servo.box()})[0];
       if (C.consolidation_friction >= 0) eng->set_contact_table(sc.engine.table);
       if (!opt.quiet)
         fmt::print("{}: {} grains consolidated in {:.4f} s, porosity {:.4f} (placed {:.4f}), wall stress error {:.3f} %\n", label, t.particles,
@@ -379,6 +380,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
       double V0 = 1;
       for (int a = 0; a < D; ++a) V0 *= L0[a];
       Region region;
+      const Box box = servo.box();
       for (int a = 0; a < D; ++a) region.centre[a] = 0.5 * (box.lo[a] + box.hi[a]);
       region.radius = C.measure_radius * *std::min_element(L0.begin(), L0.begin() + D);
       const double t_load = eng->time();
@@ -401,7 +403,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
         const RegionStats rs = eng->region_stats({region})[0];
         r.region_sigma_1 = rs.stress[V * 3 + V];
         r.region_sigma_3 = D == 2 ? rs.stress[0] : 0.5 * (rs.stress[0] + rs.stress[4]);
-        r.porosity = eng->layer_porosity({box_now()})[0];
+        r.porosity = eng->layer_porosity({servo.box()})[0];
         r.inertial_number = approach / L[V] * grain.diameter * std::sqrt(grain.density / std::max(r.sigma_3, 1e-12));
         t.rows.push_back(r);
       };

@@ -47,6 +47,35 @@ void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags) {
   in.flags.resize(in.flags.size() + n, flags);
 }
 
+// Settles the engine's bed as the run's deposition does (Simulation::advance_to): settle checks at step multiples of
+// deposition.check_interval, from min_time on, until the mean kinetic energy per particle is below ke_per_particle.
+// Throws SimulationError naming `what` when it becomes unstable or has not settled within max_time.
+void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
+  const DepositionSpec& dep = s.deposition;
+  const double dt = e.config().dt;
+  const long long every = std::max<long long>(1, std::llround(dep.check_interval / dt));
+  const long long end = e.steps_done() + std::llround(dep.max_time / dt);
+  const double t0 = e.time();
+  double next_print = wall_seconds_now() + s.progress_interval;
+  for (;;) {
+    const long long now = e.steps_done();
+    const long long stop = std::min(end, (now / every + 1) * every);
+    e.run(stop - now);
+    const double ke = e.kinetic_energy() / std::max<long long>(1, e.num_particles());
+    if (!quiet && wall_seconds_now() >= next_print) {
+      next_print = wall_seconds_now() + s.progress_interval;
+      fmt::print("[{}] t = {:.4f} / {:g} s, mean kinetic energy {:.3g} J per particle\n", what, e.time() - t0, dep.max_time, ke);
+    }
+    const Diagnosis dg = e.diagnose();
+    if (!dg.ok) throw SimulationError(fmt::format("{}: {} became unstable at t = {:.4g} s (particle id {})", s.path, what, e.time(), dg.worst_id));
+    if (stop % every == 0 && e.time() - t0 >= dep.min_time && ke < dep.ke_per_particle) return;
+    if (e.steps_done() >= end)
+      throw SimulationError(fmt::format("{}: {} did not settle within deposition.max_time = {:g} s (mean kinetic energy {:.3g} J per particle, "
+                                        "threshold deposition.ke_per_particle = {:.3g} J)",
+                                        s.path, what, dep.max_time, ke, dep.ke_per_particle));
+  }
+}
+
 // The planes closing a block's region.
 void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
   for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
@@ -355,30 +384,7 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
     de.track_energy = false;
     auto eng = make_engine(de, needs_of(de));
     eng->set_particles(placed);
-    const long long every = std::max<long long>(1, std::llround(s.deposition.check_interval / ec.dt));
-    bool ok = false;
-    double next_print = wall_seconds_now() + s.progress_interval;
-    while (eng->time() < s.deposition.max_time) {
-      eng->run(every);
-      if (!quiet && wall_seconds_now() >= next_print) {
-        next_print = wall_seconds_now() + s.progress_interval;
-        fmt::print("[stage {} deposition] t = {:.4f} / {:g} s, mean kinetic energy {:.3g} J per particle\n", stage, eng->time(), s.deposition.max_time,
-                   eng->kinetic_energy() / eng->num_particles());
-      }
-      const Diagnosis dg = eng->diagnose();
-      if (!dg.ok)
-        throw SimulationError(fmt::format("{}: stage {} deposition became unstable at t = {:.4g} s (particle id {})", s.path, stage, eng->time(),
-                                          dg.worst_id));
-      if (eng->time() >= s.deposition.min_time && eng->kinetic_energy() / eng->num_particles() < s.deposition.ke_per_particle) {
-        ok = true;
-        break;
-      }
-    }
-    if (!ok)
-      throw SimulationError(fmt::format("{}: stage {} did not settle within deposition.max_time = {:g} s (mean kinetic energy {:.3g} J per "
-                                        "particle, threshold deposition.ke_per_particle = {:.3g} J)",
-                                        s.path, stage, s.deposition.max_time, eng->kinetic_energy() / eng->num_particles(),
-                                        s.deposition.ke_per_particle));
+    settle(*eng, s, fmt::format("stage {} deposition", stage), quiet);
     out.stage_settle_time.push_back(eng->time());
     if (!quiet) fmt::print("stage {} settled at t = {:.4f} s ({} particles)\n", stage, eng->time(), eng->num_particles());
     settled = ParticleInput{};
@@ -393,7 +399,6 @@ FrictionSearch find_deposition_friction(IEngine& e, const Scene& s, bool quiet) 
   const EngineConfig& ec = e.config();
   const EngineState start = e.save_state();
   auto trial = make_engine(ec, needs_of(ec));
-  const long long every = std::max<long long>(1, std::llround(dep.check_interval / ec.dt));
   const double target = *dep.target_porosity, tol = dep.porosity_tolerance;
   FrictionSearch out;
   // one deposition as the run makes it: its damping, table and settle checks at the same steps
@@ -407,23 +412,7 @@ FrictionSearch find_deposition_friction(IEngine& e, const Scene& s, bool quiet) 
     }
     trial->set_contact_table(table);
     const double t0 = trial->time();
-    const long long target_steps = trial->steps_done() + std::llround(dep.max_time / ec.dt);
-    for (;;) {
-      const long long now = trial->steps_done();
-      const long long stop = std::min(target_steps, (now / every + 1) * every);
-      trial->run(stop - now);
-      const Diagnosis dg = trial->diagnose();
-      if (!dg.ok)
-        throw SimulationError(fmt::format("{}: deposition.target_porosity: the deposition at friction {:.4g} became unstable at t = {:.4g} s (particle "
-                                          "id {})",
-                                          s.path, mu, trial->time(), dg.worst_id));
-      const double ke = trial->kinetic_energy() / std::max<long long>(1, trial->num_particles());
-      if (stop % every == 0 && trial->time() - t0 >= dep.min_time && ke < dep.ke_per_particle) break;
-      if (trial->steps_done() >= target_steps)
-        throw SimulationError(fmt::format("{}: deposition.target_porosity: the bed did not settle at friction {:.4g} within deposition.max_time = {:g} s "
-                                          "(mean kinetic energy {:.3g} J per particle, threshold {:.3g} J)",
-                                          s.path, mu, dep.max_time, ke, dep.ke_per_particle));
-    }
+    settle(*trial, s, fmt::format("deposition at friction {:.4g} (deposition.target_porosity)", mu), true);
     FrictionTrial t{mu, bed_porosity(*trial, s), trial->time() - t0};
     out.trials.push_back(t);
     if (!quiet)
