@@ -29,30 +29,6 @@ double wall_now() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-// The grains' mean diameter (of the mean grain volume) and density, from the block's plan or radius range.
-struct MeanGrain {
-  double diameter = 0, density = 0, mass = 0;
-};
-MeanGrain mean_grain(const Scene& s) {
-  const EngineConfig& ec = s.engine;
-  const GenerationSpec& g = ec.blocks[0];
-  double volume = 0;
-  long long count = 0;
-  if (s.prep[0].plan)
-    for (const auto& iv : s.prep[0].plan->intervals) {
-      volume += iv.generated_volume;
-      count += iv.count;
-    }
-  MeanGrain m;
-  m.density = ec.density[g.material];
-  double v1, inertia;  // the volume of a grain of unit radius (2D: x thickness)
-  ball_mass_inertia(ec.dim, 1.0, 1.0, ec.thickness, v1, inertia);
-  const double r = count > 0 ? std::pow(volume / count / v1, 1.0 / ec.dim) : 0.5 * (g.rmin() + g.rmax());
-  m.diameter = 2.0 * r;
-  m.mass = m.density * v1 * std::pow(r, ec.dim);
-  return m;
-}
-
 // The servo walls of a specimen box: wall 2a is the lower face along axis a (inward normal +e_a), 2a + 1 the upper.
 class ServoBox {
  public:
@@ -181,6 +157,9 @@ void test_row(Row& r, const CalibrationTest& t) {
   r.add("particles", "1", "grains", static_cast<double>(t.particles));
   r.add("porosity_placed", "1", "porosity of the box after the placement", t.porosity_placed);
   r.add("porosity_consolidated", "1", "porosity at the end of consolidation", t.porosity_consolidated);
+  r.add("tamping_porosity_before", "1", "[tamping]: bed porosity when pluviated, before the cap's strokes (0: not tamped)", t.tamped ? t.tamping.porosity_before : 0.0);
+  r.add("tamping_min_pressure", "Pa", "[tamping]: least of the strokes' largest cap pressures", t.tamping.min_peak_pressure);
+  r.add("tamping_inertial_number", "1", "[tamping]: seed 004 eq. 3 at the least cap pressure", t.tamping.max_inertial_number);
   r.add("consolidation_time", "s", "simulated consolidation time", t.consolidation_time);
   r.add("consolidation_error", "1", "largest |wall stress - pressure| / pressure at the end of consolidation", t.consolidation_error);
   r.add("lateral_error_mean", "1", "mean |sigma_3 - pressure| / pressure over the loading rows", t.lateral_error_mean);
@@ -294,7 +273,12 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
     ParticleInput particles;
     const bool generated = !needs_preparation(sc);
     const double w_prep = wall_now();
-    if (!generated) particles = prepare_specimen(sc, true).particles;
+    std::optional<TampingReport> tamping;
+    if (!generated) {
+      PreparedSpecimen ps = prepare_specimen(sc, opt.quiet);
+      particles = std::move(ps.particles);
+      if (!ps.tampings.empty()) tamping = ps.tampings.back();
+    }
     const double prep_seconds = wall_now() - w_prep;
     const MeanGrain grain = mean_grain(sc);
     for (double p : C.pressures) {
@@ -310,6 +294,16 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
       if (generated) eng->generate();
       else eng->set_particles(particles);
       eng->set_record_wall_forces(true);
+      if (tamping) {  // the box's top wall (a lid while it was pluviated) closed on the tamped specimen's top
+        t.tamped = true;
+        t.tamping = *tamping;
+        Box all;
+        all.lo = ec.domain_lo;
+        all.hi = ec.domain_hi;
+        std::array<double, 3> lid = ec.walls[2 * V + 1].point;
+        lid[V] = eng->box_stats({all}, true)[0].top;
+        eng->set_wall_state(2 * V + 1, lid, {0, 0, 0}, {0, 0, 0});
+      }
       eng->run(0);
       t.particles = eng->num_particles();
       const ContactParams& kc = ec.table[static_cast<std::size_t>(C.wall_material) * ec.nmat + g0.material];
@@ -480,6 +474,12 @@ std::string describe_calibration(const Scene& scene, const CalibrationResult& r)
     if (n > 1)
       s += fmt::format("{:>10.4g} {:>8} {:>9} {:>9} {:>12.4g} {:>9} {:>9.2f} {:>9.2f}\n", 1e-3 * p, "mean", "", "", 1e-3 * q / n, "", fp / n, fr / n);
   }
+  for (const auto& t : r.tests)
+    if (t.tamped && t.pressure == C.pressures.front())
+      s += fmt::format("specimen {}: pluviated to porosity {:.4f}, tamped by the cap ({} strokes, cap pressure at the turn {:.4g}-{:.4g} kPa, inertial "
+                       "number {:.3g}) to {:.4f}\n",
+                       t.specimen, t.tamping.porosity_before, t.tamping.strokes, 1e-3 * t.tamping.min_peak_pressure, 1e-3 * t.tamping.max_peak_pressure,
+                       t.tamping.max_inertial_number, t.porosity_placed);
   s += "phi from sin phi = (s1 - s3) / (s1 + s3) (peak: its largest value; residual: its mean over the last part of the loading); dilatancy "
        "-d eps_v / d eps_a over 1 % of axial strain, psi = asin(d / (2 + d)); sig3 err: mean |sigma_3 - p| / p while loading\n";
   return s;

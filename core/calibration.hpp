@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/specimen.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
@@ -73,6 +74,10 @@ struct CalibrationTest {
   std::uint64_t seed = 0;
   long long particles = 0;
   double porosity_placed = 0, porosity_consolidated = 0;
+  // [tamping] (seed 004 sec. 2.2): the specimen was pluviated into the box under gravity and tamped by a cap before
+  // consolidation (prepare_specimen); porosity_placed is then the tamped specimen's, the box closed on its top
+  bool tamped = false;
+  TampingReport tamping;
   double consolidation_time = 0;  // s simulated
   std::array<double, 6> consolidated_stress{};  // each wall's stress at the end of consolidation (Pa)
   double consolidation_error = 0;  // largest |stress - pressure| / pressure over the walls then

@@ -627,6 +627,10 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     }
     dp.finish();
   }
+  if (top.has("tamping")) {
+    Node tp = top.table("tamping");
+    s.tamping = parse_tamping(tp, s);
+  }
 
   Node rn = top.table("run");
   s.run_time = rn.number("time", 0.0, kInf, "s");

@@ -94,6 +94,7 @@ struct Scene {
   // per [[particles]] block (engine.blocks' order): name, stage, placement and gradation (core/specimen.hpp)
   std::vector<BlockPrep> prep;
   PlacementSpec placement;
+  std::optional<TampingSpec> tamping;  // [tamping]: every deposition stage tamped by a plate (core/specimen.hpp)
   std::vector<std::string> materials;
   DepositionSpec deposition;
   double run_time = 0.0;            // s, after deposition

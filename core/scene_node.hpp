@@ -189,6 +189,8 @@ inline int material_index(Node& n, const std::string& key, const std::vector<std
 // [particles.gradation] and [placement] (core/scene_specimen.cpp).
 Gradation parse_gradation(Node& t);
 PlacementSpec parse_placement(Node& pl);
+// [tamping] (core/scene_specimen.cpp), after [deposition] (its settle criterion) and the walls.
+TampingSpec parse_tamping(Node& t, const Scene& s);
 // [calibration] (core/scene_specimen.cpp), after the particles and walls: checks the specimen box against them.
 CalibrationSpec parse_calibration(Node& c, const Scene& s);
 

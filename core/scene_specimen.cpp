@@ -42,6 +42,27 @@ PlacementSpec parse_placement(Node& pl) {
   return P;
 }
 
+TampingSpec parse_tamping(Node& t, const Scene& s) {
+  const EngineConfig& ec = s.engine;
+  TampingSpec T;
+  T.stroke = t.number_or("stroke", T.stroke, 0.0, kInf, "m", true);
+  T.speed = t.number_or("speed", T.speed, 0.0, 100.0, "m/s", true);
+  T.duration = t.number_or("duration", T.duration, 0.0, kInf, "s", true);
+  T.max_pressure = t.number_or("max_pressure", 0.0, 0.0, 1e12, "Pa");
+  T.material = t.has("material") ? material_index(t, "material", s.materials) : ec.blocks.at(0).material;
+  for (const auto& g : ec.blocks) {
+    const ContactParams& kc = ec.table[static_cast<std::size_t>(T.material) * ec.nmat + g.material];
+    if (!(kc.kn > 0 || kc.emod > 0 || kc.e_eff > 0))
+      t.fail(t.has("material") ? "material" : "stroke", "needs a [[contact]] pair between the plate's material and every block's material");
+  }
+  if (!s.deposition.enabled) t.fail("stroke", "tamps each deposited stage: needs [deposition] (its settle criterion ends each stage)");
+  if (s.packing) t.fail("stroke", "tamps the stages a scene generates, not a packing read from a file");
+  if (!s.calibration && ec.walls.size() + 1 > static_cast<std::size_t>(kMaxWalls))
+    t.fail("stroke", fmt::format("the plate is one more wall: at most {} walls in all", kMaxWalls));
+  t.finish();
+  return T;
+}
+
 CalibrationSpec parse_calibration(Node& c, const Scene& s) {
   const EngineConfig& ec = s.engine;
   CalibrationSpec C;

@@ -172,4 +172,18 @@ void placement(Row& r, int block, const PlacementReport& p) {
   r.add("steps", "1", "steps of growth and relaxation", static_cast<double>(p.cycles));
 }
 
+void tamping(Row& r, const TampingReport& t) {
+  r.add("stage", "1", "deposition stage", t.stage);
+  r.add("strokes", "1", "plate strokes", t.strokes);
+  r.add("top_before", "m", "bed top (highest particle top) before the strokes", t.top_before);
+  r.add("top_after", "m", "bed top after the strokes and settling again", t.top_after);
+  r.add("bed_height", "m", "top_before - the container's floor", t.bed_height);
+  r.add("min_peak_pressure", "Pa", "least over the strokes of each stroke's largest plate pressure", t.min_peak_pressure);
+  r.add("max_peak_pressure", "Pa", "largest plate pressure of any stroke", t.max_peak_pressure);
+  r.add("max_inertial_number", "1", "seed 004 eq. 3: (speed / bed_height) sqrt(m / (p d)) at p = min_peak_pressure", t.max_inertial_number);
+  r.add("porosity_before", "1", "bed porosity when the stage had settled, before the strokes", t.porosity_before);
+  r.add("porosity", "1", "bed porosity after the strokes and settling again", t.porosity);
+  r.add("time", "s", "simulated time of the strokes and the settling after them", t.time);
+}
+
 }  // namespace rd::series

@@ -41,5 +41,7 @@ void gradation(Row& r, int block, const GradationInterval& iv);
 void psd(Row& r, int block, const PsdRow& p);
 // /series/placement: one row per dense block (core/specimen.hpp).
 void placement(Row& r, int block, const PlacementReport& p);
+// /series/tamping: one row per tamped stage ([tamping], core/specimen.hpp).
+void tamping(Row& r, const TampingReport& t);
 
 }  // namespace rd::series

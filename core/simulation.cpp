@@ -111,6 +111,10 @@ void Simulation::write_specimen(const RunSummary& sum) {
       append_row(h5, "placement", [&](Row& r) { series::placement(r, k, p); });
     }
   }
+  if (!sum.tampings.empty()) {
+    declare_series(h5, "tamping", [&](Row& r) { series::tamping(r, sum.tampings[0]); });
+    for (const auto& t : sum.tampings) append_row(h5, "tamping", [&](Row& r) { series::tamping(r, t); });
+  }
   h5.flush();
 }
 
@@ -404,6 +408,7 @@ RunSummary Simulation::run() {
       engine_->set_particles(ps.particles);
       sum.preparation_wall_seconds = ps.wall_seconds;
       sum.placements = ps.placements;
+      sum.tampings = ps.tampings;
     } else {
       engine_->generate();
     }
@@ -450,14 +455,7 @@ RunSummary Simulation::run() {
     }
     engine_->set_local_damping(scene_.deposition.local_damping);
     const bool prep_table = scene_.deposition.friction || scene_.deposition.dashpot_mode;
-    if (prep_table) {
-      std::vector<ContactParams> table = ec.table;
-      for (auto& c : table) {
-        if (scene_.deposition.friction) c.mu = *scene_.deposition.friction;
-        if (scene_.deposition.dashpot_mode) c.dashpot_mode = *scene_.deposition.dashpot_mode;
-      }
-      engine_->set_contact_table(table);
-    }
+    if (prep_table) engine_->set_contact_table(deposition_table(scene_));
     advance(scene_.deposition.max_time, "deposition", true);
     if (prep_table) engine_->set_contact_table(ec.table);
     if (!settled_) {

@@ -83,6 +83,7 @@ struct RunSummary {
   // fraction of the particles below their highest top over the domain's width otherwise)
   double preparation_wall_seconds = 0;
   std::vector<PlacementReport> placements;
+  std::vector<TampingReport> tampings;  // [tamping]: one per stage
   double settled_porosity = 0;
   // [deposition] target_porosity: the friction the servo chose and how many depositions it took (0: no servo)
   double deposition_friction = 0;

@@ -85,7 +85,148 @@ void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int di
                                  block, 2 * dim, kMaxWalls));
 }
 
+// The plate's area with [tamping]: the horizontal extent of every block's region (the container's cross-section).
+Box tamping_footprint(const Scene& s) {
+  Box b;
+  const int V = s.engine.dim - 1;
+  for (int a = 0; a < V; ++a) {
+    b.lo[a] = std::numeric_limits<double>::infinity();
+    b.hi[a] = -b.lo[a];
+    for (const auto& g : s.engine.blocks) {
+      b.lo[a] = std::min(b.lo[a], g.lo[a]);
+      b.hi[a] = std::max(b.hi[a], g.hi[a]);
+    }
+  }
+  return b;
+}
+
+// The container's bottom: the highest plane facing up, or the domain's bottom.
+double container_floor(const EngineConfig& ec) {
+  const int V = ec.dim - 1;
+  double floor = -std::numeric_limits<double>::infinity();
+  for (const auto& w : ec.walls)
+    if (w.type == WallSpec::Type::plane && w.normal[V] > 0.99) floor = std::max(floor, w.point[V]);
+  return std::isfinite(floor) ? floor : ec.domain_lo[V];
+}
+
 }  // namespace
+
+std::vector<ContactParams> deposition_table(const Scene& s) {
+  std::vector<ContactParams> table = s.engine.table;
+  for (auto& c : table) {
+    if (s.deposition.friction) c.mu = *s.deposition.friction;
+    if (s.deposition.dashpot_mode) c.dashpot_mode = *s.deposition.dashpot_mode;
+  }
+  return table;
+}
+
+MeanGrain mean_grain(const Scene& s) {
+  const EngineConfig& ec = s.engine;
+  const GenerationSpec& g = ec.blocks[0];
+  double volume = 0;
+  long long count = 0;
+  bool planned = true;
+  for (const auto& bp : s.prep) {
+    planned = planned && bp.plan.has_value();
+    if (bp.plan)
+      for (const auto& iv : bp.plan->intervals) {
+        volume += iv.generated_volume;
+        count += iv.count;
+      }
+  }
+  MeanGrain m;
+  m.density = ec.density[g.material];
+  double v1, inertia;  // the volume of a grain of unit radius (2D: x thickness)
+  ball_mass_inertia(ec.dim, 1.0, 1.0, ec.thickness, v1, inertia);
+  const double r = planned && count > 0 ? std::pow(volume / count / v1, 1.0 / ec.dim) : 0.5 * (g.rmin() + g.rmax());
+  m.diameter = 2.0 * r;
+  m.mass = m.density * v1 * std::pow(r, ec.dim);
+  return m;
+}
+
+TampingReport tamp_layer(IEngine& e, const Scene& s, int plate, const Box& footprint, double floor, int stage, bool quiet) {
+  const TampingSpec& T = *s.tamping;
+  const EngineConfig& ec = e.config();
+  const int D = ec.dim, V = D - 1;
+  const double dt = ec.dt;
+  double area = D == 2 ? ec.thickness : 1.0;
+  for (int a = 0; a < V; ++a) area *= footprint.hi[a] - footprint.lo[a];
+  Box column = footprint;  // the container's whole height
+  column.lo[V] = ec.domain_lo[V];
+  column.hi[V] = ec.domain_hi[V];
+  TampingReport r;
+  r.stage = stage;
+  r.top_before = e.box_stats({column}, true)[0].top;
+  r.porosity_before = bed_porosity(e, s);
+  r.bed_height = r.top_before - floor;
+  const double t0 = e.time();
+  const std::string what = fmt::format("stage {} tamping", stage);
+  std::array<double, 3> pos = ec.walls[plate].point, vel{};
+  pos[V] = r.top_before;
+  // the plate turns down at z_up and up at z_low; with max_pressure, z_low is where the pressure reaches it and the
+  // next z_up is stroke above that
+  double z = r.top_before, z_up = r.top_before, dir = -1.0, peak = 0.0;
+  const bool capped = T.max_pressure > 0;
+  r.min_peak_pressure = std::numeric_limits<double>::infinity();
+  const long long every = std::max<long long>(1, std::llround(s.check_interval / dt));
+  double next_print = wall_seconds_now() + s.progress_interval;
+  auto pressure = [&] { return e.wall_forces()[3 * plate + V] / area; };  // the particles push the plate up
+  auto stroke_done = [&] {
+    ++r.strokes;
+    if (peak > 0) {  // strokes that touched the bed
+      r.min_peak_pressure = std::min(r.min_peak_pressure, peak);
+      r.max_peak_pressure = std::max(r.max_peak_pressure, peak);
+    }
+    peak = 0.0;
+  };
+  e.set_record_wall_forces(true);
+  for (long long step = 1;; ++step) {
+    const double p = step > 1 ? pressure() : 0.0;
+    peak = std::max(peak, p);
+    if (dir < 0 && (capped ? p >= T.max_pressure || z <= floor : z <= z_up - T.stroke)) {
+      dir = 1.0;
+      if (capped) z_up = z + T.stroke;
+      stroke_done();
+    } else if (dir > 0 && z >= z_up) {
+      if (e.time() - t0 >= T.duration) break;
+      dir = -1.0;
+    }
+    z = std::clamp(z + dir * T.speed * dt, capped ? floor : z_up - T.stroke, z_up);
+    pos[V] = z;
+    vel[V] = dir * T.speed;
+    e.set_wall_state(plate, pos, vel, {0, 0, 0});
+    e.run(1);
+    if (step % every == 0) {
+      const Diagnosis dg = e.diagnose();
+      if (!dg.ok)
+        throw SimulationError(fmt::format("{}: {} became unstable at t = {:.4g} s ({} non-finite, {} outside the domain; particle id {}): lower "
+                                          "tamping.speed or tamping.max_pressure, or the time step",
+                                          s.path, what, e.time(), dg.non_finite, dg.outside, dg.worst_id));
+      if (!quiet && wall_seconds_now() >= next_print) {
+        next_print = wall_seconds_now() + s.progress_interval;
+        fmt::print("[{}] t = {:.3f} / {:g} s, stroke {}, plate {:.2f} mm below the start, pressure {:.4g} kPa\n", what, e.time() - t0, T.duration,
+                   r.strokes + 1, 1e3 * (r.top_before - z), 1e-3 * p);
+      }
+    }
+  }
+  if (!std::isfinite(r.min_peak_pressure)) r.min_peak_pressure = 0.0;
+  pos[V] = ec.domain_hi[V];  // parked out of the way
+  e.set_wall_state(plate, pos, {0, 0, 0}, {0, 0, 0});
+  settle(e, s, fmt::format("stage {} settling after tamping", stage), quiet);
+  r.time = e.time() - t0;
+  r.top_after = e.box_stats({column}, true)[0].top;
+  r.porosity = bed_porosity(e, s);
+  const MeanGrain g = mean_grain(s);
+  if (r.min_peak_pressure > 0 && r.bed_height > 0)
+    // 3D: m / (p d) as eq. 3 prints it; 2D: m / (p t), the disc's mass per its thickness t over the pressure
+    r.max_inertial_number = T.speed / r.bed_height * std::sqrt(g.mass / (r.min_peak_pressure * (D == 3 ? g.diameter : ec.thickness)));
+  if (!quiet)
+    fmt::print("stage {} tamped: {} strokes, peak plate pressure {:.4g}-{:.4g} kPa, inertial number at the least {:.3g}; top {:.2f} -> {:.2f} mm, "
+               "porosity {:.4f} -> {:.4f}\n",
+               stage, r.strokes, 1e-3 * r.min_peak_pressure, 1e-3 * r.max_peak_pressure, r.max_inertial_number, 1e3 * r.top_before, 1e3 * r.top_after,
+               r.porosity_before, r.porosity);
+  return r;
+}
 
 std::vector<WallSpec> box_planes(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int dim, int material) {
   std::vector<WallSpec> walls;
@@ -204,6 +345,7 @@ void count_gradations(Scene& s) {
 }
 
 bool needs_preparation(const Scene& s) {
+  if (s.tamping) return true;
   for (const auto& b : s.prep)
     if (b.stage > 0 || b.dense || b.gradation) return true;
   return false;
@@ -369,24 +511,37 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       }
     }
     std::fill(placed.flags.begin(), placed.flags.end(), 0u);
-    if (stage == nstages - 1) {
+    if (stage == nstages - 1 && !s.tamping) {
       out.particles = placed;
       break;
     }
     // settle this stage under gravity in the scene's container before the next one fills what it leaves free
     EngineConfig de = ec;
     de.kernel = "auto";
-    for (auto& c : de.table) {
-      if (s.deposition.friction) c.mu = *s.deposition.friction;
-      if (s.deposition.dashpot_mode) c.dashpot_mode = *s.deposition.dashpot_mode;
-    }
+    de.table = deposition_table(s);
     de.local_damping = s.deposition.local_damping;
     de.track_energy = false;
+    const int plate = static_cast<int>(de.walls.size());
+    if (s.tamping) {  // parked at the domain's top until the stage has settled
+      WallSpec w;
+      w.type = WallSpec::Type::plane;
+      w.point = {0.5 * (ec.domain_lo[0] + ec.domain_hi[0]), 0.5 * (ec.domain_lo[1] + ec.domain_hi[1]), 0.0};
+      w.point[D - 1] = ec.domain_hi[D - 1];
+      w.normal[D - 1] = -1.0;
+      w.material = s.tamping->material;
+      de.walls.push_back(w);
+    }
     auto eng = make_engine(de, needs_of(de));
     eng->set_particles(placed);
     settle(*eng, s, fmt::format("stage {} deposition", stage), quiet);
-    out.stage_settle_time.push_back(eng->time());
     if (!quiet) fmt::print("stage {} settled at t = {:.4f} s ({} particles)\n", stage, eng->time(), eng->num_particles());
+    if (s.tamping) out.tampings.push_back(tamp_layer(*eng, s, plate, tamping_footprint(s), container_floor(ec), stage, quiet));
+    out.stage_settle_time.push_back(eng->time());
+    if (stage == nstages - 1) {  // tamped: the run's deposition only settles it again
+      out.particles = ParticleInput{};
+      append(out.particles, eng->snapshot(), D, 0u);
+      break;
+    }
     settled = ParticleInput{};
     append(settled, eng->snapshot(), D, kFlagFixed);
   }

@@ -93,12 +93,60 @@ struct PlacementReport {
   long long cycles = 0;
 };
 
+// [tamping]: seed 004's plate compaction of every deposited layer (sec. 3.1; its triaxial specimens' cap, sec. 2.2).
+// After a stage has settled, a rigid plate (a plane facing down, spanning the whole container) is set on the bed's
+// top (its highest particle top) and driven up and down at `speed` for `duration`; the stroke under way when the
+// time is up is completed. Without max_pressure the plate moves between that start and `stroke` below it (the
+// seed's words, displacement control). With max_pressure a stroke turns back up where the plate's pressure reaches
+// it (a tamper of that force) and rises `stroke` above that point before it comes down again. Then the plate is
+// parked at the domain's top and the bed settles again by the deposition's criterion.
+struct TampingSpec {
+  double stroke = 0.015;      // m
+  double speed = 0.15;        // m/s
+  double duration = 1.0;      // s of strokes per layer
+  double max_pressure = 0.0;  // Pa
+  int material = 0;           // the plate's material (its [[contact]] pair with the grains)
+};
+
+struct TampingReport {
+  int stage = 0;
+  int strokes = 0;
+  double top_before = 0, top_after = 0;  // m: the bed's top before the strokes and after it settled again
+  double bed_height = 0;                 // m: top_before - the floor, the height the plate strains
+  // Pa: each stroke's largest plate pressure (force / the container's cross-section), the least and most of them
+  // over the strokes that touched the bed
+  double min_peak_pressure = 0, max_peak_pressure = 0;
+  // seed 004 eq. 3, I = (speed / bed_height) sqrt(m / (p d)) at p = min_peak_pressure, m and d the mean grain's
+  // mass and diameter (2D: m / (p t), t the thickness): the seed's "maximum inertial number" with its "minimum
+  // pressure"
+  double max_inertial_number = 0;
+  double porosity_before = 0;  // the bed's when the stage had settled, before the strokes (bed_porosity)
+  double porosity = 0;         // the bed's after settling again
+  double time = 0;      // s simulated: the strokes and the settling after them
+};
+
 struct PreparedSpecimen {
   ParticleInput particles;  // every stage's, at rest; the last stage as placed (the run deposits it)
   std::vector<PlacementReport> placements;
-  std::vector<double> stage_settle_time;  // s, simulated deposition of each stage but the last
+  std::vector<double> stage_settle_time;  // s, simulated deposition of each stage but the last (with [tamping]: every stage)
+  std::vector<TampingReport> tampings;    // [tamping]: one per stage
   double wall_seconds = 0;
 };
+
+// The contact table while depositing (and tamping): the scene's with [deposition] friction and dashpot_mode.
+std::vector<ContactParams> deposition_table(const Scene& s);
+
+// The mean grain: the diameter of the mean generated grain volume (gradation blocks; otherwise the first block's
+// mean radius), the first block's density and the grain's mass (2D: x thickness).
+struct MeanGrain {
+  double diameter = 0, density = 0, mass = 0;  // m, kg/m^3, kg
+};
+MeanGrain mean_grain(const Scene& s);
+
+// Tamps the engine's settled bed with wall `plate` (a plane facing down) by s.tamping, then settles it by the
+// deposition's criterion. footprint: the container's cross-section (its horizontal axes; the plate's area);
+// floor: the height of the container's bottom (m). Throws SimulationError when the bed becomes unstable.
+TampingReport tamp_layer(IEngine& e, const Scene& s, int plate, const Box& footprint, double floor, int stage, bool quiet);
 
 // The random seed of a deposition stage's generation.
 std::uint64_t stage_seed(const Scene& s, int stage);
@@ -109,9 +157,11 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
 // count_gradation for every gradation block, stage by stage (what `rollerdem check` prints and a run generates).
 void count_gradations(Scene& s);
 
-// Whether the scene's blocks need prepare_specimen (a gradation, a dense block or more than one stage).
+// Whether the scene's blocks need prepare_specimen (a gradation, a dense block, more than one stage or [tamping]).
 bool needs_preparation(const Scene& s);
-// Generates, places and (stage by stage) deposits. Scene.engine.dt must be set. Fills each BlockPrep's plan.
+// Generates, places and (stage by stage) deposits; with [tamping] every stage, the last included, is deposited and
+// tamped here (the run's deposition then only settles it again). Scene.engine.dt must be set. Fills each
+// BlockPrep's plan.
 // Throws SimulationError with a diagnosis when a placement does not reach its overlap criterion or a stage does
 // not settle.
 PreparedSpecimen prepare_specimen(Scene& s, bool quiet);

@@ -109,8 +109,10 @@ TEST_CASE("biaxial test (seed 002 Table 3): the servo holds the pressure, the wa
 TEST_CASE("triaxial test (seed 004 Table 1, reduced specimen): three random specimens per pressure agree, the peak rises with confinement",
           "[calibration]") {
   // a third of the seed's specimen volume (31.4 x 31.4 x 70.7 mm, about 1,100 spheres), to 3 % axial strain at 40 mm/s
+  // placed dense instead of pluviated and tamped (the next test case tamps)
   const Scene s = scene("seed004_triaxial.toml", {{"particles[0].region_hi", "[0.0314, 0.0314, 0.0707]"},
                                                   {"particles[0].fill", "0.58"},
+                                                  {"tamping", ""},
                                                   {"domain.hi", "[0.06, 0.06, 0.10]"},
                                                   {"calibration.max_axial_strain", "0.03"},
                                                   {"calibration.platen_velocity", "0.04"}});
@@ -141,6 +143,37 @@ TEST_CASE("triaxial test (seed 004 Table 1, reduced specimen): three random spec
   }
   CHECK(mean[0] < mean[1]);
   CHECK(mean[1] < mean[2]);
+}
+
+TEST_CASE("triaxial specimen pluviated and tamped by the cap (seed 004 sec. 2.2): every stroke reaches the cap pressure, the cap compacts it",
+          "[calibration]") {
+  // the reduced specimen above (about 1,100 spheres), pluviated from a box 117 mm tall; one cap stroke (0.2 s) instead
+  // of the seed's ten (2 s), one pressure, to 1 % axial strain
+  const Scene s = scene("seed004_triaxial.toml", {{"particles[0].region_hi", "[0.0314, 0.0314, 0.117]"},
+                                                  {"domain.hi", "[0.06, 0.06, 0.15]"},
+                                                  {"tamping.duration", "0.2"},
+                                                  {"deposition.min_time", "0.15"},
+                                                  {"run.dt", "2e-6"},
+                                                  {"calibration.pressures", "[100e3]"},
+                                                  {"calibration.specimens", "1"},
+                                                  {"calibration.max_axial_strain", "0.01"},
+                                                  {"calibration.platen_velocity", "0.04"}});
+  CalibrationOptions opt;
+  opt.quiet = true;
+  const CalibrationResult r = run_calibration(s, opt);
+  REQUIRE(r.tests.size() == 1);
+  const CalibrationTest& t = r.tests[0];
+  WARN(describe_calibration(s, r));
+  REQUIRE(t.tamped);
+  CHECK(t.tamping.strokes >= 1);
+  CHECK(t.tamping.min_peak_pressure >= 9.02e5);         // the stroke reached the cap pressure ...
+  CHECK(t.tamping.max_peak_pressure <= 1.05 * 9.02e5);  // ... and turned there
+  CHECK(t.tamping.max_inertial_number < 1e-3);          // quasi-static (the seed: 3.57e-4)
+  CHECK(t.tamping.porosity < t.tamping.porosity_before - 0.03);
+  // the box's top wall closed on the tamped specimen: the walls start in contact, consolidation holds the pressure
+  CHECK(std::abs(t.porosity_placed - t.tamping.porosity) < 0.03);
+  CHECK(t.consolidation_error <= 0.01);
+  CHECK(t.lateral_error_mean <= 0.02);
 }
 
 TEST_CASE("calibration: bad input is named before anything runs; a pressure the walls cannot reach in time stops with a diagnosis, the tests done kept",

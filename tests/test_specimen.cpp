@@ -249,6 +249,25 @@ TEST_CASE("bad specimen input is named with the key and the allowed range", "[sp
     CHECK(m.find("particles[0].mixture.volume_fraction") != std::string::npos);
     CHECK(m.find("[0, 1]") != std::string::npos);
   }
+  // [tamping]: a speed out of range, an unknown plate material, no deposition to end its stages
+  {
+    const std::string bed = block(2, "b", 0.1, 0.05, "fill = 0.3\nradius_min = 0.002\nradius_max = 0.003\n");
+    const std::vector<Case> tamping = {{"[tamping]\nspeed = 0.0\n", "tamping.speed", "(0, 100]"},
+                                       {"[tamping]\nmaterial = \"steel\"\n", "tamping.material", "unknown material"},
+                                       {"[tamping]\nmax_pressure = -1.0\n", "tamping.max_pressure", "[0, 1e+12]"}};
+    for (const auto& c : tamping) {
+      const std::string m = error_of(box_scene(2, 0.1, 0.05, bed, c.body));
+      INFO(c.body << " -> " << m);
+      CHECK(m.find(c.key) != std::string::npos);
+      CHECK(m.find(c.also) != std::string::npos);
+    }
+    std::string t = box_scene(2, 0.1, 0.05, bed, "[tamping]\nstroke = 0.01\n");
+    t.replace(t.find("[deposition]\n"), 13, "[deposition]\nenabled = false\n");
+    const std::string m = error_of(t);
+    INFO(m);
+    CHECK(m.find("tamping.stroke") != std::string::npos);
+    CHECK(m.find("needs [deposition]") != std::string::npos);
+  }
   // two blocks of one stage with overlapping regions: both names
   const std::string b = "fill = 0.3\nradius_min = 0.002\nradius_max = 0.003\n";
   const std::string msg = error_of(box_scene(2, 0.1, 0.05, block(2, "left", 0.1, 0.05, b) + block(2, "right", 0.06, 0.05, b)));
@@ -474,4 +493,162 @@ TEST_CASE("preparation to a target porosity: the friction servo reaches it withi
   CHECK(s.porosity_trials >= 3);
   CHECK(s.deposition_friction > 0.0);
   CHECK(s.deposition_friction < 1.0);
+}
+
+// Seed 004 sec. 3.1 on a 100 x 100 mm box instead of its 300 x 280 mm chamber: two layers of the shipped scene's
+// recipe (apps/scenes/seed004_impact_roller.toml: Table 2's spheres, each layer placed at a solid fraction of
+// 0.3476 in a box 280-360 mm above the floor, dropped, settled, tamped). Without [tamping] the same scene is the
+// seed's e_max recipe (pluviation under gravity).
+TEST_CASE("layered pluviation with plate tamping (seed 004 sec. 3.1): porosity below 50 mm depth, plate pressure, inertial number", "[specimen]") {
+  const double w = 0.1;
+  std::string t = R"([scene]
+dimension = 3
+seed = 4
+gravity = [0.0, 0.0, -9.81]
+rotation = false
+[domain]
+lo = [-0.01, -0.01, -0.01]
+hi = [0.11, 0.11, 0.40]
+[[material]]
+name = "quartz"
+density = 2200.0
+[[material]]
+name = "steel"
+density = 7850.0
+[[contact]]
+pair = ["quartz", "quartz"]
+model = "linear"
+kn = 1.86e6
+ks = 1.86e6
+mu = 0.306
+beta_n = 0.1
+beta_s = 0.1
+[[contact]]
+pair = ["quartz", "steel"]
+model = "linear"
+kn = 1.86e6
+ks = 1.86e6
+mu = 0.306
+beta_n = 0.1
+beta_s = 0.1
+)";
+  auto plane = [&](const char* p, const char* n) { return fmt::format("[[wall]]\ntype = \"plane\"\npoint = {}\nnormal = {}\nmaterial = \"steel\"\n", p, n); };
+  t += plane("[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]") + plane("[0.0, 0.0, 0.0]", "[1.0, 0.0, 0.0]") + plane("[0.1, 0.0, 0.0]", "[-1.0, 0.0, 0.0]") +
+       plane("[0.0, 0.0, 0.0]", "[0.0, 1.0, 0.0]") + plane("[0.0, 0.1, 0.0]", "[0.0, -1.0, 0.0]");
+  for (int k = 0; k < 2; ++k)
+    t += fmt::format(R"([[particles]]
+name = "layer{}"
+material = "quartz"
+stage = {}
+placement = "dense"
+region_lo = [0.0, 0.0, 0.28]
+region_hi = [0.1, 0.1, 0.36]
+fill = 0.3476
+gap = 0.0
+random_velocity = 0.5
+[particles.gradation]
+sieves = [0.010, 0.006]
+passing = [100.0, 0.0]
+within = "normal"
+deviation = 0.25
+)",
+                     k, k);
+  t += R"([layers]
+x = [0.0, 0.1]
+y = [0.0, 0.1]
+bottom = 0.0
+bands = 2
+[deposition]
+max_time = 4.0
+min_time = 0.4
+ke_per_particle = 2e-7
+local_damping = 0.7
+dashpot_mode = 2
+[run]
+time = 0.0
+dt = 6.53e-6
+)";
+  const std::string tamped = t + "[tamping]\nstroke = 0.015\nspeed = 0.15\nduration = 1.0\nmax_pressure = 1.109e6\nmaterial = \"steel\"\n";
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  // porosity below 50 mm under the surface (the mean over 10 mm columns of their highest particle top): over the
+  // whole box, and over its interior one largest grain (10 mm) away from the side walls
+  struct Below50 {
+    double full = 0, interior = 0, chamber = 0;
+  };
+  auto below50 = [&](Simulation& sim) {
+    IEngine& e = sim.engine();
+    const HostSnapshot b = e.snapshot();
+    std::vector<double> col(100, 0.0);
+    for (int i = 0; i < b.n; ++i) {
+      const int cx = std::clamp(static_cast<int>(b.x[3 * i] / 0.01), 0, 9), cy = std::clamp(static_cast<int>(b.x[3 * i + 1] / 0.01), 0, 9);
+      col[cx * 10 + cy] = std::max(col[cx * 10 + cy], b.x[3 * i + 2] + b.radius[i]);
+    }
+    double top = 0;
+    for (double c : col) top += c / col.size();
+    const double m = 0.01;
+    Box full, in;
+    full.hi = {w, w, top - 0.05};
+    in.lo = {m, m, 0.0};
+    in.hi = {w - m, w - m, top - 0.05};
+    const auto n = e.layer_porosity({full, in});
+    Below50 r{n[0], n[1], 0.0};
+    // the seed's 300 x 280 mm chamber has the same wall zone (its side walls' first 10 mm) and interior: weighted by
+    // its areas instead of this box's
+    const double a_in = (w - 2 * m) * (w - 2 * m), a_wall = w * w - a_in;
+    const double n_wall = (r.full * w * w - r.interior * a_in) / a_wall;
+    const double c_in = (0.3 - 2 * m) * (0.28 - 2 * m), c_all = 0.3 * 0.28;
+    r.chamber = (r.interior * c_in + n_wall * (c_all - c_in)) / c_all;
+    return r;
+  };
+  Simulation loose(parse_scene(t, "pluviated.toml"), opt);
+  const RunSummary ls = loose.run();
+  const Below50 nl = below50(loose);
+  Simulation sim(parse_scene(tamped, "tamped.toml"), opt);
+  const RunSummary s = sim.run();
+  const Below50 nt = below50(sim);
+  auto e_of = [](double n) { return n / (1 - n); };
+  WARN(fmt::format("seed 004 e_max recipe (pluviation under gravity): porosity below 50 mm {:.4f} (interior {:.4f}, whole box {:.4f}), e = {:.3f}; "
+                   "seed 0.853 (porosity 0.460)",
+                   nl.chamber, nl.interior, nl.full, e_of(nl.chamber)));
+  WARN(fmt::format("seed 004 sec. 3.1 (pluviation, plate tamping): porosity below 50 mm {:.4f} (interior {:.4f}, whole box {:.4f}); seed 0.426 "
+                   "(experiment 0.421)",
+                   nt.chamber, nt.interior, nt.full));
+  REQUIRE(s.tampings.size() == 2);
+  for (const TampingReport& r : s.tampings) {
+    WARN(fmt::format("layer {}: {} strokes, plate pressure at the turn {:.1f}-{:.1f} kPa (seed: minimum about 1,109 kPa), inertial number {:.3g} "
+                     "(seed: at most 9.67e-4), bed {:.1f} -> {:.1f} mm",
+                     r.stage, r.strokes, 1e-3 * r.min_peak_pressure, 1e-3 * r.max_peak_pressure, r.max_inertial_number, 1e3 * r.top_before,
+                     1e3 * r.top_after));
+    CHECK(r.strokes >= 4);                                     // 1 s at 150 mm/s with 15 mm rises
+    CHECK(r.min_peak_pressure >= 1.109e6);                     // every stroke reached the plate's pressure ...
+    CHECK(r.max_peak_pressure <= 1.05 * 1.109e6);              // ... and turned there (not at the floor)
+    CHECK(r.max_inertial_number < 9.67e-4);                    // quasi-static as the seed's eq. 3
+    CHECK(r.top_after < r.top_before - 0.005);                 // the plate compacted the layer
+  }
+  CHECK(std::abs(nt.chamber - 0.426) <= 0.01);                 // the issue's test: 0.426 +- 0.01 below 50 mm
+  CHECK(nl.chamber > nt.chamber + 0.05);                       // the e_max recipe is far looser
+  CHECK(std::abs(ls.settled_porosity - s.settled_porosity) > 0.03);
+}
+
+TEST_CASE("tamping in 2D by displacement alone: the plate's strokes between the bed's top and a stroke below it", "[specimen]") {
+  const std::string bed = block(2, "bed", 0.1, 0.05, "fill = 0.4\nradius_min = 0.002\nradius_max = 0.003\nrandom_velocity = 0.1\n");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  Simulation sim(parse_scene(box_scene(2, 0.1, 0.05, bed, "[tamping]\nstroke = 0.004\nspeed = 0.04\nduration = 0.4\n"), "tamp2d.toml"), opt);
+  const RunSummary s = sim.run();
+  REQUIRE(s.tampings.size() == 1);
+  const TampingReport& r = s.tampings[0];
+  INFO("strokes " << r.strokes << ", peak pressure " << r.min_peak_pressure << "-" << r.max_peak_pressure << " Pa, top " << r.top_before << " -> "
+                  << r.top_after << " m, porosity " << r.porosity_before << " -> " << r.porosity);
+  CHECK(r.strokes == 2);  // 0.4 s of 0.2 s cycles: 4 mm down and up at 40 mm/s
+  CHECK(r.max_peak_pressure > 0.0);
+  CHECK(r.top_after < r.top_before);
+  CHECK(r.porosity < r.porosity_before);
+  CHECK(r.time > 0.4);
+  CHECK(std::abs(r.bed_height - r.top_before) < 1e-12);  // the floor of box_scene is at 0
 }
