@@ -128,14 +128,31 @@ struct EngineConfig {
   bool wall_culling = true;
 };
 
+// Rigid bodies (clumps) of several particles, its pebbles: host arrays, row-major, one row per body. The body
+// frame is the principal frame: `inertia` holds the principal moments (2D: inertia[0] about the out-of-plane axis),
+// `q` the orientation, body to world (3D: unit quaternion w, x, y, z; 2D: q[0] the angle in rad, the rest unused).
+// The pebbles' offsets in the body frame follow from their positions and the pose given.
+struct BodyInput {
+  std::vector<double> x, v;  // nb*D: centre of mass (m), its velocity (m/s)
+  std::vector<double> q;     // nb*4
+  std::vector<double> w;     // nb*R: angular velocity in the world frame (rad/s)
+  std::vector<double> mass;  // nb (kg)
+  std::vector<double> inertia;  // nb*3: principal moments (kg m^2; 2D: x thickness, like the discs')
+  long long count() const { return static_cast<long long>(mass.size()); }
+};
+
 // Explicit particles (tests, restarts): host arrays, row-major.
 struct ParticleInput {
   std::vector<double> x, v, w;  // n*D, n*D, n*R
   std::vector<double> radius;
   std::vector<int> material;
   std::vector<unsigned> flags;  // bit 0 fixed (translation prescribed), bit 1 rotation locked
+  // clumps: body[i] the body particle i is a pebble of (-1: a free particle; empty: no clumps); a pebble's
+  // velocity, angular velocity and flags come from its body (bodies are free: neither fixed nor locked)
+  std::vector<long long> body;
+  BodyInput bodies;
 };
-constexpr unsigned kFlagFixed = 1u, kFlagNoRotation = 2u;
+constexpr unsigned kFlagFixed = 1u, kFlagNoRotation = 2u, kFlagPebble = 4u;
 
 // The engine's complete state between two steps, as named raw blocks (restarts, sweeps): a load into an engine
 // of the same build, kernel and configuration continues bitwise identically to the run that saved it
@@ -160,9 +177,21 @@ struct EnergyReport {
   double dissipated() const { return diss_normal + diss_shear + diss_friction + diss_rolling + diss_local; }
 };
 
+// The bodies (clumps) by body index: pose, velocities, mass properties.
+struct BodySnapshot {
+  long long n = 0;
+  int dim = 2;
+  std::vector<double> x, v;  // n*D
+  std::vector<double> q;     // n*4 (2D: angle, 0, 0, 0)
+  std::vector<double> w;     // n*R, world frame
+  std::vector<double> mass, inertia;  // n, n*3 (principal)
+  std::vector<long long> pebbles;     // n: pebble count
+};
+
 struct HostSnapshot {  // ordered by particle id
   int n = 0, dim = 2;
   std::vector<long long> id;
+  std::vector<long long> body;  // empty without clumps, else the body of each particle (-1: free)
   std::vector<double> x, v, w, radius, mass;
   std::vector<double> displacement;  // n*D: x minus the set_reference() position (0 before any reference), m
   std::vector<int> material;
@@ -254,6 +283,8 @@ class IEngine {
   virtual std::vector<long long> wall_contact_counts() = 0;  // particles touching each wall at the last force evaluation
   virtual void set_record_wall_forces(bool on) = 0;
   virtual HostSnapshot snapshot() = 0;
+  virtual BodySnapshot bodies() = 0;  // empty without clumps
+  virtual long long num_bodies() const = 0;
   virtual EngineState save_state() = 0;
   // Throws std::runtime_error if the state is from another kernel or dimension or lacks a block.
   virtual void load_state(const EngineState& s) = 0;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "kernels/bodies.hpp"
 #include "kernels/gather.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/measure.hpp"
@@ -60,6 +61,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     allocate(static_cast<long long>(in.radius.size()));
     copy_particles(e_, in);
     finish_setup();
+    setup_bodies(e_, in);  // after set_masses: pebbles then take their body's mass
   }
 
   // ---- the time step ---------------------------------------------------------------------------------
@@ -80,6 +82,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void step_begin() override {
     if (!e_.forces_valid) run(0);
+    if (e_.bodies.n > 0) phase(kRegionFirstHalf, e_.times.integrate, [&] { return bodies_first_half(e_), 0.0; });
     const double max_disp2 = phase(kRegionFirstHalf, e_.times.integrate, [&] { return integrate_first_half(e_); });
     e_.time += e_.cfg.dt;
     ++e_.step;
@@ -88,6 +91,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void step_forces() override { compute_forces(e_.cfg.dt); }
   void step_end() override {
     phase(kRegionSecondHalf, e_.times.integrate, [&] { return integrate_second_half(e_), 0.0; });
+    if (e_.bodies.n > 0) phase(kRegionSecondHalf, e_.times.integrate, [&] { return bodies_second_half(e_), 0.0; });
   }
 
   // ---- machine-driven walls ----------------------------------------------------------------------------
@@ -136,6 +140,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   double kinetic_energy() override { return rd::energies(e_, false).kinetic(); }
   EnergyReport energies() override { return rd::energies(e_, true); }
   HostSnapshot snapshot() override { return rd::snapshot(e_); }
+  BodySnapshot bodies() override { return rd::body_snapshot(e_); }
+  long long num_bodies() const override { return e_.bodies.n; }
   ContactSnapshot contacts() override { return rd::contacts(e_); }
   NeighborList neighbor_list() override { return rd::neighbor_list(e_); }
   std::uint64_t state_hash() override { return rd::state_hash(e_); }
@@ -221,7 +227,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // Kokkos profiling regions of the step's phases (named once: pushRegion takes a std::string)
   inline static const std::string kRegionFirstHalf = "rd::step::integrate_first_half", kRegionNeighbor = "rd::step::pair_list",
                                   kRegionPair = "rd::step::pair_forces", kRegionGather = "rd::step::gather",
-                                  kRegionSecondHalf = "rd::step::integrate_second_half";
+                                  kRegionSecondHalf = "rd::step::integrate_second_half", kRegionBody = "rd::step::body_reduce";
 
   // Runs one phase inside its profiling region; when profiling, fenced and timed into `slot`.
   template <class Fn> double phase(const std::string& region, double& slot, Fn&& fn) {
@@ -245,6 +251,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void compute_forces(double dt_hist) {
     phase(kRegionPair, e_.times.pair, [&] { return pair_forces(e_, dt_hist), 0.0; });
     phase(kRegionGather, e_.times.gather, [&] { return update_wall_near(e_), gather(e_, dt_hist), 0.0; });
+    if (e_.bodies.n > 0) phase(kRegionBody, e_.times.gather, [&] { return body_reduce(e_, dt_hist), 0.0; });
   }
 
   bool want_resort() const {
@@ -253,11 +260,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void rebuild(bool resort) {
     build_pairs(e_, resort);
+    if (resort && e_.bodies.n > 0) refresh_body_index(e_);
     e_.walls.near_valid = false;
   }
 
   void allocate(long long n) {
     e_.p.allocate(n, e_.walls.n);
+    e_.bodies = Bodies<D, Space>{};
     e_.pairs.allocate(n);
     e_.walls.near = decltype(e_.walls.near)("rd::wall_near", n);
     e_.walls.near_valid = false;

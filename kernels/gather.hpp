@@ -2,8 +2,8 @@
 // wall contacts (wall_contacts.hpp, in wall order), then gravity and local damping (body_forces.hpp), into f and
 // t; and its energy channels. No floating-point atomics: bitwise the same for any thread count.
 //
-// Rigid bodies (clumps, bonded clusters) later: a body reduction between the gather and the integration sums
-// these per-element forces per body (docs/architecture.md).
+// Clump pebbles (kFlagPebble) get neither: their body takes gravity and local damping on its resultant
+// (kernels/bodies.hpp, body_reduce, after the gather).
 #pragma once
 #include "kernels/body_forces.hpp"
 #include "kernels/state.hpp"
@@ -55,16 +55,17 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
         const Vec<D> xp = load<D>(x, p), vp = load<D>(v, p);
         double wall_energy = 0.0;
         walls.add(p, xp, vp, w, rad(p), dt, fs, ts, loss, wall_energy);
-        if (!(flags(p) & kFlagFixed)) add_gravity<D>(fs, mass(p), g0, g1, g2);
-        if (alpha > 0.0) {
+        const unsigned fl = flags(p);
+        if (!(fl & (kFlagFixed | kFlagPebble))) add_gravity<D>(fs, mass(p), g0, g1, g2);
+        if (alpha > 0.0 && !(fl & kFlagPebble)) {
           // its loss is -F_d . v dt at the full-step velocity, which the second half-kick will give from the total
           // force (velocity Verlet: a force's work over a step is F . v_full dt)
           // (a prescribed motion, fixed or rotation-locked, takes no work from it)
           const Vec<D> fd = local_damping<D>(fs, [&](int d) { return vp[d]; }, alpha);
-          if (!(flags(p) & kFlagFixed)) loss[kLossLocal] -= dot(fd, vp + (0.5 * dt / mass(p)) * fs) * dt;
+          if (!(fl & kFlagFixed)) loss[kLossLocal] -= dot(fd, vp + (0.5 * dt / mass(p)) * fs) * dt;
           if constexpr (F::rotation) {
             const Vec<R> td = local_damping<R>(ts, [&](int d) { return w(p, d); }, alpha);
-            if (!(flags(p) & kFlagNoRotation)) loss[kLossLocal] -= dot(td, load<R>(w, p) + (0.5 * dt / inertia(p)) * ts) * dt;
+            if (!(fl & kFlagNoRotation)) loss[kLossLocal] -= dot(td, load<R>(w, p) + (0.5 * dt / inertia(p)) * ts) * dt;
           }
         }
         store<D>(f, p, fs);

@@ -1,7 +1,8 @@
 // Velocity Verlet for the particles: the first half-kick and the drift (returning the largest squared
 // displacement since the last list build, which decides the next rebuild), and the second half-kick.
-// Fixed particles keep their velocity; rotation-locked ones their angular velocity (zero). Touches Particles'
-// x, v, w only.
+// Fixed particles keep their velocity; rotation-locked ones their angular velocity (zero). Clump pebbles are
+// moved by their body (kernels/bodies.hpp) before the first half: here only their displacement is measured.
+// Touches Particles' x, v, w only.
 #pragma once
 #include "kernels/state.hpp"
 
@@ -24,14 +25,17 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
         (void)inertia;
         const unsigned fl = flags(i);
         const double hm = (fl & kFlagFixed) ? 0.0 : 0.5 * dt / mass(i);
+        const bool free = !(fl & kFlagPebble);
         double d2 = 0.0;
         for (int d = 0; d < D; ++d) {
-          v(i, d) += hm * f(i, d);
-          x(i, d) += dt * v(i, d);
+          if (free) {
+            v(i, d) += hm * f(i, d);
+            x(i, d) += dt * v(i, d);
+          }
           d2 += (x(i, d) - xr(i, d)) * (x(i, d) - xr(i, d));
         }
         if constexpr (F::rotation) {
-          if (!(fl & kFlagNoRotation)) {
+          if (!(fl & (kFlagNoRotation | kFlagPebble))) {
             const double hi = 0.5 * dt / inertia(i);
             for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
           }
@@ -55,12 +59,12 @@ template <int D, class Space, class F> void integrate_second_half(EngineData<D, 
         (void)t;
         (void)inertia;
         const unsigned fl = flags(i);
-        if (!(fl & kFlagFixed)) {
+        if (!(fl & (kFlagFixed | kFlagPebble))) {
           const double hm = 0.5 * dt / mass(i);
           for (int d = 0; d < D; ++d) v(i, d) += hm * f(i, d);
         }
         if constexpr (F::rotation) {
-          if (!(fl & kFlagNoRotation)) {
+          if (!(fl & (kFlagNoRotation | kFlagPebble))) {
             const double hi = 0.5 * dt / inertia(i);
             for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
           }

@@ -241,8 +241,11 @@ template <int D, class Space, class F> void build_pairs(EngineData<D, Space, F>&
   auto list = L.cell_list;
   auto rp = L.row_ptr;
   const long long n = e.p.n;
+  auto body = e.p.body;
+  const bool clumps = e.bodies.n > 0;  // pebbles of one body never contact each other
   auto accept = [=] KOKKOS_FUNCTION(int i, int j) {
     if (j == i || !g.owns(rad(i), id(i), rad(j), id(j))) return false;
+    if (clumps && body(i) >= 0 && body(i) == body(j)) return false;
     double d2 = 0.0;
     for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
     const double c = rad(i) + rad(j) + g.skin;

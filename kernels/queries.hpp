@@ -5,6 +5,7 @@
 #include <cstring>
 #include <vector>
 
+#include "kernels/bodies.hpp"
 #include "kernels/state.hpp"
 
 namespace rd {
@@ -61,6 +62,38 @@ template <int D, class Space, class F> HostSnapshot snapshot(EngineData<D, Space
   Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.mass.data(), n_), ms);
   Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.material.data(), n_), mats);
   Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.id.data(), n_), ids);
+  if (e.bodies.n > 0) {
+    typename T::template V1<long long> bs("rd::snap_body", n_);
+    auto body = e.p.body;
+    Kokkos::parallel_for(
+        "rd::snapshot_body", Policy(0, n_), KOKKOS_LAMBDA(const long long i) { bs(id(i)) = body(i); });
+    h.body.resize(n_);
+    Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.body.data(), n_), bs);
+  }
+  return h;
+}
+
+// The bodies (clumps) as they are now, by body index.
+template <int D, class Space, class F> BodySnapshot body_snapshot(EngineData<D, Space, F>& e) {
+  constexpr int R = rot_dim(D);
+  BodySnapshot h;
+  h.dim = D;
+  h.n = e.bodies.n;
+  if (h.n == 0) return h;
+  auto get = [](const auto& view, std::vector<double>& out) {
+    auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
+    out.assign(m.data(), m.data() + m.span());
+  };
+  get(e.bodies.x, h.x);
+  get(e.bodies.v, h.v);
+  get(e.bodies.q, h.q);
+  get(e.bodies.w, h.w);
+  get(e.bodies.mass, h.mass);
+  get(e.bodies.inertia, h.inertia);
+  (void)R;
+  auto st = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bodies.start);
+  h.pebbles.resize(h.n);
+  for (long long b = 0; b < h.n; ++b) h.pebbles[b] = st(b + 1) - st(b);
   return h;
 }
 
@@ -177,9 +210,13 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
   auto mass = e.p.mass, inertia = e.p.inertia;
   auto acc = e.p.acc;
   auto we = e.p.wall_e;
+  auto flags = e.p.flags;
   const double g0 = e.gravity[0], g1 = e.gravity[1], g2 = e.gravity[2];
   constexpr int kKin = 0, kRot = 1, kPot = 2, kChan = 3, kWall = kChan + kChannels;
   auto s = e.bsum.template sum<kWall + 1>("rd::energy_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* o) {
+    for (int c = 0; c < kChannels; ++c) o[kChan + c] += acc(i, c);
+    o[kWall] += we(i);
+    if (flags(i) & kFlagPebble) return;  // its body's motion counts below
     double v2 = 0.0, w2 = 0.0;
     for (int d = 0; d < D; ++d) v2 += v(i, d) * v(i, d);
     for (int d = 0; d < R; ++d) w2 += w(i, d) * w(i, d);
@@ -187,13 +224,35 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
     o[kRot] += 0.5 * inertia(i) * w2;
     const double gx = g0 * x(i, 0) + g1 * x(i, 1) + (D == 3 ? g2 * x(i, D - 1) : 0.0);
     o[kPot] += -mass(i) * gx;
-    for (int c = 0; c < kChannels; ++c) o[kChan + c] += acc(i, c);
-    o[kWall] += we(i);
   });
   EnergyReport r;
   r.kinetic_translation = s[kKin];
   r.kinetic_rotation = s[kRot];
   r.gravity_potential = s[kPot];
+  if (e.bodies.n > 0) {  // clumps: 1/2 M V^2, 1/2 sum_k I_k w_k^2 in the principal frame, -M g . X
+    auto bx = e.bodies.x, bv = e.bodies.v;
+    auto bw = e.bodies.w;
+    auto bq = e.bodies.q;
+    auto bi = e.bodies.inertia;
+    auto bm = e.bodies.mass;
+    auto sb = e.bsum.template sum<3>("rd::energy_bodies", e.bodies.n, KOKKOS_LAMBDA(const long long b, double* o) {
+      double v2 = 0.0;
+      for (int d = 0; d < D; ++d) v2 += bv(b, d) * bv(b, d);
+      o[0] += 0.5 * bm(b) * v2;
+      if constexpr (D == 3) {
+        const double qq[4] = {bq(b, 0), bq(b, 1), bq(b, 2), bq(b, 3)}, ww[3] = {bw(b, 0), bw(b, 1), bw(b, 2)};
+        double wb[3];
+        quat::rotate_back(qq, ww, wb);
+        o[1] += 0.5 * (bi(b, 0) * wb[0] * wb[0] + bi(b, 1) * wb[1] * wb[1] + bi(b, 2) * wb[2] * wb[2]);
+      } else {
+        o[1] += 0.5 * bi(b, 0) * bw(b, 0) * bw(b, 0);
+      }
+      o[2] += -bm(b) * (g0 * bx(b, 0) + g1 * bx(b, 1) + (D == 3 ? g2 * bx(b, D - 1) : 0.0));
+    });
+    r.kinetic_translation += sb[0];
+    r.kinetic_rotation += sb[1];
+    r.gravity_potential += sb[2];
+  }
   if (!full) return r;
   r.diss_normal = s[kChan + kLossNormal];
   r.diss_shear = s[kChan + kLossShear];

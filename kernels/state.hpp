@@ -5,6 +5,7 @@
 //   pair_forces.hpp   one contact-law evaluation per listed pair
 //   wall_contacts.hpp the walls a particle may touch (near mask) and its wall contacts
 //   body_forces.hpp   gravity and local damping
+//   bodies.hpp        clumps: set-up, the per-body reduction, gravity and damping, the rigid-body integration
 //   gather.hpp        per-particle sum of pair results, wall contacts and body forces; energy channels
 //   integrate.hpp     velocity Verlet half-kicks and drift
 //   measure.hpp       pure measurement queries (regions, layers, boxes, grid fields, wall loads)
@@ -79,6 +80,9 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   typename T::VWDash wall_hd;                  // per wall: the last evaluation's dashpot forces and stored energy (VWDash)
   typename T::template V1<unsigned> wall_mask; // bit w: touched wall w at the last force evaluation
   typename T::VD x0;                           // measurement reference (empty until set_reference)
+  // clumps (empty without them): the body of each pebble (-1: a free particle), its offset in the body frame
+  typename T::template V1<int> body;
+  typename T::VD offset;
 
   template <class Fn> void for_each_array(Fn&& fn) {
     fn("id", id);
@@ -102,6 +106,8 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     fn("wall_hd", wall_hd);
     fn("wall_mask", wall_mask);
     fn("x0", x0);
+    fn("body", body);
+    fn("offset", offset);
   }
 
   void allocate(long long count, int nwall) {
@@ -128,6 +134,8 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     wall_hd = decltype(wall_hd)("rd::wall_dashpot", n, nw);
     wall_mask = decltype(wall_mask)("rd::wall_mask", n);
     x0 = decltype(x0)();
+    body = decltype(body)();
+    offset = decltype(offset)();
   }
   bool has_reference() const { return x0.extent(0) == static_cast<std::size_t>(n); }
 };
@@ -177,6 +185,40 @@ template <int D, class Space> struct Walls : ViewTypes<D, Space> {
   void push() { Kokkos::deep_copy(dev, host); }
 };
 
+// Rigid bodies of several particles (clumps; kernels/bodies.hpp), indexed by body, never permuted: the pebbles'
+// `body` index is the link. The body frame is the principal frame. 3D rotation is NO_SQUISH's (Miller et al. 2002):
+// q the orientation quaternion (w, x, y, z; body to world), pi its conjugate momentum, pi = 2 q (0, L_body);
+// 2D: q(b, 0) the angle. w the world angular velocity, derived from pi after every update.
+template <int D, class Space> struct Bodies : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  long long n = 0;
+  typename T::VD x, v, f;
+  typename T::VR w, t;
+  Kokkos::View<double* [4], Kokkos::LayoutRight, typename T::Mem> q, pi;
+  Kokkos::View<double* [3], Kokkos::LayoutRight, typename T::Mem> inertia;
+  typename T::template V1<double> mass;
+  // the pebbles of body b are the particle ids pid[start(b), start(b+1)), ascending; index_of_id maps a particle id
+  // to its present index (refilled after every re-sort), so the sums run in id order: deterministic
+  typename T::template V1<int> start;
+  typename T::template V1<long long> pid;
+  typename T::template V1<int> index_of_id;
+
+  template <class Fn> void for_each_array(Fn&& fn) {
+    fn("body_x", x);
+    fn("body_v", v);
+    fn("body_f", f);
+    fn("body_w", w);
+    fn("body_t", t);
+    fn("body_q", q);
+    fn("body_pi", pi);
+    fn("body_inertia", inertia);
+    fn("body_mass", mass);
+    fn("body_start", start);
+    fn("body_pid", pid);
+    fn("body_index_of_id", index_of_id);
+  }
+};
+
 template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   using Feat = F;
   EngineConfig cfg;
@@ -194,6 +236,7 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   typename ViewTypes<D, Space>::template V1<ContactParams> table;
   typename ViewTypes<D, Space>::template V1<double> density;
   Particles<D, Space> p;
+  Bodies<D, Space> bodies;
   PairList<D, Space> pairs;
   Walls<D, Space> walls;
 };

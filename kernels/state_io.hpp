@@ -25,6 +25,8 @@ template <int D, class Space, class F, class Fn> void visit_state(EngineData<D, 
   fn("table", e.table);
   fn("walls", e.walls.host);
   e.p.for_each_array(fn);
+  fn("nbodies", e.bodies.n);
+  e.bodies.for_each_array(fn);
   auto& L = e.pairs;
   fn("grid", L.grid);
   fn("ncells", L.ncells);
