@@ -291,6 +291,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
       ec.gravity = {0.0, 0.0, 0.0};
       ec.track_energy = false;
       auto eng = make_engine(ec, needs_of(ec));
+      if (h5 && res.tests.empty()) h5->set_attr("/meta", "backend", eng->space_name());  // the space "default" resolved to
       if (generated) eng->generate();
       else eng->set_particles(particles);
       eng->set_record_wall_forces(true);

@@ -126,6 +126,17 @@ template <int D, class Space> struct BodyViews {
         pid(e.bodies.pid) {}
 };
 
+// NO_SQUISH's torque half-kick of body b (3D) at orientation q: d pi / dt = 2 q (0, T_body), so half a step adds
+// dt q (0, T_body) to pi.
+template <class K> KOKKOS_INLINE_FUNCTION void torque_half_kick(const K& k, long long b, const double q[4], double dt, double pi[4]) {
+  const double tw[3] = {k.bt(b, 0), k.bt(b, 1), k.bt(b, 2)};
+  double tb[3], kick[4];
+  quat::rotate_back(q, tw, tb);
+  const double T4[4] = {0.0, tb[0], tb[1], tb[2]};
+  quat::mul(q, T4, kick);
+  for (int a = 0; a < 4; ++a) pi[a] += dt * kick[a];
+}
+
 // index_of_id(id(i)) = i: after the set-up and every list build (a re-sort moves pebbles).
 template <int D, class Space, class F> void refresh_body_index(EngineData<D, Space, F>& e) {
   auto id = e.p.id;
@@ -317,12 +328,7 @@ template <int D, class Space, class F> void bodies_first_half(EngineData<D, Spac
           if constexpr (D == 3) {
             double qq[4] = {k.q(b, 0), k.q(b, 1), k.q(b, 2), k.q(b, 3)}, pp[4] = {k.pi(b, 0), k.pi(b, 1), k.pi(b, 2), k.pi(b, 3)};
             const double Ib[3] = {k.inertia(b, 0), k.inertia(b, 1), k.inertia(b, 2)};
-            const double tw[3] = {k.bt(b, 0), k.bt(b, 1), k.bt(b, 2)};
-            double tb[3], kick[4];
-            quat::rotate_back(qq, tw, tb);
-            const double T4[4] = {0.0, tb[0], tb[1], tb[2]};
-            quat::mul(qq, T4, kick);  // d pi / dt = 2 q (0, T_body): a half step adds dt q (0, T_body)
-            for (int a = 0; a < 4; ++a) pp[a] += dt * kick[a];
+            torque_half_kick(k, b, qq, dt, pp);
             quat::free_rotate(3, 0.5 * dt, qq, pp, Ib);
             quat::free_rotate(2, 0.5 * dt, qq, pp, Ib);
             quat::free_rotate(1, dt, qq, pp, Ib);
@@ -354,12 +360,9 @@ template <int D, class Space, class F> void bodies_second_half(EngineData<D, Spa
         if (rot) {
           if constexpr (D == 3) {
             const double qq[4] = {k.q(b, 0), k.q(b, 1), k.q(b, 2), k.q(b, 3)};
-            const double tw[3] = {k.bt(b, 0), k.bt(b, 1), k.bt(b, 2)};
-            double tb[3], kick[4];
-            quat::rotate_back(qq, tw, tb);
-            const double T4[4] = {0.0, tb[0], tb[1], tb[2]};
-            quat::mul(qq, T4, kick);
-            for (int a = 0; a < 4; ++a) k.pi(b, a) += dt * kick[a];
+            double pp[4] = {k.pi(b, 0), k.pi(b, 1), k.pi(b, 2), k.pi(b, 3)};
+            torque_half_kick(k, b, qq, dt, pp);
+            for (int a = 0; a < 4; ++a) k.pi(b, a) = pp[a];
             body_omega<D>(k.bw, k.q, k.pi, k.inertia, b);
           } else {
             k.bw(b, 0) += 0.5 * dt / k.inertia(b, 0) * k.bt(b, 0);

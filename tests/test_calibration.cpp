@@ -101,6 +101,10 @@ TEST_CASE("biaxial test (seed 002 Table 3): the servo holds the pressure, the wa
   CHECK(r.tests[2].psi_peak < 0.0);
   // the files: every row in calibration.h5 and curves.csv, one test per line of tests.csv
   CHECK(test::read_series(r.h5_path, "/series/curves/deviator").size() == rows);
+  const std::string backend = test::read_string_attr(r.h5_path, "/meta", "backend");  // the space the tests ran on
+  const auto spaces = available_spaces();
+  INFO("/meta backend: " << backend);
+  CHECK(std::find(spaces.begin(), spaces.end(), backend) != spaces.end());
   std::ifstream csv(opt.out_dir + "/curves.csv");
   CHECK(static_cast<std::size_t>(std::count(std::istreambuf_iterator<char>(csv), std::istreambuf_iterator<char>(), '\n')) == rows + 1);
   std::filesystem::remove_all(opt.out_dir);
