@@ -21,20 +21,59 @@ using namespace scene_detail;
 
 namespace {
 
+// Explicit particles (a packing file or a `positions` list): each one's centre inside the domain, radius > 0, and
+// the block's count, radius range and bounding box for the time-step and skin estimates.
+struct ExplicitParticles {
+  ParticleInput p;
+  double rmin = kInf, rmax = 0.0;
+  std::array<double, 3> lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+  // adds one particle; `where` names it in errors (returned, empty when it is fine)
+  std::string add(const EngineConfig& ec, const double* x, double r, int mat, const double* v, const double* w, unsigned flags, const std::string& where) {
+    const int D = ec.dim, R = D == 2 ? 1 : 3;
+    if (!(r > 0) || !std::isfinite(r)) return fmt::format("{}: radius {:g} m must be > 0", where, r);
+    for (int d = 0; d < D; ++d)
+      if (!std::isfinite(x[d]) || x[d] < ec.domain_lo[d] || x[d] > ec.domain_hi[d])
+        return fmt::format("{}: the particle's centre (axis {}: {:g} m) lies outside the domain [{:g}, {:g}] m", where, d, x[d], ec.domain_lo[d],
+                           ec.domain_hi[d]);
+    for (int d = 0; d < D; ++d) {
+      p.x.push_back(x[d]);
+      p.v.push_back(v ? v[d] : 0.0);
+      lo[d] = std::min(lo[d], x[d] - r);
+      hi[d] = std::max(hi[d], x[d] + r);
+    }
+    for (int d = 0; d < R; ++d) p.w.push_back(w ? w[d] : 0.0);
+    p.radius.push_back(r);
+    p.material.push_back(mat);
+    p.flags.push_back(flags);
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+    return "";
+  }
+  void describe(GenerationSpec& g) const {
+    g.count = static_cast<long long>(p.radius.size());
+    g.nclasses = 1;
+    g.class_lo[0] = rmin;
+    g.class_hi[0] = rmax;
+    g.cum[0] = 1.0;
+    g.lo = lo;
+    g.hi = hi;
+  }
+};
+
 // A packing as text, one particle per line: x y r (2D) or x y z r (3D), in m, optionally followed by a material name
-// (else the block's `material`); '#' starts a comment (core/specimen.hpp write_packing writes it). Relative paths
-// are read from the scene file's folder. Every particle must lie inside the domain.
+// (else the block's `material`) and then, optionally, the velocity (D numbers, m/s), the angular velocity (2D: 1,
+// 3D: 3 numbers, rad/s) and the flags (bit 1 fixed: translation prescribed; bit 2 rotation locked); '#' starts a
+// comment (core/specimen.hpp write_packing writes the first five columns). Relative paths are read from the scene
+// file's folder.
 ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineConfig& ec, GenerationSpec& g,
                            const std::vector<std::string>& materials) {
-  const int D = ec.dim;
+  const int D = ec.dim, R = D == 2 ? 1 : 3;
   std::filesystem::path file = b.string("file");
   if (file.is_relative()) file = std::filesystem::path(scene_path).parent_path() / file;
   std::ifstream in(file);
   if (!in) b.fail("file", fmt::format("cannot read {}", file.string()));
-  ParticleInput p;
+  ExplicitParticles ep;
   std::string line;
-  double rmin = kInf, rmax = 0.0;
-  std::array<double, 3> lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
   for (long long ln = 1; std::getline(in, line); ++ln) {
     line = line.substr(0, line.find('#'));
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -42,40 +81,77 @@ ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineC
     double c[4];
     int got = 0;
     while (got < D + 1 && ss >> c[got]) ++got;
-    std::string name, rest;
-    if (got != D + 1 || ((ss >> name) && (ss >> rest)))
-      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m) and optionally a material name, got '{}'", file.string(), ln, D + 1,
-                                 D == 2 ? "x y" : "x y z", line));
+    std::string name;
+    std::vector<double> extra;
+    bool extra_ok = true;
+    if (ss >> name) {
+      std::string tok;
+      while (ss >> tok) {
+        try {
+          std::size_t used = 0;
+          extra.push_back(std::stod(tok, &used));
+          extra_ok = extra_ok && used == tok.size();
+        } catch (const std::exception&) {
+          extra_ok = false;
+        }
+      }
+    }
+    const std::size_t nx = extra.size();
+    if (got != D + 1 || !extra_ok || (nx != 0 && nx != static_cast<std::size_t>(D + R) && nx != static_cast<std::size_t>(D + R + 1)))
+      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m), optionally a material name, then optionally {} numbers (velocity in "
+                                 "m/s, angular velocity in rad/s) and the flags (0-3), got '{}'",
+                                 file.string(), ln, D + 1, D == 2 ? "x y" : "x y z", D + R, line));
     int mat = g.material;
     if (!name.empty()) {
       const auto it = std::find(materials.begin(), materials.end(), name);
       if (it == materials.end()) b.fail("file", fmt::format("{}:{}: unknown material '{}'", file.string(), ln, name));
       mat = static_cast<int>(it - materials.begin());
     }
-    const double r = c[D];
-    if (!(r > 0) || !std::isfinite(r)) b.fail("file", fmt::format("{}:{}: radius {:g} m must be > 0", file.string(), ln, r));
-    for (int d = 0; d < D; ++d) {
-      if (!std::isfinite(c[d]) || c[d] < ec.domain_lo[d] || c[d] > ec.domain_hi[d])
-        b.fail("file", fmt::format("{}:{}: the particle's centre (axis {}: {:g} m) lies outside the domain [{:g}, {:g}] m", file.string(), ln, d,
-                                   c[d], ec.domain_lo[d], ec.domain_hi[d]));
-      p.x.push_back(c[d]);
-      lo[d] = std::min(lo[d], c[d] - r);
-      hi[d] = std::max(hi[d], c[d] + r);
+    unsigned flags = 0;
+    if (nx == static_cast<std::size_t>(D + R + 1)) {
+      const double f = extra.back();
+      if (f != 0 && f != 1 && f != 2 && f != 3) b.fail("file", fmt::format("{}:{}: flags {:g} must be 0-3 (1 fixed, 2 rotation locked)", file.string(), ln, f));
+      flags = static_cast<unsigned>(f);
     }
-    p.radius.push_back(r);
-    p.material.push_back(mat);
-    rmin = std::min(rmin, r);
-    rmax = std::max(rmax, r);
+    const std::string err = ep.add(ec, c, c[D], mat, nx ? extra.data() : nullptr, nx ? extra.data() + D : nullptr, flags, fmt::format("{}:{}", file.string(), ln));
+    if (!err.empty()) b.fail("file", err);
   }
-  if (p.radius.empty()) b.fail("file", fmt::format("{} holds no particles", file.string()));
-  g.count = static_cast<long long>(p.radius.size());
-  g.nclasses = 1;
-  g.class_lo[0] = rmin;
-  g.class_hi[0] = rmax;
-  g.cum[0] = 1.0;
-  g.lo = lo;
-  g.hi = hi;
-  return p;
+  if (ep.p.radius.empty()) b.fail("file", fmt::format("{} holds no particles", file.string()));
+  ep.describe(g);
+  return ep.p;
+}
+
+// Particles listed in the scene, as LAMMPS, LIGGGHTS and YADE users write benchmark cases: positions (one row per
+// particle, m), radius (one for all) or radii, and optionally velocities (m/s), angular_velocities (rad/s), fixed
+// (translation prescribed: it keeps its velocity) and rotation_locked, one entry per particle.
+ParticleInput read_listed(Node& b, const EngineConfig& ec, GenerationSpec& g) {
+  const int D = ec.dim, R = D == 2 ? 1 : 3;
+  const std::vector<double> x = b.rows("positions", D, "m");
+  const std::size_t n = x.size() / D;
+  std::vector<double> r;
+  if (b.has("radius") == b.has("radii")) b.fail("radius", "give radius (one for every particle, m) or radii (one per particle, m)");
+  if (b.has("radius")) r.assign(n, b.number("radius", 0.0, kInf, "m", true));
+  else r = b.numbers("radii", n, n, 0.0, kInf, "m");
+  std::vector<double> v, w;
+  if (b.has("velocities")) {
+    v = b.rows("velocities", D, "m/s");
+    if (v.size() != x.size()) b.fail("velocities", fmt::format("must give one row per particle ({} positions)", n));
+  }
+  if (b.has("angular_velocities")) {
+    w = b.rows("angular_velocities", R, "rad/s");
+    if (w.size() != n * R) b.fail("angular_velocities", fmt::format("must give one row of {} per particle ({} positions)", R, n));
+  }
+  const std::vector<bool> fixed = b.has("fixed") ? b.booleans("fixed", n) : std::vector<bool>(n, false);
+  const std::vector<bool> locked = b.has("rotation_locked") ? b.booleans("rotation_locked", n) : std::vector<bool>(n, false);
+  ExplicitParticles ep;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned flags = (fixed[i] ? kFlagFixed : 0u) | (locked[i] ? kFlagNoRotation : 0u);
+    const std::string err = ep.add(ec, &x[i * D], r[i], g.material, v.empty() ? nullptr : &v[i * D], w.empty() ? nullptr : &w[i * R], flags,
+                                   fmt::format("particle {}", i));
+    if (!err.empty()) b.fail("positions", err);
+  }
+  ep.describe(g);
+  return ep.p;
 }
 
 ContactParams parse_contact(Node& c, int dim) {
@@ -346,9 +422,21 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     for (const auto& other : s.prep)
       if (other.name == bp.name) b.fail("name", "duplicate [[particles]] name");
     g.material = material_index(b, "material", s.materials);
-    if (b.has("file")) {
-      if (blocks.size() > 1) b.fail("file", "a packing read from a file must be the only [[particles]] block");
-      s.packing = read_packing(b, path, ec, g, s.materials);
+    if (b.has("file") || b.has("positions")) {  // explicit particles: every block of the scene lists or reads them
+      const std::string key = b.has("file") ? "file" : "positions";
+      if (b.has("file") && b.has("positions")) b.fail("positions", "give the particles in `file` or as `positions`, not both");
+      for (const auto& other : blocks)
+        if (!other.has("file") && !other.has("positions"))
+          b.fail(key, "explicit particles (file or positions) and generated [[particles]] blocks do not mix in one scene");
+      const ParticleInput p = key == "file" ? read_packing(b, path, ec, g, s.materials) : read_listed(b, ec, g);
+      if (!s.packing) s.packing = ParticleInput{};
+      auto cat = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+      cat(s.packing->x, p.x);
+      cat(s.packing->v, p.v);
+      cat(s.packing->w, p.w);
+      cat(s.packing->radius, p.radius);
+      cat(s.packing->material, p.material);
+      cat(s.packing->flags, p.flags);
       b.finish();
       ec.blocks.push_back(g);
       s.prep.push_back(bp);

@@ -87,8 +87,9 @@ struct WallMotion {
 struct Scene {
   std::string path, text, name;
   EngineConfig engine;
-  // [[particles]] file = ...: a packing read from a text file (engine.blocks then holds one block with its count
-  // and radius range, for the time step and skin estimates); the engine takes it instead of generating.
+  // Explicit particles ([[particles]] file = ... or positions = ...; every block of the scene then has them): the
+  // blocks' particles in block order; engine.blocks holds one block per [[particles]] block with its count and
+  // radius range, for the time step and skin estimates. The engine takes them instead of generating.
   std::optional<ParticleInput> packing;
   std::vector<WallMotion> wall_motions;
   // per [[particles]] block (engine.blocks' order): name, stage, placement and gradation (core/specimen.hpp)

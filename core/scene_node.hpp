@@ -146,6 +146,38 @@ class Node {
     }
     return r;
   }
+  // An array of rows of `width` finite numbers each (row-major, flattened): explicit particles' positions.
+  std::vector<double> rows(const std::string& key, int width, const std::string& units) {
+    const auto& x = get(key);
+    const std::string want = fmt::format("must be an array of rows of {} numbers ({})", width, units);
+    if (!x.is_array() || x.as_array().empty()) fail(key, want);
+    std::vector<double> r;
+    for (std::size_t i = 0; i < x.as_array().size(); ++i) {
+      const auto& row = x.as_array()[i];
+      if (!row.is_array() || static_cast<int>(row.as_array().size()) != width) fail(key, fmt::format("row {}: {}", i, want));
+      for (const auto& e : row.as_array()) {
+        double d = 0.0;
+        if (e.is_floating()) d = e.as_floating();
+        else if (e.is_integer()) d = static_cast<double>(e.as_integer());
+        else fail(key, fmt::format("row {}: {}", i, want));
+        if (!std::isfinite(d)) fail(key, fmt::format("row {}: every number must be finite", i));
+        r.push_back(d);
+      }
+    }
+    return r;
+  }
+  // An array of exactly n booleans.
+  std::vector<bool> booleans(const std::string& key, std::size_t n) {
+    const auto& x = get(key);
+    const std::string want = fmt::format("must be an array of {} booleans (one per particle)", n);
+    if (!x.is_array() || x.as_array().size() != n) fail(key, want);
+    std::vector<bool> r;
+    for (const auto& e : x.as_array()) {
+      if (!e.is_boolean()) fail(key, want);
+      r.push_back(e.as_boolean());
+    }
+    return r;
+  }
   std::array<double, 3> vec_or(const std::string& key, int n, const std::array<double, 3>& dflt, const std::string& units) {
     used_.insert(key);
     return has(key) ? vec(key, n, units) : dflt;

@@ -246,6 +246,8 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
       });
   Kokkos::parallel_for(
       "rd::body_momentum", Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
+        (void)k;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
+        (void)rot;
         if constexpr (D == 3) {
           const double qq[4] = {k.q(b, 0), k.q(b, 1), k.q(b, 2), k.q(b, 3)};
           double ww[3] = {k.bw(b, 0), k.bw(b, 1), k.bw(b, 2)}, wb[3];

@@ -236,6 +236,9 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
     auto bi = e.bodies.inertia;
     auto bm = e.bodies.mass;
     auto sb = e.bsum.template sum<3>("rd::energy_bodies", e.bodies.n, KOKKOS_LAMBDA(const long long b, double* o) {
+      (void)bq;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
+      (void)bi;
+      (void)bw;
       double v2 = 0.0;
       for (int d = 0; d < D; ++d) v2 += bv(b, d) * bv(b, d);
       o[0] += 0.5 * bm(b) * v2;

@@ -164,10 +164,10 @@ TEST_CASE("a packing file gives the particles, their radius range and count; bad
   CHECK(error_of(with_packing("0.2 0.1\n")).find("packing.xyr:1: expected 3 numbers") != std::string::npos);
   CHECK(error_of(with_packing("0.2 0.1 0.01\n0.2 0.1 -0.01\n")).find("packing.xyr:2: radius") != std::string::npos);
   CHECK(error_of(with_packing("0.2 1.5 0.01\n")).find("outside the domain") != std::string::npos);
-  CHECK(error_of(with_packing("0.2 0.1 0.01 7\n")).find("expected 3 numbers") != std::string::npos);
+  CHECK(error_of(with_packing("0.2 0.1 0.01 7\n")).find("unknown material '7'") != std::string::npos);  // a fourth column names the material
   CHECK(error_of(with_packing("# nothing\n")).find("holds no particles") != std::string::npos);
   const std::string two = replace(with_packing("0.2 0.1 0.01\n"), "[run]", std::string(kGood.substr(kGood.find("[[particles]]"), kGood.find("[run]") - kGood.find("[[particles]]"))) + "[run]");
-  CHECK(error_of(two).find("must be the only [[particles]] block") != std::string::npos);
+  CHECK(error_of(two).find("do not mix") != std::string::npos);
 }
 
 TEST_CASE("oscillating wall keys are checked", "[scene]") {
