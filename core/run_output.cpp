@@ -54,7 +54,26 @@ void RunOutput::snapshot(IEngine& e, const Scene& scene) {
                               {"displacement", "m", h.displacement.data(), nullptr, nullptr, n, d},
                               {"material", "1", nullptr, h.material.data(), nullptr, n, 1},
                               {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
+  if (!h.body.empty()) f.push_back({"body_id", "1", nullptr, nullptr, h.body.data(), n, 1});  // -1: a free particle
   h5_->write_snapshot(e.time(), e.steps_done(), f);
+  if (e.num_bodies() > 0) {  // the clumps: /bodies/NNNNNN, the same NNNNNN and time as the particle snapshot
+    const BodySnapshot b = e.bodies();
+    const auto nb = static_cast<std::size_t>(b.n);
+    std::vector<long long> ids(nb), pebbles = b.pebbles;
+    for (std::size_t k = 0; k < nb; ++k) ids[k] = static_cast<long long>(k);
+    std::vector<double> angle;  // 2D: the angle alone (rad); 3D: the quaternion w, x, y, z
+    if (d == 2)
+      for (std::size_t k = 0; k < nb; ++k) angle.push_back(b.q[4 * k]);
+    h5_->write_bodies(e.time(), e.steps_done(), b.n,
+                      {{"position", "m", b.x.data(), nullptr, nullptr, nb, d},
+                       {"velocity", "m/s", b.v.data(), nullptr, nullptr, nb, d},
+                       {d == 2 ? "angle" : "orientation", d == 2 ? "rad" : "1", d == 2 ? angle.data() : b.q.data(), nullptr, nullptr, nb, d == 2 ? 1u : 4u},
+                       {"angular_velocity", "rad/s", b.w.data(), nullptr, nullptr, nb, d == 2 ? 1u : 3u},
+                       {"mass", "kg", b.mass.data(), nullptr, nullptr, nb, 1},
+                       {"inertia", "kg*m^2", b.inertia.data(), nullptr, nullptr, nb, 3},
+                       {"pebbles", "1", nullptr, nullptr, pebbles.data(), nb, 1},
+                       {"id", "1", nullptr, nullptr, ids.data(), nb, 1}});
+  }
   if (scene.fields) {
     const FieldGrid& g = *scene.fields;
     const GridFields gf = e.grid_fields(g);

@@ -413,6 +413,11 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     if (ec.walls.size() > static_cast<std::size_t>(kMaxWalls)) w.fail("type", fmt::format("at most {} walls", kMaxWalls));
   }
 
+  for (Node& t : top.tables("template")) {
+    for (const auto& other : s.templates)
+      if (t.has("name") && other.group == t.get("name").as_string().str) t.fail("name", "duplicate [[template]] name");
+    for (auto& tp : parse_template(t, s)) s.templates.push_back(std::move(tp));
+  }
   auto blocks = top.tables("particles");
   if (blocks.empty()) throw SceneError(fmt::format("{}: key 'particles' is missing: a scene needs at least one [[particles]] block", path));
   for (auto& b : blocks) {
@@ -516,6 +521,59 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       g.cum[0] = 1.0;
       mean_vol = shape * vol_moment(g.class_lo[0], g.class_hi[0]);
     }
+    {  // clump grains: `templates` for every size, or [[particles.shape]] tables by size range
+      std::string known;
+      for (const auto& t : s.templates)
+        if (known.find("'" + t.group + "'") == std::string::npos) known += (known.empty() ? "'" : ", '") + t.group + "'";
+      auto names = [&](Node& n) {
+        const auto& x = n.get("templates");
+        if (!x.is_array() || x.as_array().empty()) n.fail("templates", "must be an array of [[template]] names");
+        std::vector<int> out;
+        for (const auto& e : x.as_array()) {
+          if (!e.is_string()) n.fail("templates", "must be an array of [[template]] names");
+          const std::string want = e.as_string().str;
+          bool found = false;
+          for (std::size_t k = 0; k < s.templates.size(); ++k)
+            if (s.templates[k].group == want) out.push_back(static_cast<int>(k)), found = true;
+          if (!found) n.fail("templates", fmt::format("unknown template '{}' (defined: {})", want, known.empty() ? "none" : known));
+        }
+        return out;
+      };
+      if (b.has("templates") && b.has("shape")) b.fail("shape", "give templates (every size) or [[particles.shape]] tables (by size), not both");
+      if (b.has("templates")) bp.shapes.push_back({0.0, std::numeric_limits<double>::infinity(), names(b)});
+      for (Node& sh : b.tables("shape")) {
+        BlockPrep::Shape x;
+        const auto range = sh.vec("sizes", 2, "m (grain sizes d = 2 r, [d_lo, d_hi))", 0.0);
+        x.d_lo = range[0];
+        x.d_hi = range[1];
+        if (!(x.d_hi > x.d_lo)) sh.fail("sizes", "must be [d_lo, d_hi] with d_hi > d_lo");
+        for (const auto& o : bp.shapes)
+          if (x.d_lo < o.d_hi && o.d_lo < x.d_hi) sh.fail("sizes", "overlaps another shape's size range");
+        x.templates = names(sh);
+        sh.finish();
+        bp.shapes.push_back(x);
+      }
+      if (bp.clumps()) {
+        if (!bp.dense)
+          b.fail(b.has("templates") ? "templates" : "shape",
+                 "clump grains are placed by placement = \"dense\" (random centres and orientations, grown from half size without overlaps)");
+        if (!bp.gradation && (bp.shapes.size() > 1 || bp.shapes[0].d_lo > 2.0 * g.rmin() || bp.shapes[0].d_hi <= 2.0 * g.rmax()))
+          b.fail("shape", "a block without a gradation takes one shape for all its sizes (`templates`, or one [[particles.shape]] covering them)");
+        if (bp.gradation)  // each interval must lie in one shape's range or in none: the counts use its grains' solid
+          for (std::size_t k = 0; k + 1 < bp.gradation->sieves.size(); ++k) {
+            const double hi = bp.gradation->sieves[k], lo = bp.gradation->sieves[k + 1], mid = 0.5 * (lo + hi);
+            if (lo < bp.gradation->drop_below * (1 - 1e-12)) break;
+            const std::vector<int>* t = bp.templates_at(mid);
+            if (bp.templates_at(lo) != t || bp.templates_at(hi * (1 - 1e-12)) != t)
+              b.fail("shape", fmt::format("the sieve interval {:g}-{:g} m straddles a shape's size range: ranges must end on sieves", lo, hi));
+          }
+        // the mean grain's solid over the disc's (sphere's) of its size d = 2 r (blocks without a gradation)
+        const auto& all = bp.shapes[0].templates;
+        bp.volume_factor = 0;
+        for (int k : all) bp.volume_factor += s.templates[k].ball_ratio() / static_cast<double>(all.size());
+        if (!bp.gradation) mean_vol *= bp.volume_factor;
+      }
+    }
     g.gap = b.number_or("gap", 0.05, 0.0, 10.0, "-");
     g.random_velocity = b.number_or("random_velocity", 0.0, 0.0, kInf, "m/s");
     if (bp.gradation) {
@@ -580,6 +638,14 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       ec.blocks.push_back(mixed->first);
       s.prep.push_back(mixed->second);
     }
+  }
+  for (std::size_t k = 0; k < s.prep.size(); ++k) {
+    if (!s.prep[k].clumps()) continue;
+    for (std::size_t j = 0; j < s.prep.size(); ++j)
+      if (s.prep[j].stage != 0 || !s.prep[j].dense)
+        throw SceneError(fmt::format("{}: [[particles]] '{}': a scene with clump grains (templates) places every block at once, in stage 0 with placement = "
+                                     "\"dense\"; '{}' is {}",
+                                     path, s.prep[k].name, s.prep[j].name, s.prep[j].dense ? fmt::format("in stage {}", s.prep[j].stage) : std::string("a lattice block")));
   }
   if (top.has("placement")) {
     Node pl = top.table("placement");

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "core/calibration.hpp"
+#include "core/clump.hpp"
 #include "core/roller.hpp"
 #include "core/specimen.hpp"
 #include "kernels/engine.hpp"
@@ -95,6 +96,7 @@ struct Scene {
   // per [[particles]] block (engine.blocks' order): name, stage, placement and gradation (core/specimen.hpp)
   std::vector<BlockPrep> prep;
   PlacementSpec placement;
+  std::vector<ClumpTemplate> templates;  // [[template]] (core/clump.hpp), in scene order; random_outline gives several
   std::optional<TampingSpec> tamping;  // [tamping]: every deposition stage tamped by a plate (core/specimen.hpp)
   std::vector<std::string> materials;
   DepositionSpec deposition;

@@ -12,7 +12,20 @@ namespace rd {
 TimestepChoice check_scene(const Scene& scene) {
   const EngineConfig& ec = scene.engine;
   TimestepChoice c;
-  c.report = estimate_timestep(ec, scene.hertz_velocity);
+  std::vector<BlockClumps> clumps(scene.prep.size());
+  for (std::size_t b = 0; b < scene.prep.size() && b < ec.blocks.size(); ++b) {
+    const BlockPrep& bp = scene.prep[b];
+    // every template at the least and largest size of the block's grains its shape takes
+    const double dlo = 2.0 * ec.blocks[b].rmin(), dhi = 2.0 * ec.blocks[b].rmax();
+    for (const auto& sh : bp.shapes) {
+      const double lo = std::max(dlo, sh.d_lo), hi = std::min(dhi, sh.d_hi);
+      if (!(hi >= lo)) continue;
+      for (int k : sh.templates) clumps[b].templates.push_back({&scene.templates[k], lo, hi});
+    }
+    // discs too unless one shape covers every size of the block
+    clumps[b].discs = !(bp.templates_at(dlo) && bp.templates_at(dhi * (1 - 1e-12)) && bp.shapes.size() == 1);
+  }
+  c.report = estimate_timestep(ec, scene.hertz_velocity, clumps);
   const TimestepReport& ts = c.report;
   c.summary = fmt::format(
       "hard stability limit {:.4g} s (set by {}), recommended {:.4g} s (PFC per-body rule, typical coordination), seed 004 eq. 8 {:.4g} s",
@@ -61,6 +74,13 @@ std::string describe(const Scene& scene, const TimestepChoice& c) {
   std::string s = fmt::format("time step: {:.4g} s ({}); {}\n", c.dt, scene.dt_auto ? fmt::format("auto, safety {:g}", scene.dt_safety) : "fixed",
                               c.summary);
   for (const std::string& w : c.warnings) s += fmt::format("warning: {}\n", w);
+  for (const ClumpTemplate& t : scene.templates) {
+    s += fmt::format("template {}: {} pebbles (radii {:.4g}-{:.4g} of the least width), solid {:.5g} at unit size from the {}, pebbles' sum {:.5g}, "
+                     "aspect ratio {:.3f}",
+                     t.name, t.radius.size(), t.min_radius, t.max_radius, t.volume, t.mass_from, t.pebble_volume, t.aspect_ratio);
+    if (!t.outline.empty()) s += fmt::format(", pebbles cover {:.4f} of the outline", t.covered_fraction);
+    s += "\n";
+  }
   return s;
 }
 

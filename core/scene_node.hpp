@@ -221,6 +221,8 @@ inline int material_index(Node& n, const std::string& key, const std::vector<std
 // [particles.gradation] and [placement] (core/scene_specimen.cpp).
 Gradation parse_gradation(Node& t);
 PlacementSpec parse_placement(Node& pl);
+// [[template]]: one clump template, or several (type random_outline with count), named with the entry's group.
+std::vector<ClumpTemplate> parse_template(Node& t, const Scene& s);
 // [tamping] (core/scene_specimen.cpp), after [deposition] (its settle criterion) and the walls.
 TampingSpec parse_tamping(Node& t, const Scene& s);
 // [calibration] (core/scene_specimen.cpp), after the particles and walls: checks the specimen box against them.

@@ -2,6 +2,10 @@
 // (core/calibration.hpp); keys in apps/scenes/README.md.
 #include "core/scene_node.hpp"
 
+#include <limits>
+
+#include "core/clump.hpp"
+
 namespace rd::scene_detail {
 
 Gradation parse_gradation(Node& t) {
@@ -40,6 +44,77 @@ PlacementSpec parse_placement(Node& pl) {
   P.max_cycles = pl.integer_or("max_cycles", P.max_cycles, 0, 2000000000LL);
   pl.finish();
   return P;
+}
+
+std::vector<ClumpTemplate> parse_template(Node& t, const Scene& s) {
+  const int D = s.engine.dim;
+  const std::string name = t.string("name");
+  const std::string type = t.string("type", {"two_disc", "pebbles", "outline", "random_outline"});
+  std::vector<ClumpTemplate> out;
+  auto guard = [&](const std::string& key, auto&& fn) {  // a geometric failure named with the key that caused it
+    try {
+      return fn();
+    } catch (const std::runtime_error& e) {
+      t.fail(key, e.what());
+    }
+  };
+  if (type == "two_disc") {
+    const double ratio = t.number_or("radius_ratio", 1.0, 0.0, 1.0, "-", true);
+    const double spacing = t.number("spacing", 0.0, 1.0, "-", true);
+    out.push_back(guard("spacing", [&] { return two_disc_template(name, D, ratio, spacing); }));
+  } else if (type == "pebbles") {
+    const std::vector<double> rows = t.rows("pebbles", D + 1, D == 2 ? "x, y, r (any length unit)" : "x, y, z, r (any length unit)");
+    std::vector<std::array<double, 3>> c;
+    std::vector<double> r;
+    for (std::size_t i = 0; i < rows.size(); i += D + 1) {
+      c.push_back({rows[i], rows[i + 1], D == 3 ? rows[i + 2] : 0.0});
+      r.push_back(rows[i + D]);
+      if (!(r.back() > 0)) t.fail("pebbles", fmt::format("row {}: the radius must be > 0", i / (D + 1)));
+    }
+    out.push_back(guard("pebbles", [&] { return make_template(name, D, c, r, {}, false); }));
+  } else {
+    if (D != 2) t.fail("type", "outlines and the bubble pack are 2D: a 3D template lists its pebbles (type = \"pebbles\") or is a two_disc");
+    std::vector<std::vector<Point2>> outlines;
+    const double unit_area = t.number_or("unit_area", 0.0, 0.0, kInf, "- (area at unit least width)");
+    if (type == "outline") {
+      const std::vector<double> v = t.rows("vertices", 2, "x, y (any length unit)");
+      std::vector<Point2> o;
+      for (std::size_t i = 0; i < v.size(); i += 2) o.push_back({v[i], v[i + 1]});
+      const std::string bad = polygon_problem(o);
+      if (!bad.empty()) t.fail("vertices", bad);
+      outlines.push_back(guard("unit_area", [&] { return fit_outline(o, unit_area); }));
+    } else {
+      const int n = static_cast<int>(t.integer("corners", 3, 64));
+      const double c = t.number("irregularity", -1.0, 1.0, "-");
+      if (!(std::fabs(c) < 1.0)) t.fail("irregularity", "must satisfy |c| < 1 (seed 000 eq. 3)");
+      const long long count = t.integer_or("count", 1, 1, 1000);
+      const auto seed = static_cast<std::uint64_t>(t.integer_or("seed", static_cast<long long>(s.engine.seed), 0, std::numeric_limits<long long>::max()));
+      for (long long k = 0; k < count; ++k)
+        outlines.push_back(guard("unit_area", [&] { return fit_outline(random_convex_outline(n, c, 1.0, seed, k), unit_area); }));
+    }
+    const double distance = t.number_or("distance", 150.0, 0.0, 180.0, "degrees", true);
+    if (!(distance < 180.0)) t.fail("distance", "must be below 180 degrees (coincident discs)");
+    const double ratio = t.number_or("ratio", 0.5, 0.0, 1.0, "-", true);
+    const int resolution = static_cast<int>(t.integer_or("resolution", 120, 20, 2000));
+    const int max_pebbles = static_cast<int>(t.integer_or("max_pebbles", 64, 1, 1000));
+    const double min_coverage = t.number_or("min_coverage", 0.8, 0.0, 1.0, "-");
+    const bool from_outline = t.string_or("mass", "outline", {"outline", "pebbles"}) == "outline";
+    for (std::size_t k = 0; k < outlines.size(); ++k) {
+      const BubblePack b = bubble_pack(outlines[k], distance, ratio, resolution, max_pebbles);
+      if (b.covered_fraction < min_coverage)
+        t.fail("distance", fmt::format("the bubble pack (distance {:g}, ratio {:g}) covers only {:.3f} of outline {} ({} pebbles), below min_coverage = {:g}: "
+                                       "raise distance or lower ratio",
+                                       distance, ratio, b.covered_fraction, k, b.r.size(), min_coverage));
+      std::vector<std::array<double, 3>> c;
+      for (const auto& p : b.c) c.push_back({p[0], p[1], 0.0});
+      const std::string tn = outlines.size() > 1 ? fmt::format("{}/{}", name, k + 1) : name;
+      out.push_back(guard("vertices", [&] { return make_template(tn, D, c, b.r, outlines[k], from_outline); }));
+    }
+  }
+  if (t.has("mass") && type != "outline" && type != "random_outline") t.fail("mass", "only an outline gives the mass (two_disc and pebbles: their union)");
+  for (auto& x : out) x.group = name;
+  t.finish();
+  return out;
 }
 
 TampingSpec parse_tamping(Node& t, const Scene& s) {

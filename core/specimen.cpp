@@ -12,6 +12,7 @@
 #include "core/measurements.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "kernels/particles.hpp"  // hash_uniform
 #include "kernels/shape.hpp"
 
 namespace rd {
@@ -36,15 +37,87 @@ double region_volume(const GenerationSpec& g, int dim, double thickness) {
   return v;
 }
 
-// Appends particles (id order) of a snapshot to `in`, at rest, with the given flags.
-void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags) {
-  const auto n = static_cast<std::size_t>(s.n);
-  in.x.insert(in.x.end(), s.x.begin(), s.x.end());
+// Appends particles [begin, end) (id order; end < 0: all) of a snapshot to `in`, at rest, with the given flags, as
+// free particles.
+void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, long long begin = 0, long long end = -1) {
+  if (end < 0) end = s.n;
+  const auto n = static_cast<std::size_t>(end - begin);
+  in.x.insert(in.x.end(), s.x.begin() + begin * dim, s.x.begin() + end * dim);
   in.v.resize(in.v.size() + n * dim, 0.0);
   in.w.resize(in.w.size() + n * (dim == 2 ? 1 : 3), 0.0);
-  in.radius.insert(in.radius.end(), s.radius.begin(), s.radius.end());
-  in.material.insert(in.material.end(), s.material.begin(), s.material.end());
+  in.radius.insert(in.radius.end(), s.radius.begin() + begin, s.radius.begin() + end);
+  in.material.insert(in.material.end(), s.material.begin() + begin, s.material.begin() + end);
   in.flags.resize(in.flags.size() + n, flags);
+  if (!in.body.empty()) in.body.resize(in.radius.size(), -1);
+}
+
+// Appends the engine's particles (id order) at rest with the given flags, and its clumps as bodies at rest in their
+// present poses.
+void append(ParticleInput& in, IEngine& e, int dim, unsigned flags) {
+  const HostSnapshot s = e.snapshot();
+  const std::size_t n0 = in.radius.size();
+  const long long b0 = in.bodies.count();
+  append(in, s, dim, flags);
+  if (s.body.empty()) return;
+  if (flags & kFlagFixed) throw std::logic_error("specimen: clumps cannot be held fixed");
+  in.body.resize(n0, -1);
+  for (long long b : s.body) in.body.push_back(b < 0 ? -1 : b + b0);
+  const BodySnapshot bs = e.bodies();
+  const int R = dim == 2 ? 1 : 3;
+  BodyInput& B = in.bodies;
+  B.x.insert(B.x.end(), bs.x.begin(), bs.x.end());
+  B.v.resize(B.v.size() + bs.n * dim, 0.0);
+  B.q.insert(B.q.end(), bs.q.begin(), bs.q.end());
+  B.w.resize(B.w.size() + bs.n * R, 0.0);
+  B.mass.insert(B.mass.end(), bs.mass.begin(), bs.mass.end());
+  B.inertia.insert(B.inertia.end(), bs.inertia.begin(), bs.inertia.end());
+}
+
+// Appends a clump of template t at size d centred (centre of mass) at X, at rest, turned at random by (seed, id): 2D
+// by an angle uniform in [0, 2 pi), 3D by a uniform random unit quaternion (Shoemake 1992).
+void append_clump(ParticleInput& in, const ClumpTemplate& t, const double* X, double d, int material, const EngineConfig& ec, std::uint64_t seed,
+                  long long id) {
+  const int D = ec.dim, R = D == 2 ? 1 : 3;
+  const auto u = [&](std::uint64_t stream) { return hash_uniform(seed, static_cast<std::uint64_t>(id), stream); };
+  double q[4] = {0, 0, 0, 0}, rot[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  if (D == 2) {
+    q[0] = 2.0 * M_PI * u(300);
+    rot[0][0] = rot[1][1] = std::cos(q[0]);
+    rot[1][0] = std::sin(q[0]);
+    rot[0][1] = -rot[1][0];
+  } else {
+    const double u1 = u(300), u2 = 2.0 * M_PI * u(301), u3 = 2.0 * M_PI * u(302);
+    const double w = std::sqrt(u1) * std::cos(u3), x = std::sqrt(1 - u1) * std::sin(u2), y = std::sqrt(1 - u1) * std::cos(u2), z = std::sqrt(u1) * std::sin(u3);
+    q[0] = w, q[1] = x, q[2] = y, q[3] = z;
+    const double m[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) rot[a][b] = m[a][b];
+  }
+  const long long body = in.bodies.count();
+  in.body.resize(in.radius.size(), -1);
+  for (std::size_t k = 0; k < t.radius.size(); ++k) {
+    for (int a = 0; a < D; ++a) {
+      double o = 0;
+      for (int b = 0; b < D; ++b) o += rot[a][b] * t.offset[k][b];
+      in.x.push_back(X[a] + d * o);
+    }
+    in.v.resize(in.v.size() + D, 0.0);
+    in.w.resize(in.w.size() + R, 0.0);
+    in.radius.push_back(d * t.radius[k]);
+    in.material.push_back(material);
+    in.flags.push_back(0u);
+    in.body.push_back(body);
+  }
+  const double rho = ec.density[material] * (D == 2 ? ec.thickness : 1.0);
+  BodyInput& B = in.bodies;
+  B.x.insert(B.x.end(), X, X + D);
+  B.v.resize(B.v.size() + D, 0.0);
+  B.q.insert(B.q.end(), q, q + 4);
+  B.w.resize(B.w.size() + R, 0.0);
+  B.mass.push_back(rho * t.volume * std::pow(d, D));
+  for (int a = 0; a < 3; ++a) B.inertia.push_back(rho * t.inertia[a] * std::pow(d, D + 2));
 }
 
 // Settles the engine's bed as the run's deposition does (Simulation::advance_to): settle checks at step multiples of
@@ -318,9 +391,14 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
   GenerationSpec& g = s.engine.blocks[k];
   GradationPlan plan = plan_gradation(*bp.gradation, bp.fill_volume, ec.dim, ec.thickness);
   apply_gradation(plan, *bp.gradation, g);
+  const long long block_first = first_id;
   for (int c = 0; c < g.nclasses; ++c) {
+    std::vector<double> factors;  // the interval's grains' templates (none: discs)
+    if (const std::vector<int>* t = bp.templates_at(0.5 * (plan.intervals[c].d_lo + plan.intervals[c].d_hi)))
+      for (int k : *t) factors.push_back(s.templates[k].ball_ratio());
     auto& iv = plan.intervals[c];
-    iv.count = count_to_volume(g, c, first_id, seed, ec.dim, ec.thickness, iv.volume, iv.generated_volume);
+    // clumps: grain i of the block is template i % n, its solid factors[i % n] times the disc's (sphere's) of its size
+    iv.count = count_to_volume(g, c, first_id, seed, ec.dim, ec.thickness, iv.volume, iv.generated_volume, factors, first_id - block_first);
     first_id += iv.count;
   }
   apply_gradation(plan, *bp.gradation, g);
@@ -385,7 +463,21 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
 
     const long long n_old = static_cast<long long>(settled.radius.size());
     ParticleInput placed = settled;
-    append(placed, fresh, D, 0u);
+    {  // the stage's grains: discs (spheres) as generated, or clumps of the block's templates at the generated centres
+      long long first = 0;
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const BlockPrep& bp = s.prep[members[m]];
+        const long long count = gen.blocks[m].count;
+        for (long long i = first; i < first + count; ++i) {
+          const std::vector<int>* t = bp.templates_at(2.0 * fresh.radius[i]);
+          if (!t) append(placed, fresh, D, 0u, i, i + 1);
+          else
+            append_clump(placed, s.templates[(*t)[(i - first) % static_cast<long long>(t->size())]], &fresh.x[i * D], 2.0 * fresh.radius[i],
+                         gen.blocks[m].material, ec, seed, i);
+        }
+        first += count;
+      }
+    }
     bool any_dense = false;
     {
       auto first = placed.flags.begin() + n_old;  // lattice blocks of the stage stay where they are while it is placed
@@ -393,6 +485,7 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         const bool dense = s.prep[members[m]].dense;
         any_dense = any_dense || dense;
         if (!dense) std::fill(first, first + gen.blocks[m].count, kFlagFixed);
+        if (s.prep[members[m]].clumps()) break;  // the parser allows clumps only with every block dense
         first += gen.blocks[m].count;
       }
     }
@@ -412,8 +505,13 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       pe.kernel = "auto";
       auto eng = make_engine(pe, needs_of(pe));
       eng->set_particles(placed);
-      double rmin = std::numeric_limits<double>::infinity();
-      for (const auto& g : gen.blocks) rmin = std::min(rmin, g.rmin());
+      double rmin = std::numeric_limits<double>::infinity();  // the smallest disc, or pebble at the smallest grain size
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        double f = 1.0;
+        for (const auto& sh : s.prep[members[m]].shapes)
+          for (int k : sh.templates) f = std::min(f, 2.0 * s.templates[k].min_radius);
+        rmin = std::min(rmin, f * gen.blocks[m].rmin());
+      }
       const PlacementSpec& P = s.placement;
       if (n_old > 0 || placed.flags.end() != std::find(placed.flags.begin(), placed.flags.end(), kFlagFixed)) {
         // centres drawn inside a fixed grain, or in a pore between fixed grains too small for the grown radius, could
@@ -492,6 +590,11 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       const HostSnapshot done = eng->snapshot();
       for (long long i = n_old; i < done.n; ++i)
         for (int d = 0; d < D; ++d) placed.x[i * D + d] = done.x[i * D + d];
+      if (placed.bodies.count() > 0) {  // and the clumps' poses (the pebbles' positions follow from them)
+        const BodySnapshot bs = eng->bodies();
+        placed.bodies.x = bs.x;
+        placed.bodies.q = bs.q;
+      }
       for (std::size_t m = 0; m < members.size(); ++m) {
         if (!s.prep[members[m]].dense) continue;
         PlacementReport r;
@@ -539,11 +642,11 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
     out.stage_settle_time.push_back(eng->time());
     if (stage == nstages - 1) {  // tamped: the run's deposition only settles it again
       out.particles = ParticleInput{};
-      append(out.particles, eng->snapshot(), D, 0u);
+      append(out.particles, *eng, D, 0u);
       break;
     }
     settled = ParticleInput{};
-    append(settled, eng->snapshot(), D, kFlagFixed);
+    append(settled, *eng, D, kFlagFixed);
   }
   out.wall_seconds = wall_seconds_now() - w0;
   return out;

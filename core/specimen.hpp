@@ -5,6 +5,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,24 @@ struct BlockPrep {
   std::optional<Gradation> gradation;
   std::optional<GradationPlan> plan;  // filled by prepare_specimen
   int mixed_with = -1;  // a mixture's second material: the index of the block it is mixed into (same region)
+  // Clump grains (`templates`, or [[particles.shape]] by size): a grain of size d = 2 r (the radius its sizes give) in
+  // a shape's range [d_lo, d_hi) is a clump of Scene::templates[k] for k in its list, used in turn (grain i of the
+  // block takes list[i % size]), the template scaled by d and randomly oriented; a grain in no range is a disc
+  // (sphere). volume_factor: the mean grain's solid over the disc's (sphere's) of its size (blocks without a
+  // gradation, whose one shape covers every size).
+  struct Shape {
+    double d_lo = 0.0, d_hi = std::numeric_limits<double>::infinity();  // m
+    std::vector<int> templates;
+  };
+  std::vector<Shape> shapes;
+  double volume_factor = 1.0;
+  // the templates of a grain of size d (m), or nullptr: a disc (sphere)
+  const std::vector<int>* templates_at(double d) const {
+    for (const auto& sh : shapes)
+      if (d >= sh.d_lo && d < sh.d_hi) return &sh.templates;
+    return nullptr;
+  }
+  bool clumps() const { return !shapes.empty(); }
 };
 
 // [placement]: the radius expansion of dense blocks (PFC's way): centres at random in the block's region, radii

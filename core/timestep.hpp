@@ -8,7 +8,9 @@
 // Evaluated for the smallest and largest particle of every generation block against every block and wall.
 #pragma once
 #include <string>
+#include <vector>
 
+#include "core/clump.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd {
@@ -21,7 +23,18 @@ struct TimestepReport {
 // Central-difference stability limit of one spring-dashpot mode: 2 / omega x (sqrt(1 + beta^2) - beta).
 double stability_limit(double omega, double beta);
 
-// Radii ranges come from cfg.blocks; hertz_velocity is the impact speed used for Hertz's stiffness.
-TimestepReport estimate_timestep(const EngineConfig& cfg, double hertz_velocity);
-
+// Clump grains of a block for the estimate: its templates (at their least and largest grain size d = 2 r) and
+// whether some of its sizes are discs (spheres).
+struct BlockClumps {
+  struct Entry {
+    const ClumpTemplate* t = nullptr;
+    double d_lo = 0, d_hi = 0;  // m: the grain sizes it takes in the block
+  };
+  std::vector<Entry> templates;
+  bool discs = true;
+};
+// Radii ranges come from cfg.blocks; hertz_velocity is the impact speed used for Hertz's stiffness. clumps[b] names
+// block b's clump templates: the highest mode of each template's clump on a plane (2D exact over its resting states,
+// 3D a trace bound) at its mass and least principal moment, added to the partner's (core/timestep.cpp).
+TimestepReport estimate_timestep(const EngineConfig& cfg, double hertz_velocity, const std::vector<BlockClumps>& clumps = {});
 }  // namespace rd

@@ -266,6 +266,26 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
       "rd::body_pebble_velocity", Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
         for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot);
       });
+  // each pebble's share of solid: the body's (its mass over the first pebble's density; 2D: per thickness) over the sum
+  // of its pebbles' discs (spheres)
+  e.p.solid = typename T::template V1<double>("rd::solid", n);
+  Kokkos::deep_copy(e.p.solid, 1.0);
+  auto solid = e.p.solid;
+  auto rad = e.p.radius;
+  auto mat = e.p.material;
+  auto dens = e.density;
+  const double thick = D == 2 ? e.cfg.thickness : 1.0;
+  Kokkos::parallel_for(
+      "rd::body_solid", Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
+        constexpr double pi = 3.14159265358979323846;
+        double sum = 0.0;
+        for (int s = k.start(b); s < k.start(b + 1); ++s) {
+          const double r = rad(k.idx(k.pid(s)));
+          sum += D == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
+        }
+        const double share = k.mass(b) / (dens(mat(k.idx(k.pid(k.start(b))))) * thick) / sum;
+        for (int s = k.start(b); s < k.start(b + 1); ++s) solid(k.idx(k.pid(s))) = share;
+      });
 }
 
 // Per body: the sum of its pebbles' forces and of their torques about the centre of mass, in pebble-id order;

@@ -334,7 +334,9 @@ int representative_entry(const EngineConfig& cfg);
 // Generation until a volume is reached (a gradation interval, seed 002 eq. 2): the number N of particles of class
 // c of block g, the first with id first_id, whose summed volume (2D: pi r^2 thickness) comes closest to target
 // (m^3); the radii are the ones generate() gives those ids. `volume` receives their summed volume.
+// factors (clump grains): candidate k's volume is the disc's (sphere's) times factors[(phase + k) % size], the solid of
+// the template it becomes over the disc's; empty: 1.
 long long count_to_volume(const GenerationSpec& g, int c, long long first_id, std::uint64_t seed, int dim, double thickness, double target,
-                          double& volume);
+                          double& volume, const std::vector<double>& factors = {}, long long phase = 0);
 
 }  // namespace rd

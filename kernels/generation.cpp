@@ -12,12 +12,16 @@
 namespace rd {
 
 long long count_to_volume(const GenerationSpec& g, int c, long long first_id, std::uint64_t seed, int dim, double thickness, double target,
-                          double& volume) {
+                          double& volume, const std::vector<double>& factors, long long phase) {
   volume = 0.0;
   if (!(target > 0.0)) return 0;
   const double shape = dim == 2 ? M_PI * thickness : 4.0 * M_PI / 3.0;
   const double lo = g.class_lo[c], hi = g.class_hi[c];
-  const double vmin = shape * std::pow(lo, dim), vmax = shape * std::pow(hi, dim);
+  const std::vector<double> f = factors.empty() ? std::vector<double>{1.0} : factors;
+  const double fmin = *std::min_element(f.begin(), f.end()), fmax = *std::max_element(f.begin(), f.end());
+  const double vmin = shape * std::pow(lo, dim) * fmin, vmax = shape * std::pow(hi, dim) * fmax;
+  const double* fp = f.data();
+  const auto nf = static_cast<long long>(f.size());
   const long long nmax = static_cast<long long>(std::ceil(target / vmin)) + 1;
   if (nmax > (1LL << 31)) throw std::runtime_error("gradation: more than 2^31 particles in one size interval");
   // fixed point: each volume below 2^31 units, so that 2^31 of them sum without overflow
@@ -31,7 +35,7 @@ long long count_to_volume(const GenerationSpec& g, int c, long long first_id, st
         "rd::count_to_volume", Policy(0, n),
         [=](const long long k, long long& acc) {
           const double r = class_radius(seed, first_id + k, lo, hi, within, mean, sd);
-          acc += std::llround(shape * std::pow(r, dim) / unit);
+          acc += std::llround(shape * std::pow(r, dim) * fp[(phase + k) % nf] / unit);
         },
         s);
     return s;

@@ -40,6 +40,8 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
   }
   auto x = e.p.x, v = e.p.v;
   auto rad = e.p.radius;
+  auto solid = e.p.solid;
+  const bool clumps = e.bodies.n > 0;  // pebbles count their share of the clump's solid (Particles::solid)
   auto dist2 = [=] KOKKOS_FUNCTION(int q, const Vec<D>& p) {
     double d2 = 0.0;
     for (int d = 0; d < D; ++d) d2 += (p[d] - rs.c[q][d]) * (p[d] - rs.c[q][d]);
@@ -54,7 +56,7 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
       const double reach = rs.r[q] + rad(i);
       if (d2 >= reach * reach) continue;
       const double d = compat::sqrt(d2);
-      acc[q * (2 + D)] += D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d);
+      acc[q * (2 + D)] += (D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d)) * (clumps ? solid(i) : 1.0);
       if (d2 < rs.r[q] * rs.r[q]) {
         acc[q * (2 + D) + 1] += 1.0;
         for (int c = 0; c < D; ++c) acc[q * (2 + D) + 2 + c] += v(i, c);
@@ -64,16 +66,22 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
   // per pair in contact: contact count of endpoints inside, stress of contact points inside
   auto own = e.pairs.owner, par = e.pairs.partner;
   auto pf = e.pairs.result;
+  auto body = e.p.body;
+  auto bx = e.bodies.x;
   constexpr int KC = kMaxBoxes * (1 + D * D);
   const auto sc = e.bsum.template sum<KC>("rd::region_contacts", e.pairs.npairs, KOKKOS_LAMBDA(const long long k, double* acc) {
     const int i = own(k), j = par(k);
     const Vec<D> xi = load<D>(x, i), xj = load<D>(x, j);
-    const Vec<D> l = xj - xi;
+    Vec<D> l = xj - xi;
     const double len = norm(l), rsum = rad(i) + rad(j);
     if (!(len < rsum) || len <= 0.0) return;
     const double overlap = rsum - len;
     const Vec<D> xc = xi + ((rad(i) - 0.5 * overlap) / len) * l;
     const Vec<D> fj = -load<D>(pf, k);  // force on the partner
+    if (clumps && (body(i) >= 0 || body(j) >= 0)) {  // Love-Weber: the branch between the bodies' centres of mass
+      const Vec<D> ci = body(i) >= 0 ? load<D>(bx, body(i)) : xi, cj = body(j) >= 0 ? load<D>(bx, body(j)) : xj;
+      l = cj - ci;
+    }
     for (int q = 0; q < nr; ++q) {
       const double r2 = rs.r[q] * rs.r[q];
       if (dist2(q, xi) < r2) acc[q * (1 + D * D)] += 1.0;
@@ -153,14 +161,16 @@ template <int D, class Space, class F> std::vector<double> layer_porosity(Engine
   const BoxSet bx = box_set(boxes);
   auto x = e.p.x;
   auto rad = e.p.radius;
+  auto solid = e.p.solid;
+  const bool clumps = e.bodies.n > 0;  // pebbles count their share of the clump's solid (Particles::solid)
   const auto s = e.bsum.template sum<kMaxBoxes>("rd::layer_porosity", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
-    const double z = x(i, D - 1), r = rad(i);
+    const double z = x(i, D - 1), r = rad(i), share = clumps ? solid(i) : 1.0;
     for (int b = 0; b < nb; ++b) {
       bool in = true;
       for (int d = 0; d < D - 1; ++d) in = in && x(i, d) >= bx.lo[b][d] && x(i, d) < bx.hi[b][d];
       if (!in || z + r <= bx.lo[b][D - 1] || z - r >= bx.hi[b][D - 1]) continue;
-      acc[b] += D == 2 ? geom::disc_area_below(r, bx.hi[b][D - 1] - z) - geom::disc_area_below(r, bx.lo[b][D - 1] - z)
-                       : geom::sphere_volume_below(r, bx.hi[b][D - 1] - z) - geom::sphere_volume_below(r, bx.lo[b][D - 1] - z);
+      acc[b] += share * (D == 2 ? geom::disc_area_below(r, bx.hi[b][D - 1] - z) - geom::disc_area_below(r, bx.lo[b][D - 1] - z)
+                                : geom::sphere_volume_below(r, bx.hi[b][D - 1] - z) - geom::sphere_volume_below(r, bx.lo[b][D - 1] - z));
     }
   });
   std::vector<double> out(nb);

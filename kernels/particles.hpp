@@ -175,13 +175,27 @@ template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& 
       });
 }
 
-// Radius expansion of the dense placement: radius *= factor for every particle that is not fixed.
+// Radius expansion of the dense placement: radius *= factor for every particle that is not fixed. A clump grows
+// about its centre of mass: its pebbles' offsets and their distances from it scale too (masses stay, as the discs').
 template <int D, class Space, class F> void scale_radii(EngineData<D, Space, F>& e, double factor) {
   auto rad = e.p.radius;
   auto flags = e.p.flags;
+  auto body = e.p.body;
+  auto offset = e.p.offset;
+  auto x = e.p.x;
+  auto bx = e.bodies.x;
+  const bool clumps = e.bodies.n > 0;
   Kokkos::parallel_for(
       "rd::scale_radii", typename ViewTypes<D, Space>::Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) {
-        if (!(flags(i) & kFlagFixed)) rad(i) *= factor;
+        if (flags(i) & kFlagFixed) return;
+        rad(i) *= factor;
+        if (!clumps) return;
+        const int b = body(i);
+        if (b < 0) return;
+        for (int d = 0; d < D; ++d) {
+          offset(i, d) *= factor;
+          x(i, d) = bx(b, d) + factor * (x(i, d) - bx(b, d));
+        }
       });
 }
 

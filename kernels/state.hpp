@@ -80,9 +80,12 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   typename T::VWDash wall_hd;                  // per wall: the last evaluation's dashpot forces and stored energy (VWDash)
   typename T::template V1<unsigned> wall_mask; // bit w: touched wall w at the last force evaluation
   typename T::VD x0;                           // measurement reference (empty until set_reference)
-  // clumps (empty without them): the body of each pebble (-1: a free particle), its offset in the body frame
+  // clumps (empty without them): the body of each pebble (-1: a free particle), its offset in the body frame, and its
+  // share of solid: the body's solid (the template's outline or pebble union) over the sum of its pebbles', so that
+  // porosities count a clump's solid once (1 for a free particle)
   typename T::template V1<int> body;
   typename T::VD offset;
+  typename T::template V1<double> solid;
 
   template <class Fn> void for_each_array(Fn&& fn) {
     fn("id", id);
@@ -108,6 +111,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     fn("x0", x0);
     fn("body", body);
     fn("offset", offset);
+    fn("solid", solid);
   }
 
   void allocate(long long count, int nwall) {
@@ -136,6 +140,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     x0 = decltype(x0)();
     body = decltype(body)();
     offset = decltype(offset)();
+    solid = decltype(solid)();
   }
   bool has_reference() const { return x0.extent(0) == static_cast<std::size_t>(n); }
 };

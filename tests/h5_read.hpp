@@ -11,9 +11,8 @@ inline std::vector<double> read_series(const std::string& file, const std::strin
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
   const hid_t sp = H5Dget_space(d);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(sp, &n, nullptr);
-  std::vector<double> v(n);
+  // every element, row-major (a 2D dataset such as a snapshot's positions too)
+  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
   H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   H5Sclose(sp);
   H5Dclose(d);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/scene.hpp"
 #include "kernels/engine.hpp"
 
 namespace rd::test {
@@ -66,6 +67,16 @@ inline WallSpec plane(std::array<double, 3> point, std::array<double, 3> normal,
   w.normal = normal;
   w.material = material;
   return w;
+}
+
+// The SceneError a scene text gets (named "bad.toml"), or "" when it parses.
+inline std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "bad.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace rd::test

@@ -12,8 +12,8 @@ using namespace rd;
 
 namespace {
 
-std::string run_hash(const std::string& extra) {
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/determinism.toml --no-output --quiet --print-hash " + extra + " 2>&1";
+std::string run_hash(const std::string& extra, const std::string& scene = "determinism.toml") {
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/" + scene + " --no-output --quiet --print-hash " + extra + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);
   std::string out;
@@ -45,6 +45,16 @@ TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forc
   CHECK(run_hash("--threads 4") == h1);
   CHECK(run_hash("--threads 2 --rebuild-every 7") == h1);
   CHECK(run_hash("--threads 1 --space serial") == h1);
+}
+
+TEST_CASE("clumps: bitwise identical for 1, 2 and 4 threads, with forced rebuilds and on Serial", "[determinism]") {
+  // a dense placement of two-disc and bubble-packed clumps, deposited and pressed by a lid (tests/scenes/clump_determinism.toml)
+  const std::string scene = "clump_determinism.toml";
+  const std::string h1 = run_hash("--threads 1", scene);
+  CHECK(run_hash("--threads 2", scene) == h1);
+  CHECK(run_hash("--threads 4", scene) == h1);
+  CHECK(run_hash("--threads 2 --rebuild-every 7", scene) == h1);
+  CHECK(run_hash("--threads 1 --space serial", scene) == h1);
 }
 
 TEST_CASE("every backend of this build gives the Serial trajectory over 1000 steps", "[determinism]") {

@@ -11,6 +11,7 @@
 
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
+#include "helpers.hpp"
 
 using namespace rd;
 
@@ -52,14 +53,7 @@ std::unique_ptr<Simulation> run(const std::string& text) {
   return sim;
 }
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scene(text, "bad.toml");
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "";
-}
+using rd::test::error_of;
 
 }  // namespace
 

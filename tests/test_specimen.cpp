@@ -66,14 +66,7 @@ Scene with_dt(Scene s) {
   return s;
 }
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scene(text, "bad.toml");
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "";
-}
+using rd::test::error_of;
 
 }  // namespace
 

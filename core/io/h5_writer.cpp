@@ -257,8 +257,9 @@ struct H5Writer::Impl {
   Handle g_snapshots;
   Handle g_contacts;  // created at the first write_contacts
   Handle g_fields;    // created at the first write_fields
+  Handle g_bodies;    // created at the first write_bodies
   std::map<std::string, Series> series;
-  long long snap_count = 0, contact_count = 0, field_count = 0;
+  long long snap_count = 0, contact_count = 0, field_count = 0, body_count = 0;
 
   [[noreturn]] void fail_(const std::string& what, bool hdf5 = true) const { fail(path, what, hdf5); }
   void require_open(const char* op) const {
@@ -417,6 +418,7 @@ H5Writer::~H5Writer() {
     impl_->g_snapshots.reset();
     impl_->g_contacts.reset();
     impl_->g_fields.reset();
+    impl_->g_bodies.reset();
     impl_->file.reset();
   }
 }
@@ -512,7 +514,11 @@ void H5Writer::write_fields(double time_s, long long step, long long n_cells, co
   write_extra("fields", "n_cells", n_cells, time_s, step, fields);
 }
 
-// /contacts or /fields: created at the first write, then like the snapshots.
+void H5Writer::write_bodies(double time_s, long long step, long long n_bodies, const std::vector<Field>& fields) {
+  write_extra("bodies", "n_bodies", n_bodies, time_s, step, fields);
+}
+
+// /contacts, /fields or /bodies: created at the first write, then like the snapshots.
 void H5Writer::write_extra(const char* root, const char* n_name, long long n_items, double time_s, long long step,
                            const std::vector<Field>& fields) {
   const std::string op = std::string("write_") + root;
@@ -520,13 +526,14 @@ void H5Writer::write_extra(const char* root, const char* n_name, long long n_ite
   ErrorSilencer quiet;
   Impl& m = *impl_;
   m.require_open(op.c_str());
-  const bool contacts = std::string(root) == "contacts";
-  Handle& g = contacts ? m.g_contacts : m.g_fields;
+  const std::string which = root;
+  Handle& g = which == "contacts" ? m.g_contacts : which == "fields" ? m.g_fields : m.g_bodies;
+  long long& count = which == "contacts" ? m.contact_count : which == "fields" ? m.field_count : m.body_count;
   if (!g.valid()) {
     g = create_group(m.file.get(), root, m.path, std::string("/") + root);
     write_attr(g.get(), "count", 0LL, m.path, std::string("/") + root);
   }
-  m.write_group(g, root, contacts ? m.contact_count : m.field_count, time_s, step, fields, false, n_name, n_items);
+  m.write_group(g, root, count, time_s, step, fields, false, n_name, n_items);
 }
 
 namespace {
@@ -581,6 +588,7 @@ void H5Writer::close() {
     m.g_snapshots.reset();
     m.g_contacts.reset();
     m.g_fields.reset();
+    m.g_bodies.reset();
     m.file.reset();
     throw;
   }
@@ -589,6 +597,7 @@ void H5Writer::close() {
   m.g_snapshots.reset();
   m.g_contacts.reset();
   m.g_fields.reset();
+  m.g_bodies.reset();
   if (m.file.close_checked() < 0) fail(m.path, "cannot close file");
 }
 

@@ -91,6 +91,9 @@ class H5Writer {
   /// Writes group /fields/NNNNNN (fields on a grid: a "position" of the cell centres and per-cell data) like
   /// a snapshot, with attribute n_cells.
   void write_fields(double time_s, long long step, long long n_cells, const std::vector<Field>& fields);
+  /// Writes group /bodies/NNNNNN (clumps: each body's pose, velocities and mass properties, with the particle
+  /// snapshot of the same time) like a snapshot, with attribute n_bodies.
+  void write_bodies(double time_s, long long step, long long n_bodies, const std::vector<Field>& fields);
 
   /// Sets (creates or overwrites) attribute `key` on the group or dataset at
   /// `object_path` (absolute, e.g. "/", "/series/energy", "/snapshots/000003").

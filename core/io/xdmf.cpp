@@ -274,7 +274,7 @@ void write_points(std::ostream& os, const char* name, const std::vector<Snapshot
 
 void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   ErrorSilencer quiet;
-  std::vector<SnapshotInfo> snaps, contacts, fields;
+  std::vector<SnapshotInfo> snaps, contacts, fields, bodies;
   {
     Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, h5_path, "cannot create file access property list");
 #if RD_IO_HAVE_FILE_LOCKING_PROP
@@ -295,6 +295,11 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
       const long long nf = read_ll_attr(gf.get(), "count", h5_path, "/fields");
       for (long long i = 0; i < nf; ++i) fields.push_back(read_snapshot(gf.get(), i, h5_path, "fields"));
     }
+    if (H5Lexists(f.get(), "bodies", H5P_DEFAULT) > 0) {
+      Handle gb = own(H5Gopen2(f.get(), "bodies", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/bodies'");
+      const long long nb = read_ll_attr(gb.get(), "count", h5_path, "/bodies");
+      for (long long i = 0; i < nb; ++i) bodies.push_back(read_snapshot(gb.get(), i, h5_path, "bodies"));
+    }
   }
 
   const std::string h5ref = h5_reference(h5_path, xdmf_path);
@@ -305,6 +310,7 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
      << "  <Domain>\n";
   write_points(os, "particles", snaps, h5ref, h5_path);
   if (!fields.empty()) write_points(os, "fields", fields, h5ref, h5_path);
+  if (!bodies.empty()) write_points(os, "bodies", bodies, h5ref, h5_path);  // clumps' centres of mass
   // Force chains: one two-node line per contact between the centres, per-contact data on the cells.
   if (!contacts.empty()) {
     os << "    <Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
