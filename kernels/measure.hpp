@@ -1,11 +1,13 @@
 // Measurement queries: pure reads of the positions, velocities and forces of the last completed step. None
 // evaluates forces or changes state; the displacement reference is set only by IEngine::set_reference().
 #pragma once
+#include <array>
 #include <limits>
 #include <stdexcept>
 #include <vector>
 
 #include "kernels/geometry.hpp"
+#include "kernels/bodies.hpp"
 #include "kernels/state.hpp"
 #include "kernels/wall_contacts.hpp"
 
@@ -91,6 +93,45 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
         for (int b = 0; b < D; ++b) acc[q * (1 + D * D) + 1 + a * D + b] += fj[a] * l[b];
     }
   });
+  // with clumps, the coordination is per grain: a body (at its centre of mass) or a free particle counts the distinct
+  // grains it touches, several pebble contacts with one of them once
+  std::array<double, 2 * kMaxBoxes> grains{};
+  if (clumps) {
+    auto ip = e.pairs.inc_ptr, inc = e.pairs.inc;
+    const BodyViews<D, Space> bv(e);
+    const long long nb = e.bodies.n;
+    constexpr int kSeen = 64;  // distinct partners remembered per grain (a grain touching more counts the excess each time)
+    const auto sg = e.bsum.template sum<2 * kMaxBoxes>("rd::region_grains", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+      const int b = body(i);
+      if (b >= 0 && bv.idx(bv.pid(bv.start(b))) != i) return;  // a body is counted at its first pebble
+      long long seen[kSeen];
+      int nseen = 0, distinct = 0;
+      const int s0 = b >= 0 ? bv.start(b) : 0, s1 = b >= 0 ? bv.start(b + 1) : 1;
+      for (int s = s0; s < s1; ++s) {
+        const int p = b >= 0 ? bv.idx(bv.pid(s)) : static_cast<int>(i);
+        for (int c = ip(p); c < ip(p + 1); ++c) {
+          const int kk = inc(c) >> 1, o = (inc(c) & 1) ? own(kk) : par(kk);
+          double d2 = 0.0;
+          for (int d = 0; d < D; ++d) d2 += (x(o, d) - x(p, d)) * (x(o, d) - x(p, d));
+          if (!(d2 < (rad(o) + rad(p)) * (rad(o) + rad(p)))) continue;
+          const long long key = body(o) >= 0 ? static_cast<long long>(body(o)) : nb + o;
+          bool dup = false;
+          for (int u = 0; u < nseen && !dup; ++u) dup = seen[u] == key;
+          if (dup) continue;
+          if (nseen < kSeen) seen[nseen++] = key;
+          ++distinct;
+        }
+      }
+      Vec<D> c;
+      for (int d = 0; d < D; ++d) c[d] = b >= 0 ? bx(b, d) : x(i, d);
+      for (int q = 0; q < nr; ++q)
+        if (dist2(q, c) < rs.r[q] * rs.r[q]) {
+          acc[2 * q] += distinct;
+          acc[2 * q + 1] += 1.0;
+        }
+    });
+    for (int k = 0; k < 2 * kMaxBoxes; ++k) grains[k] = sg[k];
+  }
   std::vector<RegionStats> out(nr);
   constexpr double pi = 3.14159265358979323846;
   for (int q = 0; q < nr; ++q) {
@@ -102,6 +143,7 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
     o.particles = static_cast<long long>(sp[q * (2 + D) + 1]);
     for (int c = 0; c < D; ++c) o.velocity[c] = o.particles > 0 ? sp[q * (2 + D) + 2 + c] / o.particles : 0.0;
     o.coordination = o.particles > 0 ? sc[q * (1 + D * D)] / o.particles : 0.0;
+    if (clumps) o.coordination = grains[2 * q + 1] > 0 ? grains[2 * q] / grains[2 * q + 1] : 0.0;
     for (int a = 0; a < D; ++a)
       for (int b = 0; b < D; ++b) o.stress[3 * a + b] = sc[q * (1 + D * D) + 1 + a * D + b] / volume;
   }

@@ -17,6 +17,7 @@
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
 #include "core/specimen.hpp"
+#include "kernels/geometry.hpp"
 #include "h5_read.hpp"
 #include "helpers.hpp"
 
@@ -298,6 +299,77 @@ dt = "auto"
   }
   CHECK(vmean < 0.01);
   CHECK(ztop < 0.015);
+}
+
+TEST_CASE("clump stress (Love-Weber): a contact's force times the branch between the bodies' centres of mass", "[template][scene]") {
+  // two pairs along x, r = 1 mm, pebble centres 1 mm apart in each; the inner pebbles overlap by 0.01 mm: one contact
+  // of force k delta, whose branch is the centres of mass' distance, not the pebbles'
+  const double r = 1e-3, k = 1e5, delta = 1e-5;
+  EngineConfig c = test::config(2, test::linear(k, k));
+  ParticleInput in;
+  const double xs[4] = {-2.5e-3, -1.5e-3, 0.5e-3 - delta, 1.5e-3 - delta};
+  for (int j = 0; j < 4; ++j) {
+    in.x.insert(in.x.end(), {xs[j], 0.0});
+    in.v.insert(in.v.end(), {0.0, 0.0});
+    in.w.push_back(0.0);
+    in.radius.push_back(r);
+    in.material.push_back(0);
+    in.flags.push_back(0);
+    in.body.push_back(j / 2);
+  }
+  const double m = 2500.0 * (2 * M_PI * r * r - geom::circle_lens_area(r, r, r)), I = m * 1e-7;
+  in.bodies.x = {-2e-3, 0.0, 1e-3 - delta, 0.0};
+  in.bodies.v = {0, 0, 0, 0};
+  in.bodies.q = {0, 0, 0, 0, 0, 0, 0, 0};
+  in.bodies.w = {0, 0};
+  in.bodies.mass = {m, m};
+  in.bodies.inertia = {I, 0, 0, I, 0, 0};
+  auto e = test::engine(c);
+  e->set_particles(in);
+  e->run(0);
+  Region reg;
+  reg.centre = {-0.5e-3 - 0.5 * delta, 0.0, 0.0};  // the contact point
+  reg.radius = 0.5e-3;
+  const RegionStats st = e->region_stats({reg})[0];
+  const double area = M_PI * reg.radius * reg.radius;
+  const double branch = 3e-3 - delta;  // between the centres of mass (the pebbles': 2 r - delta)
+  CHECK(st.stress[0] == Approx(k * delta * branch / area).epsilon(1e-9));
+  CHECK(std::fabs(st.stress[4]) <= 1e-9 * std::fabs(st.stress[0]));
+  // coordination per grain: each body touches one other (a region round both centres of mass)
+  Region both;
+  both.radius = 4e-3;
+  CHECK(e->region_stats({both})[0].coordination == 1.0);
+}
+
+TEST_CASE("clump coordination: two bodies touching at two pebble pairs count one contact each", "[template][scene]") {
+  // two upright pairs side by side, both pebble pairs overlapping: two pebble contacts, one grain contact
+  const double r = 1e-3, delta = 1e-5;
+  EngineConfig c = test::config(2, test::linear(1e5, 1e5));
+  ParticleInput in;
+  const double xs[2] = {-r + 0.5 * delta, r - 0.5 * delta};
+  for (int b = 0; b < 2; ++b)
+    for (int j = 0; j < 2; ++j) {
+      in.x.insert(in.x.end(), {xs[b], j == 0 ? -0.5e-3 : 0.5e-3});
+      in.v.insert(in.v.end(), {0.0, 0.0});
+      in.w.push_back(0.0);
+      in.radius.push_back(r);
+      in.material.push_back(0);
+      in.flags.push_back(0);
+      in.body.push_back(b);
+    }
+  in.bodies.x = {xs[0], 0.0, xs[1], 0.0};
+  in.bodies.v = {0, 0, 0, 0};
+  in.bodies.q = {0, 0, 0, 0, 0, 0, 0, 0};
+  in.bodies.w = {0, 0};
+  in.bodies.mass = {1e-5, 1e-5};
+  in.bodies.inertia = {1e-12, 0, 0, 1e-12, 0, 0};
+  auto e = test::engine(c);
+  e->set_particles(in);
+  e->run(0);
+  REQUIRE(e->contacts().n == 2);
+  Region reg;
+  reg.radius = 3e-3;
+  CHECK(e->region_stats({reg})[0].coordination == 1.0);
 }
 
 TEST_CASE("clump time step: the estimate is a flat two-disc clump's limit on a wall; sandwiched it turns unstable just above its modes' limit",
