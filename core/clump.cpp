@@ -32,8 +32,8 @@ double signed_area(const std::vector<Point2>& v) {
 bool segments_meet(const Point2& a, const Point2& b, const Point2& c, const Point2& d) {
   const double d1 = cross(a, b, c), d2 = cross(a, b, d), d3 = cross(c, d, a), d4 = cross(c, d, b);
   if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
-  auto on = [](const Point2& p, const Point2& q, const Point2& r, double c) {  // r on segment pq, given collinear
-    return c == 0 && std::min(p[0], q[0]) <= r[0] && r[0] <= std::max(p[0], q[0]) && std::min(p[1], q[1]) <= r[1] && r[1] <= std::max(p[1], q[1]);
+  auto on = [](const Point2& p, const Point2& q, const Point2& r, double side) {  // r on segment pq, given collinear
+    return side == 0 && std::min(p[0], q[0]) <= r[0] && r[0] <= std::max(p[0], q[0]) && std::min(p[1], q[1]) <= r[1] && r[1] <= std::max(p[1], q[1]);
   };
   return on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4);
 }

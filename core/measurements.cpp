@@ -49,7 +49,7 @@ std::vector<RegionStats> measure_regions(IEngine& e, const std::vector<MeasureSp
   return out;
 }
 
-std::pair<double, std::vector<double>> layer_porosities(IEngine& e, const LayersSpec& sp) {
+LayerPorosity layer_porosities(IEngine& e, const LayersSpec& sp) {
   const EngineConfig& ec = e.config();
   const int V = ec.dim - 1;
   const Box region = column_region(ec, sp.x, sp.y);
@@ -79,10 +79,16 @@ std::pair<double, std::vector<double>> layer_porosities(IEngine& e, const Layers
     b.hi[V] = sp.bottom + (top - sp.bottom) * (k + 1) / sp.bands;
     bands.push_back(b);
   }
-  return {top, top > sp.bottom ? e.layer_porosity(bands) : std::vector<double>(sp.bands, 1.0)};
+  LayerPorosity out{top, std::vector<double>(sp.bands, 1.0), {}};
+  if (e.num_bodies() > 0) out.pebbles = out.porosity;
+  if (top > sp.bottom) {
+    out.porosity = e.layer_porosity(bands);
+    if (e.num_bodies() > 0) out.pebbles = e.layer_porosity(bands, true);
+  }
+  return out;
 }
 
-double bed_porosity(IEngine& e, const Scene& s) {
+double bed_porosity(IEngine& e, const Scene& s, bool pebble_sum) {
   LayersSpec sp;
   if (s.layers) {
     sp = *s.layers;
@@ -102,7 +108,8 @@ double bed_porosity(IEngine& e, const Scene& s) {
     sp.bands = 1;
     sp.column_width = std::min(4.0 * rmax, sp.x[1] - sp.x[0]);
   }
-  const auto bands = layer_porosities(e, sp).second;
+  const LayerPorosity lp = layer_porosities(e, sp);
+  const auto& bands = pebble_sum && !lp.pebbles.empty() ? lp.pebbles : lp.porosity;
   double m = 0.0;
   for (double p : bands) m += p;
   return bands.empty() ? 1.0 : m / static_cast<double>(bands.size());

@@ -25,12 +25,17 @@ Box column_region(const EngineConfig& ec, const std::array<double, 2>& x, const 
 std::vector<RegionStats> measure_regions(IEngine& e, const std::vector<MeasureSpec>& measures);
 // [layers]: the moving top (mean over columns of their highest particle top, by present position), then the
 // porosity of each band between layers.bottom and the top.
-std::pair<double, std::vector<double>> layer_porosities(IEngine& e, const LayersSpec& spec);
+// With clumps, `pebbles` holds the pebble-sum porosities beside (a clump's overlaps counted twice); else empty.
+struct LayerPorosity {
+  double top = 0.0;
+  std::vector<double> porosity, pebbles;
+};
+LayerPorosity layer_porosities(IEngine& e, const LayersSpec& spec);
 
 // The bed's porosity (2D: of the plane) at rest: the mean of the [layers] bands when the scene has them, else of
 // one band over the blocks' horizontal extent from their lowest region bottom to the moving top (columns 4 r_max
 // wide).
-double bed_porosity(IEngine& e, const Scene& s);
+double bed_porosity(IEngine& e, const Scene& s, bool pebble_sum = false);
 
 // [settlement]: layers at the given depths below the region's top when the roller is placed, selected by the
 // particles' reference positions (set by place()), and their mean downward displacement since.

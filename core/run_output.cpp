@@ -35,11 +35,15 @@ RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e,
   declare_series(h5, "energy", [&](Row& r) { series::energy(r, 0.0, 0, true, EnergyReport{}, EnergyLedger{}); });
   if (nwall_ > 0) declare_series(h5, "walls", [&](Row& r) { series::walls(r, 0.0, dim_, std::vector<double>(3 * nwall_, 0.0)); });
   if (scene.layers)
-    declare_series(h5, "layers", [&](Row& r) { series::layers(r, 0.0, dim_, *scene.layers, 0.0, std::vector<double>(scene.layers->bands, 0.0)); });
+    declare_series(h5, "layers", [&](Row& r) {
+      LayerPorosity lp{0.0, std::vector<double>(scene.layers->bands, 0.0), {}};
+      if (e.num_bodies() > 0) lp.pebbles = lp.porosity;
+      series::layers(r, 0.0, dim_, *scene.layers, lp);
+    });
   if (!scene.measures.empty()) {
     std::size_t n = 0;
     for (const MeasureSpec& m : scene.measures) n += m.regions.size();
-    declare_series(h5, "regions", [&](Row& r) { series::regions(r, 0.0, dim_, scene.measures, std::vector<RegionStats>(n)); });
+    declare_series(h5, "regions", [&](Row& r) { series::regions(r, 0.0, dim_, scene.measures, std::vector<RegionStats>(n), e.num_bodies() > 0); });
   }
 }
 

@@ -223,6 +223,9 @@ Gradation parse_gradation(Node& t);
 PlacementSpec parse_placement(Node& pl);
 // [[template]]: one clump template, or several (type random_outline with count), named with the entry's group.
 std::vector<ClumpTemplate> parse_template(Node& t, const Scene& s);
+
+// [[particles]] (core/scene_particles.cpp): every block into s.engine.blocks and s.prep, explicit ones into s.packing
+void parse_particles(Node& top, Scene& s);
 // [tamping] (core/scene_specimen.cpp), after [deposition] (its settle criterion) and the walls.
 TampingSpec parse_tamping(Node& t, const Scene& s);
 // [calibration] (core/scene_specimen.cpp), after the particles and walls: checks the specimen box against them.

@@ -34,21 +34,24 @@ void walls(Row& r, double t, int dim, const std::vector<double>& wf) {
       r.add(fmt::format("wall{}_f{}", k, ax[d]), "N", fmt::format("force of the particles on wall {}, {} component", k, ax[d]), wf[3 * k + d]);
 }
 
-void layers(Row& r, double t, int dim, const LayersSpec& spec, double top, const std::vector<double>& porosity) {
+void layers(Row& r, double t, int dim, const LayersSpec& spec, const LayerPorosity& lp) {
   r.add("time", "s", "simulated time", t);
-  r.add("top", "m", "moving top surface: mean over columns of the highest particle top", top);
+  r.add("top", "m", "moving top surface: mean over columns of the highest particle top", lp.top);
   for (int k = 0; k < spec.bands; ++k) {
-    const double n = porosity[k];
+    const double n = lp.porosity[k];
     r.add(fmt::format("band{}_porosity", k), "1",
           r.declaring() ? fmt::format("band {} of {} from the bottom: equal bands between layers.bottom and the top; particles split by area", k,
                                       spec.bands)
                         : std::string(),
           n);
     if (dim == 2) r.add(fmt::format("band{}_porosity_3d", k), "1", "the 3D porosity it stands for (seed 001 eq. 9 inverted)", porosity_3d_from_2d(n));
+    if (!lp.pebbles.empty())
+      r.add(fmt::format("band{}_porosity_pebbles", k), "1", "the same from the pebbles' whole discs (spheres): a clump's overlaps counted twice",
+            lp.pebbles[k]);
   }
 }
 
-void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats) {
+void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats, bool clumps) {
   const char* ax = "xyz";
   r.add("time", "s", "simulated time", t);
   std::size_t q = 0;
@@ -60,7 +63,8 @@ void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures
       const std::string where = !r.declaring() ? std::string()
                                 : dim == 2     ? fmt::format("circle r = {:g} m at ({:g}, {:g})", g.radius, g.centre[0], g.centre[1])
                                                : fmt::format("sphere r = {:g} m at ({:g}, {:g}, {:g})", g.radius, g.centre[0], g.centre[1], g.centre[2]);
-      r.add(p + "porosity", "1", "1 - exact particle area (volume) inside / region area (volume), " + where, st.porosity);
+      r.add(p + "porosity", "1", "1 - exact particle area (volume) inside / region area (volume), a clump's solid once, " + where, st.porosity);
+      if (clumps) r.add(p + "porosity_pebbles", "1", "the same from the pebbles' whole discs (spheres): a clump's overlaps counted twice", st.porosity_pebbles);
       const double n3 = dim == 2 ? porosity_3d_from_2d(st.porosity) : st.porosity;
       if (dim == 2) r.add(p + "porosity_3d", "1", "the 3D porosity this 2D porosity stands for, seed 001 eq. 9 inverted", n3);
       if (m.e_max > 0.0)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/energy_ledger.hpp"
+#include "core/measurements.hpp"
 #include "core/recorder.hpp"
 #include "core/roller.hpp"
 #include "core/scene.hpp"
@@ -17,9 +18,10 @@ void energy(Row& r, double t, long long step, bool deposition, const EnergyRepor
 // /series/walls: force of the particles on each wall.
 void walls(Row& r, double t, int dim, const std::vector<double>& wall_forces /* nwalls x 3 */);
 // /series/layers: the moving top and the porosity of each band ([layers]).
-void layers(Row& r, double t, int dim, const LayersSpec& spec, double top, const std::vector<double>& porosity);
+void layers(Row& r, double t, int dim, const LayersSpec& spec, const LayerPorosity& lp);
 // /series/regions: every measurement circle / sphere of [[measure]], in scene order.
-void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats);
+// clumps: the pebble-sum porosity beside each porosity
+void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats, bool clumps);
 // /series/machine: the roller's state, loads and works.
 void machine(Row& r, const RollerRecord& m);
 

@@ -130,12 +130,12 @@ void Simulation::record(const char* phase) {
   append_row(h5, "energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
   if (roller_) append_row(h5, "machine", [&](Row& r) { series::machine(r, roller_->record()); });
   if (scene_.layers) {
-    const auto lp = layer_porosities(*engine_, *scene_.layers);  // (a lambda may not capture a structured binding in C++17)
-    append_row(h5, "layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp.first, lp.second); });
+    const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);
+    append_row(h5, "layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp); });
   }
   if (!scene_.measures.empty()) {
     const std::vector<RegionStats> stats = measure_regions(*engine_, scene_.measures);
-    append_row(h5, "regions", [&](Row& r) { series::regions(r, t, dim, scene_.measures, stats); });
+    append_row(h5, "regions", [&](Row& r) { series::regions(r, t, dim, scene_.measures, stats, engine_->num_bodies() > 0); });
   }
   if (out_->nwall() > 0) {
     const std::vector<double> wf = engine_->wall_forces();
@@ -472,13 +472,17 @@ RunSummary Simulation::run() {
     sum.deposition_wall_seconds = wall_now() - wall_start_;
     progress("deposition", engine_->time(), true);
     sum.settled_porosity = bed_porosity(*engine_, scene_);
+    const bool clumps = engine_->num_bodies() > 0;  // the seeds do not say which of the two PFC reported
+    if (clumps) sum.settled_porosity_pebbles = bed_porosity(*engine_, scene_, true);
     if (out_) {
       out_->h5().set_attr("/", "settled_porosity", sum.settled_porosity);
+      if (clumps) out_->h5().set_attr("/", "settled_porosity_pebbles", sum.settled_porosity_pebbles);
       out_->h5().set_attr("/", "settled_porosity_of", scene_.layers ? "mean of the [layers] bands" : "below the moving top over the blocks' width");
     }
     if (!opt_.quiet)
-      fmt::print("{}deposition settled at t = {:.4f} s (mean kinetic energy below {:.3g} J per particle); porosity {:.4f} ({})\n",
+      fmt::print("{}deposition settled at t = {:.4f} s (mean kinetic energy below {:.3g} J per particle); porosity {:.4f}{} ({})\n",
                  isatty(fileno(stdout)) ? "\n" : "", engine_->time(), scene_.deposition.ke_per_particle, sum.settled_porosity,
+                 clumps ? fmt::format(" counting each clump's solid once, {:.4f} from the pebbles' sum", sum.settled_porosity_pebbles) : std::string(),
                  scene_.layers ? "mean of the [layers] bands" : "below the moving top over the blocks' width");
     snapshot();
   }
@@ -562,7 +566,11 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
       sum.settlement_by_pass.push_back(r);
     }
   }
-  if (scene_.layers) std::tie(sum.layer_top, sum.layer_porosity) = layer_porosities(*engine_, *scene_.layers);
+  if (scene_.layers) {
+    const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);
+    sum.layer_top = lp.top;
+    sum.layer_porosity = lp.porosity;
+  }
   if (out_ && settlement_rows_.size() > 1) {
     // seed 000 eq. 10: eta_i = (u_final - u_i) / u_final per layer, now that u_final is known
     const SettlementSpec& sp = *scene_.settlement;

@@ -85,6 +85,7 @@ struct RunSummary {
   std::vector<PlacementReport> placements;
   std::vector<TampingReport> tampings;  // [tamping]: one per stage
   double settled_porosity = 0;
+  double settled_porosity_pebbles = 0;  // with clumps: from the pebbles' whole discs (spheres), a clump's overlaps twice
   // [deposition] target_porosity: the friction the servo chose and how many depositions it took (0: no servo)
   double deposition_friction = 0;
   int porosity_trials = 0;

@@ -14,8 +14,11 @@
 #include "core/simulation.hpp"
 #include "kernels/particles.hpp"  // hash_uniform
 #include "kernels/shape.hpp"
+#include "core/specimen_detail.hpp"
 
 namespace rd {
+
+using namespace specimen_detail;
 
 namespace {
 
@@ -26,103 +29,25 @@ double grain_volume(double d, int dim, double thickness) {
   return v;
 }
 
-double wall_seconds_now() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 double region_volume(const GenerationSpec& g, int dim, double thickness) {
   double v = dim == 2 ? thickness : 1.0;
   for (int d = 0; d < dim; ++d) v *= g.hi[d] - g.lo[d];
   return v;
 }
 
-// Appends particles [begin, end) (id order; end < 0: all) of a snapshot to `in`, at rest, with the given flags, as
-// free particles.
-void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, long long begin = 0, long long end = -1) {
-  if (end < 0) end = s.n;
-  const auto n = static_cast<std::size_t>(end - begin);
-  in.x.insert(in.x.end(), s.x.begin() + begin * dim, s.x.begin() + end * dim);
-  in.v.resize(in.v.size() + n * dim, 0.0);
-  in.w.resize(in.w.size() + n * (dim == 2 ? 1 : 3), 0.0);
-  in.radius.insert(in.radius.end(), s.radius.begin() + begin, s.radius.begin() + end);
-  in.material.insert(in.material.end(), s.material.begin() + begin, s.material.begin() + end);
-  in.flags.resize(in.flags.size() + n, flags);
-  if (!in.body.empty()) in.body.resize(in.radius.size(), -1);
+// The planes closing a block's region.
+void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
+  for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
+  if (walls.size() > static_cast<std::size_t>(kMaxWalls))
+    throw SceneError(fmt::format("[[particles]] '{}': the dense placement closes each dense block of a stage by {} planes, at most {} in all: "
+                                 "put dense blocks into fewer stages' blocks or merge their regions",
+                                 block, 2 * dim, kMaxWalls));
 }
 
-// Appends the engine's particles (id order) at rest with the given flags, and its clumps as bodies at rest in their
-// present poses.
-void append(ParticleInput& in, IEngine& e, int dim, unsigned flags) {
-  const HostSnapshot s = e.snapshot();
-  const std::size_t n0 = in.radius.size();
-  const long long b0 = in.bodies.count();
-  append(in, s, dim, flags);
-  if (s.body.empty()) return;
-  if (flags & kFlagFixed) throw std::logic_error("specimen: clumps cannot be held fixed");
-  in.body.resize(n0, -1);
-  for (long long b : s.body) in.body.push_back(b < 0 ? -1 : b + b0);
-  const BodySnapshot bs = e.bodies();
-  const int R = dim == 2 ? 1 : 3;
-  BodyInput& B = in.bodies;
-  B.x.insert(B.x.end(), bs.x.begin(), bs.x.end());
-  B.v.resize(B.v.size() + bs.n * dim, 0.0);
-  B.q.insert(B.q.end(), bs.q.begin(), bs.q.end());
-  B.w.resize(B.w.size() + bs.n * R, 0.0);
-  B.mass.insert(B.mass.end(), bs.mass.begin(), bs.mass.end());
-  B.inertia.insert(B.inertia.end(), bs.inertia.begin(), bs.inertia.end());
-}
+}  // namespace
 
-// Appends a clump of template t at size d centred (centre of mass) at X, at rest, turned at random by (seed, id): 2D
-// by an angle uniform in [0, 2 pi), 3D by a uniform random unit quaternion (Shoemake 1992).
-void append_clump(ParticleInput& in, const ClumpTemplate& t, const double* X, double d, int material, const EngineConfig& ec, std::uint64_t seed,
-                  long long id) {
-  const int D = ec.dim, R = D == 2 ? 1 : 3;
-  const auto u = [&](std::uint64_t stream) { return hash_uniform(seed, static_cast<std::uint64_t>(id), stream); };
-  double q[4] = {0, 0, 0, 0}, rot[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  if (D == 2) {
-    q[0] = 2.0 * M_PI * u(300);
-    rot[0][0] = rot[1][1] = std::cos(q[0]);
-    rot[1][0] = std::sin(q[0]);
-    rot[0][1] = -rot[1][0];
-  } else {
-    const double u1 = u(300), u2 = 2.0 * M_PI * u(301), u3 = 2.0 * M_PI * u(302);
-    const double w = std::sqrt(u1) * std::cos(u3), x = std::sqrt(1 - u1) * std::sin(u2), y = std::sqrt(1 - u1) * std::cos(u2), z = std::sqrt(u1) * std::sin(u3);
-    q[0] = w, q[1] = x, q[2] = y, q[3] = z;
-    const double m[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
-                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
-                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) rot[a][b] = m[a][b];
-  }
-  const long long body = in.bodies.count();
-  in.body.resize(in.radius.size(), -1);
-  for (std::size_t k = 0; k < t.radius.size(); ++k) {
-    for (int a = 0; a < D; ++a) {
-      double o = 0;
-      for (int b = 0; b < D; ++b) o += rot[a][b] * t.offset[k][b];
-      in.x.push_back(X[a] + d * o);
-    }
-    in.v.resize(in.v.size() + D, 0.0);
-    in.w.resize(in.w.size() + R, 0.0);
-    in.radius.push_back(d * t.radius[k]);
-    in.material.push_back(material);
-    in.flags.push_back(0u);
-    in.body.push_back(body);
-  }
-  const double rho = ec.density[material] * (D == 2 ? ec.thickness : 1.0);
-  BodyInput& B = in.bodies;
-  B.x.insert(B.x.end(), X, X + D);
-  B.v.resize(B.v.size() + D, 0.0);
-  B.q.insert(B.q.end(), q, q + 4);
-  B.w.resize(B.w.size() + R, 0.0);
-  B.mass.push_back(rho * t.volume * std::pow(d, D));
-  for (int a = 0; a < 3; ++a) B.inertia.push_back(rho * t.inertia[a] * std::pow(d, D + 2));
-}
+namespace specimen_detail {
 
-// Settles the engine's bed as the run's deposition does (Simulation::advance_to): settle checks at step multiples of
-// deposition.check_interval, from min_time on, until the mean kinetic energy per particle is below ke_per_particle.
-// Throws SimulationError naming `what` when it becomes unstable or has not settled within max_time.
 void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
   const DepositionSpec& dep = s.deposition;
   const double dt = e.config().dt;
@@ -149,40 +74,12 @@ void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
   }
 }
 
-// The planes closing a block's region.
-void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
-  for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
-  if (walls.size() > static_cast<std::size_t>(kMaxWalls))
-    throw SceneError(fmt::format("[[particles]] '{}': the dense placement closes each dense block of a stage by {} planes, at most {} in all: "
-                                 "put dense blocks into fewer stages' blocks or merge their regions",
-                                 block, 2 * dim, kMaxWalls));
+double wall_seconds_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-// The plate's area with [tamping]: the horizontal extent of every block's region (the container's cross-section).
-Box tamping_footprint(const Scene& s) {
-  Box b;
-  const int V = s.engine.dim - 1;
-  for (int a = 0; a < V; ++a) {
-    b.lo[a] = std::numeric_limits<double>::infinity();
-    b.hi[a] = -b.lo[a];
-    for (const auto& g : s.engine.blocks) {
-      b.lo[a] = std::min(b.lo[a], g.lo[a]);
-      b.hi[a] = std::max(b.hi[a], g.hi[a]);
-    }
-  }
-  return b;
-}
-
-// The container's bottom: the highest plane facing up, or the domain's bottom.
-double container_floor(const EngineConfig& ec) {
-  const int V = ec.dim - 1;
-  double floor = -std::numeric_limits<double>::infinity();
-  for (const auto& w : ec.walls)
-    if (w.type == WallSpec::Type::plane && w.normal[V] > 0.99) floor = std::max(floor, w.point[V]);
-  return std::isfinite(floor) ? floor : ec.domain_lo[V];
-}
-
-}  // namespace
+}  // namespace specimen_detail
 
 std::vector<ContactParams> deposition_table(const Scene& s) {
   std::vector<ContactParams> table = s.engine.table;
@@ -215,90 +112,6 @@ MeanGrain mean_grain(const Scene& s) {
   m.diameter = 2.0 * r;
   m.mass = m.density * v1 * std::pow(r, ec.dim);
   return m;
-}
-
-TampingReport tamp_layer(IEngine& e, const Scene& s, int plate, const Box& footprint, double floor, int stage, bool quiet) {
-  const TampingSpec& T = *s.tamping;
-  const EngineConfig& ec = e.config();
-  const int D = ec.dim, V = D - 1;
-  const double dt = ec.dt;
-  double area = D == 2 ? ec.thickness : 1.0;
-  for (int a = 0; a < V; ++a) area *= footprint.hi[a] - footprint.lo[a];
-  Box column = footprint;  // the container's whole height
-  column.lo[V] = ec.domain_lo[V];
-  column.hi[V] = ec.domain_hi[V];
-  TampingReport r;
-  r.stage = stage;
-  r.top_before = e.box_stats({column}, true)[0].top;
-  r.porosity_before = bed_porosity(e, s);
-  r.bed_height = r.top_before - floor;
-  const double t0 = e.time();
-  const std::string what = fmt::format("stage {} tamping", stage);
-  std::array<double, 3> pos = ec.walls[plate].point, vel{};
-  pos[V] = r.top_before;
-  // the plate turns down at z_up and up at z_low; with max_pressure, z_low is where the pressure reaches it and the
-  // next z_up is stroke above that
-  double z = r.top_before, z_up = r.top_before, dir = -1.0, peak = 0.0;
-  const bool capped = T.max_pressure > 0;
-  r.min_peak_pressure = std::numeric_limits<double>::infinity();
-  const long long every = std::max<long long>(1, std::llround(s.check_interval / dt));
-  double next_print = wall_seconds_now() + s.progress_interval;
-  auto pressure = [&] { return e.wall_forces()[3 * plate + V] / area; };  // the particles push the plate up
-  auto stroke_done = [&] {
-    ++r.strokes;
-    if (peak > 0) {  // strokes that touched the bed
-      r.min_peak_pressure = std::min(r.min_peak_pressure, peak);
-      r.max_peak_pressure = std::max(r.max_peak_pressure, peak);
-    }
-    peak = 0.0;
-  };
-  e.set_record_wall_forces(true);
-  for (long long step = 1;; ++step) {
-    const double p = step > 1 ? pressure() : 0.0;
-    peak = std::max(peak, p);
-    if (dir < 0 && (capped ? p >= T.max_pressure || z <= floor : z <= z_up - T.stroke)) {
-      dir = 1.0;
-      if (capped) z_up = z + T.stroke;
-      stroke_done();
-    } else if (dir > 0 && z >= z_up) {
-      if (e.time() - t0 >= T.duration) break;
-      dir = -1.0;
-    }
-    z = std::clamp(z + dir * T.speed * dt, capped ? floor : z_up - T.stroke, z_up);
-    pos[V] = z;
-    vel[V] = dir * T.speed;
-    e.set_wall_state(plate, pos, vel, {0, 0, 0});
-    e.run(1);
-    if (step % every == 0) {
-      const Diagnosis dg = e.diagnose();
-      if (!dg.ok)
-        throw SimulationError(fmt::format("{}: {} became unstable at t = {:.4g} s ({} non-finite, {} outside the domain; particle id {}): lower "
-                                          "tamping.speed or tamping.max_pressure, or the time step",
-                                          s.path, what, e.time(), dg.non_finite, dg.outside, dg.worst_id));
-      if (!quiet && wall_seconds_now() >= next_print) {
-        next_print = wall_seconds_now() + s.progress_interval;
-        fmt::print("[{}] t = {:.3f} / {:g} s, stroke {}, plate {:.2f} mm below the start, pressure {:.4g} kPa\n", what, e.time() - t0, T.duration,
-                   r.strokes + 1, 1e3 * (r.top_before - z), 1e-3 * p);
-      }
-    }
-  }
-  if (!std::isfinite(r.min_peak_pressure)) r.min_peak_pressure = 0.0;
-  pos[V] = ec.domain_hi[V];  // parked out of the way
-  e.set_wall_state(plate, pos, {0, 0, 0}, {0, 0, 0});
-  settle(e, s, fmt::format("stage {} settling after tamping", stage), quiet);
-  r.time = e.time() - t0;
-  r.top_after = e.box_stats({column}, true)[0].top;
-  r.porosity = bed_porosity(e, s);
-  const MeanGrain g = mean_grain(s);
-  if (r.min_peak_pressure > 0 && r.bed_height > 0)
-    // 3D: m / (p d) as eq. 3 prints it; 2D: m / (p t), the disc's mass per its thickness t over the pressure
-    r.max_inertial_number = T.speed / r.bed_height * std::sqrt(g.mass / (r.min_peak_pressure * (D == 3 ? g.diameter : ec.thickness)));
-  if (!quiet)
-    fmt::print("stage {} tamped: {} strokes, peak plate pressure {:.4g}-{:.4g} kPa, inertial number at the least {:.3g}; top {:.2f} -> {:.2f} mm, "
-               "porosity {:.4f} -> {:.4f}\n",
-               stage, r.strokes, 1e-3 * r.min_peak_pressure, 1e-3 * r.max_peak_pressure, r.max_inertial_number, 1e3 * r.top_before, 1e3 * r.top_after,
-               r.porosity_before, r.porosity);
-  return r;
 }
 
 std::vector<WallSpec> box_planes(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int dim, int material) {
@@ -395,7 +208,7 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
   for (int c = 0; c < g.nclasses; ++c) {
     std::vector<double> factors;  // the interval's grains' templates (none: discs)
     if (const std::vector<int>* t = bp.templates_at(0.5 * (plan.intervals[c].d_lo + plan.intervals[c].d_hi)))
-      for (int k : *t) factors.push_back(s.templates[k].ball_ratio());
+      for (int j : *t) factors.push_back(s.templates[j].ball_ratio());
     auto& iv = plan.intervals[c];
     // clumps: grain i of the block is template i % n, its solid factors[i % n] times the disc's (sphere's) of its size
     iv.count = count_to_volume(g, c, first_id, seed, ec.dim, ec.thickness, iv.volume, iv.generated_volume, factors, first_id - block_first);

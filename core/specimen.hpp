@@ -73,14 +73,12 @@ struct BlockPrep {
   // Clump grains (`templates`, or [[particles.shape]] by size): a grain of size d = 2 r (the radius its sizes give) in
   // a shape's range [d_lo, d_hi) is a clump of Scene::templates[k] for k in its list, used in turn (grain i of the
   // block takes list[i % size]), the template scaled by d and randomly oriented; a grain in no range is a disc
-  // (sphere). volume_factor: the mean grain's solid over the disc's (sphere's) of its size (blocks without a
-  // gradation, whose one shape covers every size).
+  // (sphere).
   struct Shape {
     double d_lo = 0.0, d_hi = std::numeric_limits<double>::infinity();  // m
     std::vector<int> templates;
   };
   std::vector<Shape> shapes;
-  double volume_factor = 1.0;
   // the templates of a grain of size d (m), or nullptr: a disc (sphere)
   const std::vector<int>* templates_at(double d) const {
     for (const auto& sh : shapes)

@@ -63,6 +63,7 @@ struct Region {
 };
 struct RegionStats {
   double porosity = 1.0;       // 1 - (exact particle area / volume inside) / region area / volume
+  double porosity_pebbles = 1.0;  // the same with each pebble's whole disc (sphere): a clump's overlaps twice
   long long particles = 0;     // particles whose centre lies inside
   double coordination = 0.0;   // mean number of particle contacts of those particles
   std::array<double, 3> velocity{};  // their mean velocity (m/s)
@@ -259,8 +260,9 @@ class IEngine {
   virtual std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now = false) = 0;
   // Porosity of horizontal layers: for each box, the particles whose centre lies inside its horizontal extent,
   // with the exact part of each that lies between the box's bottom and top (particles crossing them are split
-  // by area / volume), over the box's area (2D) or volume. At most kMaxBoxes.
-  virtual std::vector<double> layer_porosity(const std::vector<Box>& boxes) = 0;
+  // by area / volume), over the box's area (2D) or volume. At most kMaxBoxes. A clump's pebbles count their
+  // share of its solid, or with pebble_sum their whole discs (spheres), a clump's overlaps counted twice.
+  virtual std::vector<double> layer_porosity(const std::vector<Box>& boxes, bool pebble_sum = false) = 0;
   // Measurement circles / spheres at the last force evaluation (contacts: none before the first); at most
   // kMaxBoxes per call. Like every measurement below, a pure read: it evaluates no forces.
   virtual std::vector<RegionStats> region_stats(const std::vector<Region>& regions) = 0;

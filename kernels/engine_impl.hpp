@@ -130,7 +130,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   std::vector<RegionStats> region_stats(const std::vector<Region>& regions) override { return rd::region_stats(e_, regions); }
   GridFields grid_fields(const FieldGrid& g) override { return rd::grid_fields(e_, g); }
-  std::vector<double> layer_porosity(const std::vector<Box>& boxes) override { return rd::layer_porosity(e_, boxes); }
+  std::vector<double> layer_porosity(const std::vector<Box>& boxes, bool pebble_sum) override { return rd::layer_porosity(e_, boxes, pebble_sum); }
   std::vector<BoxStats> box_stats(const std::vector<Box>& boxes, bool select_now) override { return rd::box_stats(e_, boxes, select_now); }
   std::array<double, 6> wall_load(int w) override { return rd::wall_load(e_, w); }
   double wall_stored_energy(int w) override { return rd::wall_stored_energy(e_, w); }

@@ -49,8 +49,8 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
     for (int d = 0; d < D; ++d) d2 += (p[d] - rs.c[q][d]) * (p[d] - rs.c[q][d]);
     return d2;
   };
-  // per particle: solid inside (exact lens), centres inside, their velocity
-  constexpr int KP = kMaxBoxes * (2 + D);
+  // per particle: solid inside (exact lens), centres inside, their velocity, and last the whole lens (pebble sum)
+  constexpr int W = 3 + D, KP = kMaxBoxes * W;
   const auto sp = e.bsum.template sum<KP>("rd::region_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
     const Vec<D> xi = load<D>(x, i);
     for (int q = 0; q < nr; ++q) {
@@ -58,10 +58,12 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
       const double reach = rs.r[q] + rad(i);
       if (d2 >= reach * reach) continue;
       const double d = compat::sqrt(d2);
-      acc[q * (2 + D)] += (D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d)) * (clumps ? solid(i) : 1.0);
+      const double lens = D == 2 ? geom::circle_lens_area(rad(i), rs.r[q], d) : geom::sphere_lens_volume(rad(i), rs.r[q], d);
+      acc[q * W] += lens * (clumps ? solid(i) : 1.0);
+      acc[q * W + 2 + D] += lens;
       if (d2 < rs.r[q] * rs.r[q]) {
-        acc[q * (2 + D) + 1] += 1.0;
-        for (int c = 0; c < D; ++c) acc[q * (2 + D) + 2 + c] += v(i, c);
+        acc[q * W + 1] += 1.0;
+        for (int c = 0; c < D; ++c) acc[q * W + 2 + c] += v(i, c);
       }
     }
   });
@@ -139,9 +141,10 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
     const double size = D == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
     const double volume = D == 2 ? size * e.cfg.thickness : size;
     RegionStats& o = out[q];
-    o.porosity = 1.0 - sp[q * (2 + D)] / size;
-    o.particles = static_cast<long long>(sp[q * (2 + D) + 1]);
-    for (int c = 0; c < D; ++c) o.velocity[c] = o.particles > 0 ? sp[q * (2 + D) + 2 + c] / o.particles : 0.0;
+    o.porosity = 1.0 - sp[q * W] / size;
+    o.porosity_pebbles = 1.0 - sp[q * W + 2 + D] / size;
+    o.particles = static_cast<long long>(sp[q * W + 1]);
+    for (int c = 0; c < D; ++c) o.velocity[c] = o.particles > 0 ? sp[q * W + 2 + c] / o.particles : 0.0;
     o.coordination = o.particles > 0 ? sc[q * (1 + D * D)] / o.particles : 0.0;
     if (clumps) o.coordination = grains[2 * q + 1] > 0 ? grains[2 * q] / grains[2 * q + 1] : 0.0;
     for (int a = 0; a < D; ++a)
@@ -197,14 +200,15 @@ template <int D, class Space, class F> GridFields grid_fields(EngineData<D, Spac
   return out;
 }
 
-template <int D, class Space, class F> std::vector<double> layer_porosity(EngineData<D, Space, F>& e, const std::vector<Box>& boxes) {
+template <int D, class Space, class F>
+std::vector<double> layer_porosity(EngineData<D, Space, F>& e, const std::vector<Box>& boxes, bool pebble_sum = false) {
   const int nb = static_cast<int>(boxes.size());
   if (nb > kMaxBoxes) throw std::runtime_error("engine: at most 16 layers per call");
   const BoxSet bx = box_set(boxes);
   auto x = e.p.x;
   auto rad = e.p.radius;
   auto solid = e.p.solid;
-  const bool clumps = e.bodies.n > 0;  // pebbles count their share of the clump's solid (Particles::solid)
+  const bool clumps = e.bodies.n > 0 && !pebble_sum;  // pebbles count their share of the clump's solid (Particles::solid)
   const auto s = e.bsum.template sum<kMaxBoxes>("rd::layer_porosity", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
     const double z = x(i, D - 1), r = rad(i), share = clumps ? solid(i) : 1.0;
     for (int b = 0; b < nb; ++b) {

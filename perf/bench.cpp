@@ -1,7 +1,7 @@
 // The benchmark harness of issue 5: the standard scenes at a CI size or full size, timed by phase, one child
 // process per thread count (Kokkos fixes its thread pool at start-up), rows appended to a TSV file.
 //
-//   build/perf/rollerdem_bench [--scene s2d-gravity,s2d-plate,s2d-drum,s3d,r20,roundtrip] [--size ci|full]
+//   build/perf/rollerdem_bench [--scene s2d-gravity,s2d-plate,s2d-drum,s2d-clumps,s3d,r20,roundtrip] [--size ci|full]
 //       [--threads 1,2] [--steps N] [--bed FILE] [--peer] [--kernels auto|fit|NAME,...] [--tsv FILE]
 //       [--cache DIR] [--set key=value ...]
 //
@@ -100,6 +100,10 @@ std::map<std::string, BenchScene> scenes() {
   m["s2d-gravity"] = {"perf/scenes/s2d.toml", kS2dCi, "", "", 2000, 10000, 5699.0, false};
   m["s2d-plate"] = {"perf/scenes/s2d.toml", kS2dCi, kPlateFull, plate_at(0.55), 2000, 10000, 5699.0, false};
   m["s2d-drum"] = {"perf/scenes/s2d.toml", kS2dCi, drum(0.76, 0.8, 1.2), drum(0.2, 0.15, 0.3), 0, 0, 5699.0, false};
+  // S2D's box and physics with clump grains, about as many pebbles as s2d-gravity has discs (issue 14, "Speed")
+  m["s2d-clumps"] = {"perf/scenes/s2d_clumps.toml",
+                     {{"domain.hi", "[0.5, 0.6]"}, {"wall[2].point", "[0.5, 0.0]"}, {"particles[0].region_hi", "[0.5, 0.45]"}},
+                     "", "", 2000, 10000, 5699.0, false};
   m["s3d"] = {"perf/scenes/s3d.toml",
               {{"domain.hi", "[0.1, 0.1, 0.5]"},
                {"wall[2].point", "[0.1, 0.0, 0.0]"},
@@ -271,7 +275,7 @@ int main(int argc, char** argv) {
   Options o;
   std::string scene_list = "s2d-gravity,s2d-plate,s2d-drum,s3d,r20,roundtrip", threads = "1,2", kernels = "auto";
   bool child = false;
-  app.add_option("--scene", scene_list, "comma-separated: s2d-gravity, s2d-plate, s2d-drum, s3d, r20, roundtrip");
+  app.add_option("--scene", scene_list, "comma-separated: s2d-gravity, s2d-plate, s2d-drum, s2d-clumps, s3d, r20, roundtrip");
   app.add_option("--size", o.size, "ci or full")->check(CLI::IsMember({"ci", "full"}));
   app.add_option("--threads", threads, "comma-separated thread counts, one child process each");
   app.add_option("--steps", o.steps, "timed steps (default: the scene's; roller scenes run their schedule)");

@@ -17,6 +17,9 @@
 #   ROLLERDEM_DEPS_DIR                     where Kokkos is built and kept (default: <repo>/.deps)
 #   ROLLERDEM_NVCC                         nvcc for --cuda (default: nvcc on PATH, else
 #                                          /usr/local/cuda/bin/nvcc); "none" skips the CUDA check
+#   ROLLERDEM_CUDA_TARGETS                 targets the --cuda check compiles (default "rollerdem
+#                                          rollerdem_bench": kernels, core, program, benchmark; the
+#                                          tests hold no device code; "rollerdem_tests" is the whole tree)
 #   ROLLERDEM_JOBS                         parallel build jobs (default 2)
 #   ROLLERDEM_SETUP_REPORT                 file to which one "phase<TAB>seconds<TAB>status" line per
 #                                          phase is appended (scripts/test.sh reads it)
@@ -476,13 +479,19 @@ build_cuda_kernels() {
         -DROLLERDEM_DISCOVER_TESTS=OFF \
         -DCMAKE_CXX_FLAGS=-DKOKKOS_IMPL_HALF_TYPE_DEFINED \
         "${extra[@]}"
-    local targets=""
+    local targets="" want
+    read -r -a want <<<"${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench}"
     [[ ! -f "$ROOT/build-cuda/Makefile" ]] || targets="$(make -s -C "$ROOT/build-cuda" help 2>/dev/null || true)"
-    if [[ -n "$targets" ]] && ! grep -Eq '^\.\.\. rollerdem_tests( |$)' <<<"$targets"; then
-        die "the project's CMakeLists.txt defines no target 'rollerdem_tests' in the CUDA build"
-    fi
-    # the whole tree: kernels, program and tests (compiled, not run: CI has no GPU; tests/main.cpp says so)
-    PATH="$(dirname "$NVCC"):$PATH" cmake --build "$ROOT/build-cuda" -j "$JOBS" --target rollerdem_tests
+    local t
+    for t in "${want[@]}"; do
+        if [[ -n "$targets" ]] && ! grep -Eq "^\.\.\. ${t}( |\$)" <<<"$targets"; then
+            die "the project's CMakeLists.txt defines no target '${t}' in the CUDA build (ROLLERDEM_CUDA_TARGETS)"
+        fi
+    done
+    # compiled, not run: CI has no GPU. The default skips the tests, which hold host code only and would add
+    # 26 files of nvcc time; ROLLERDEM_CUDA_TARGETS=rollerdem_tests compiles them too (tests/main.cpp then
+    # says there is no GPU and exits 0)
+    PATH="$(dirname "$NVCC"):$PATH" cmake --build "$ROOT/build-cuda" -j "$JOBS" --target "${want[@]}"
     phase_end ok
 }
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up and build rollerdem (scripts/setup.sh --cuda), run its test suite with CTest, and check that
-# the whole tree compiles for CUDA (when nvcc is installed; no GPU is needed). Exits non-zero if any
+# kernels, core, program and benchmark compile for CUDA (when nvcc is installed; no GPU is needed). Exits non-zero if any
 # step failed. Environment: as for scripts/setup.sh; ROLLERDEM_CTEST_ARGS adds arguments to ctest.
 set -euo pipefail
 
@@ -54,7 +54,7 @@ echo "  set-up:       packages, Kokkos, CUDA Kokkos (setup.sh exit ${setup_rc})"
 echo "  build:        ${build_status}"
 echo "  tests:        ${tests_status}"
 case "$cuda_status" in
-    ok | cached) echo "  cuda-compile: ok (kernels, program and tests compiled with nvcc; not run, no GPU needed)" ;;
+    ok | cached) echo "  cuda-compile: ok (${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench} compiled with nvcc: kernels, core, program, benchmark; not run, no GPU needed)" ;;
     "skipped: nvcc not found") echo "  cuda-compile: *** CUDA compile check SKIPPED: nvcc not found ***" ;;
     *) echo "  cuda-compile: ${cuda_status}" ;;
 esac

@@ -17,8 +17,9 @@ endif()
 catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
 # The physics tests (engines built by tests/helpers.hpp) once more on the Serial space, when the build has a
-# parallel default beside it: tests/helpers.hpp's test::engine() reads ROLLERDEM_TEST_SPACE.
-set(ROLLERDEM_PHYSICS_TAGS "[bed],[body],[clump],[contact],[energy],[friction],[measure],[neighbor]")
+# parallel default beside it: tests/helpers.hpp's test::engine() reads ROLLERDEM_TEST_SPACE. The deposited bed
+# ([bed], some 4 min) runs once: tests/test_determinism.cpp finds Serial bitwise equal to OpenMP on beds like it.
+set(ROLLERDEM_PHYSICS_TAGS "[body],[clump],[contact],[energy],[friction],[measure],[neighbor]")
 if("SERIAL" IN_LIST ROLLERDEM_BACKENDS AND NOT ROLLERDEM_BACKENDS STREQUAL "SERIAL")
   catch_discover_tests(rollerdem_tests TEST_SPEC "${ROLLERDEM_PHYSICS_TAGS}" TEST_PREFIX "serial: " TEST_LIST rd_tests_serial
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/energy_study.hpp"
 #include "core/scene.hpp"
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
@@ -164,6 +165,18 @@ TEST_CASE("clump grains: counted to the gradation's volume, placed dense at rand
   all.lo = {0.0, -0.01, 0.0};  // pebbles pressed into the floor reach below it
   all.hi = {0.06, 0.08, 0.0};
   CHECK(sim.engine().layer_porosity({all})[0] == Approx(1.0 - solid / (0.06 * 0.09)).epsilon(1e-12));
+  // and the pebble sum the pebbles' whole discs, each pair's overlap twice
+  double discs = 0;
+  for (double r : in.radius) discs += M_PI * r * r;
+  CHECK(discs > solid * 1.05);
+  CHECK(sim.engine().layer_porosity({all}, true)[0] == Approx(1.0 - discs / (0.06 * 0.09)).epsilon(1e-12));
+  Region around;  // a circle holding the whole bed: the same two solids
+  around.centre = {0.03, 0.035, 0.0};
+  around.radius = 0.1;
+  const RegionStats rs = sim.engine().region_stats({around})[0];
+  const double circle = M_PI * 0.1 * 0.1;
+  CHECK(rs.porosity == Approx(1.0 - solid / circle).epsilon(1e-12));
+  CHECK(rs.porosity_pebbles == Approx(1.0 - discs / circle).epsilon(1e-12));
   // output: each pebble's body, each body's pose with the particle snapshot of the same time, and a bodies collection
   const std::string h5 = (dir / "rollerdem.h5").string();
   const std::vector<double> body_id = test::read_series(h5, "/snapshots/000001/body_id");
@@ -461,4 +474,27 @@ TEST_CASE("bad templates and clump blocks are named with the key and what is all
              Catch::Contains("particles[0].templates") && Catch::Contains("unknown template 'u'") && Catch::Contains("'t'"));
   CHECK_THAT(with_tpl("[[template]]\nname = \"t\"\ntype = \"two_disc\"\nspacing = 0.5\n", "templates = [\"t\"]\ncount = 10\nradius_min = 1e-3\nradius_max = 2e-3\n"),
              Catch::Contains("particles[0].templates") && Catch::Contains("dense"));
+}
+
+// Issue 14's energy closure on a settling clump bed with every dissipation on (dashpots, sliding and rolling
+// friction, local damping while it deposits) and a moving lid doing work: every member of the ensemble closes
+// within 1 % (measured with `rollerdem verify energy tests/scenes/clump_determinism.toml`: 0.037 % at the auto
+// step, 0.008 % at half of it), and the error is the integrator's, shrinking with the step.
+TEST_CASE("clump bed: the energy balance closes within 1 % for every member of an ensemble, error ~ dt^2", "[ensemble]") {
+  const Scene s = load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/clump_determinism.toml");
+  std::vector<EnergyStudyMember> members;
+  for (int k = 0; k < 4; ++k) members.push_back({11, k});
+  const std::vector<EnergyStudyRun> runs = energy_study(s, {1.0, 0.5}, members, "", true);
+  for (const EnergyStudyRun& r : runs) {
+    INFO("dt x " << r.dt_scale << ", perturbation " << r.member.perturbation << (r.failed.empty() ? "" : ": " + r.failed));
+    REQUIRE(r.failed.empty());
+    const EnergyLedger& l = judged_ledger(r);
+    INFO("put in " << l.input() << " J, error " << l.error() << " J");
+    CHECK(l.input() > 1.0);
+    CHECK(std::fabs(l.relative_error()) < 0.01);
+  }
+  const auto levels = energy_levels(runs);
+  REQUIRE(levels.size() == 2);
+  INFO("mean error " << levels[0].mean_error << " J at dt, " << levels[1].mean_error << " J at dt/2; order " << levels[1].order);
+  CHECK(std::fabs(levels[1].mean_error) < 0.5 * std::fabs(levels[0].mean_error));
 }

@@ -80,6 +80,21 @@ TEST_CASE("seed 001 roundtrip (CI size): the drum sinks into the bed, completes 
   CHECK(n2.back() < 0.3);
   CHECK(n3.back() == Approx(porosity_3d_from_2d(n2.back())));
   CHECK(zc.back() > 2.0);
+  // the grains are clumps (seed 001 sec. 2.1): two-disc pairs below 31.5 mm, 3-8 pebble outlines above; the
+  // pebble-sum porosity beside counts the pebbles' overlaps twice
+  const BodySnapshot bs = sim.engine().bodies();
+  REQUIRE(bs.n > 400);
+  std::vector<int> per(bs.n, 0);
+  for (long long b : sim.engine().snapshot().body) ++per[b];
+  const auto pairs = std::count(per.begin(), per.end(), 2), larger = std::count_if(per.begin(), per.end(), [](int k) { return k >= 3; });
+  INFO(pairs << " pairs, " << larger << " larger clumps of " << bs.n);
+  CHECK(pairs > larger);  // half the mass in each interval: the smaller grains are more
+  CHECK(pairs + larger == bs.n);
+  CHECK(larger > 50);
+  const auto np = read_series(sum.h5_path, "/series/regions/row_1_porosity_pebbles");
+  REQUIRE(np.size() == n2.size());
+  CHECK(np.back() < n2.back() - 0.05);
+  CHECK(sum.settled_porosity_pebbles < sum.settled_porosity - 0.05);
   // layers up to the moving top: three bands of a disc packing
   const auto top = read_series(sum.h5_path, "/series/layers/top");
   const auto upper = read_series(sum.h5_path, "/series/layers/band2_porosity"), bottom = read_series(sum.h5_path, "/series/layers/band0_porosity");
@@ -200,4 +215,20 @@ TEST_CASE("seed 003 rubber-sand (CI size): two materials, the drum sinks in each
   for (double v : sinkage) CHECK(v > 0.01);
   for (double p : power) CHECK(p > 0.0);
   CHECK(std::fabs(sum.ledger.relative_error()) < 0.01);
+  // both materials are clumps of the shared templates (seed 003 sec. 2), the rubber a fifth of the solid
+  const HostSnapshot h = sim.engine().snapshot();
+  const BodySnapshot bs = sim.engine().bodies();
+  REQUIRE(bs.n > 500);
+  std::vector<int> mat(bs.n, -1);
+  for (int i = 0; i < h.n; ++i) {
+    REQUIRE(h.body[i] >= 0);
+    if (mat[h.body[i]] < 0) mat[h.body[i]] = h.material[i];
+    CHECK(mat[h.body[i]] == h.material[i]);
+  }
+  double rubber = 0, all = 0;
+  for (long long b = 0; b < bs.n; ++b) {
+    all += bs.mass[b] / s.engine.density[mat[b]];
+    if (s.materials[mat[b]] == "rubber") rubber += bs.mass[b] / s.engine.density[mat[b]];
+  }
+  CHECK(rubber / all == Approx(0.20).margin(0.01));
 }
