@@ -88,7 +88,7 @@ LayerPorosity layer_porosities(IEngine& e, const LayersSpec& sp) {
   return out;
 }
 
-double bed_porosity(IEngine& e, const Scene& s, bool pebble_sum) {
+LayerPorosity bed_layer_porosities(IEngine& e, const Scene& s) {
   LayersSpec sp;
   if (s.layers) {
     sp = *s.layers;
@@ -108,12 +108,16 @@ double bed_porosity(IEngine& e, const Scene& s, bool pebble_sum) {
     sp.bands = 1;
     sp.column_width = std::min(4.0 * rmax, sp.x[1] - sp.x[0]);
   }
-  const LayerPorosity lp = layer_porosities(e, sp);
-  const auto& bands = pebble_sum && !lp.pebbles.empty() ? lp.pebbles : lp.porosity;
-  double m = 0.0;
-  for (double p : bands) m += p;
-  return bands.empty() ? 1.0 : m / static_cast<double>(bands.size());
+  return layer_porosities(e, sp);
 }
+
+double mean_of(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double p : v) m += p;
+  return v.empty() ? 1.0 : m / static_cast<double>(v.size());
+}
+
+double bed_porosity(IEngine& e, const Scene& s) { return mean_of(bed_layer_porosities(e, s).porosity); }
 
 void SettlementLayers::place(IEngine& e, const SettlementSpec& sp, const std::string& scene_path) {
   const EngineConfig& ec = e.config();

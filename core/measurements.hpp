@@ -35,7 +35,10 @@ LayerPorosity layer_porosities(IEngine& e, const LayersSpec& spec);
 // The bed's porosity (2D: of the plane) at rest: the mean of the [layers] bands when the scene has them, else of
 // one band over the blocks' horizontal extent from their lowest region bottom to the moving top (columns 4 r_max
 // wide).
-double bed_porosity(IEngine& e, const Scene& s, bool pebble_sum = false);
+double bed_porosity(IEngine& e, const Scene& s);
+// The bands bed_porosity averages, with the pebble-sum ones beside when the bed has clumps.
+LayerPorosity bed_layer_porosities(IEngine& e, const Scene& s);
+double mean_of(const std::vector<double>& v);  // 1 (no solid) when empty
 
 // [settlement]: layers at the given depths below the region's top when the roller is placed, selected by the
 // particles' reference positions (set by place()), and their mean downward displacement since.

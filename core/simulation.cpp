@@ -471,9 +471,10 @@ RunSummary Simulation::run() {
     sum.deposition_time = engine_->time();
     sum.deposition_wall_seconds = wall_now() - wall_start_;
     progress("deposition", engine_->time(), true);
-    sum.settled_porosity = bed_porosity(*engine_, scene_);
-    const bool clumps = engine_->num_bodies() > 0;  // the seeds do not say which of the two PFC reported
-    if (clumps) sum.settled_porosity_pebbles = bed_porosity(*engine_, scene_, true);
+    const LayerPorosity settled = bed_layer_porosities(*engine_, scene_);
+    const bool clumps = !settled.pebbles.empty();  // the seeds do not say which of the two PFC reported
+    sum.settled_porosity = mean_of(settled.porosity);
+    if (clumps) sum.settled_porosity_pebbles = mean_of(settled.pebbles);
     if (out_) {
       out_->h5().set_attr("/", "settled_porosity", sum.settled_porosity);
       if (clumps) out_->h5().set_attr("/", "settled_porosity_pebbles", sum.settled_porosity_pebbles);

@@ -54,7 +54,7 @@ void append_clump(ParticleInput& in, const ClumpTemplate& t, const double* X, do
     q[2] = std::sqrt(1 - u1) * std::cos(u2);
     q[3] = std::sqrt(u1) * std::sin(u3);
   }
-  const double c = std::cos(q[0]), sn = std::sin(q[0]);
+  const double c = D == 2 ? std::cos(q[0]) : 1.0, sn = D == 2 ? std::sin(q[0]) : 0.0;  // 2D: the turn by q[0]
   const long long body = in.bodies.count();
   in.body.resize(in.radius.size(), -1);
   for (std::size_t k = 0; k < t.radius.size(); ++k) {

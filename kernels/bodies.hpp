@@ -17,7 +17,6 @@
 
 namespace rd {
 
-
 // Whether bodies rotate in this engine (rotation-locked scenes and kernels translate them only).
 template <int D, class Space, class F> bool bodies_rotate(const EngineData<D, Space, F>& e) { return F::rotation && !e.cfg.rotation_locked; }
 

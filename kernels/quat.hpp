@@ -1,7 +1,7 @@
 // Unit quaternions as double[4] (w, x, y, z), body to world: the rotations of the clumps' kernels
 // (kernels/bodies.hpp) and of the host code that places them (core/specimen_append.cpp).
 #pragma once
-#include <Kokkos_Macros.hpp>
+#include "backends/compat.hpp"  // compat::cos, compat::sin
 
 namespace rd {
 
