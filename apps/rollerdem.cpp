@@ -29,6 +29,7 @@
 #include "core/specimen.hpp"
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
+#include "apps/plan.hpp"
 #include "apps/sweep.hpp"
 #include "rollerdem_version.hpp"
 
@@ -160,6 +161,19 @@ int verify_energy(const std::string& path, const std::vector<double>& scales, co
   return failed > 0 ? 1 : 0;
 }
 
+// fn's exit code; a SceneError (bad input) exits 2, any other error 1, each printed as the message.
+template <class Fn> int exit_code_of(Fn&& fn) {
+  try {
+    return fn();
+  } catch (const rd::SceneError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -277,6 +291,23 @@ int main(int argc, char** argv) {
   sweep->add_option("--case-threads", sw.threads, "OpenMP threads per case (default: cores / jobs)");
   sweep->add_flag("--no-plot", no_plot, "no sweep.png");
 
+  auto* plan = app.add_subcommand("plan", "error-budget planner: pilot ensembles of the settings that trade accuracy for time, each judged "
+                                          "against a reference ensemble at half the step (apps/plan.hpp)");
+  rd::app::PlanOptions pl;
+  std::string plan_tol;
+  bool plan_no_plot = false;
+  plan->add_option("scene", pl.scene, "scene file (TOML): the pilot, small enough to run in ensembles")->required()->check(CLI::ExistingFile);
+  plan->add_option("--quantity", pl.quantity, "a column of the run summary, e.g. settlement_0mm, final_band0_porosity, sinkage")->required();
+  plan->add_option("--tolerance", plan_tol, "T in the quantity's units (SI), or N% of the reference mean")->required();
+  plan->add_option("--members", pl.members, "beds per setting to start with (at least 4)")->capture_default_str();
+  plan->add_option("--max-members", pl.max_members, "the most beds per setting when one is not settled")->capture_default_str();
+  plan->add_option("--only", pl.only, "setting families: dt, stiffness, drum, float (repeatable; default all that apply)");
+  plan->add_option("--float-rollerdem", pl.float_program, "rollerdem of a -DROLLERDEM_PAIR_PRECISION=float build (the float setting)")->check(CLI::ExistingFile);
+  plan->add_option("--out", pl.out_dir, "output folder: plan.md, plan.csv, plan.png, settings/, runs/")->capture_default_str();
+  plan->add_option("--jobs", pl.jobs, "members at once")->capture_default_str();
+  plan->add_option("--case-threads", pl.threads, "OpenMP threads per member (default: cores / jobs)");
+  plan->add_flag("--no-plot", plan_no_plot, "no plan.png");
+
   auto* plot = app.add_subcommand("plot", "draw a run's PNG plots (scripts/plot.py: Python with h5py and matplotlib)");
   std::string plot_h5, plot_out, plot_sweep;
   plot->add_option("h5", plot_h5, "run output (.h5)")->check(CLI::ExistingFile);
@@ -313,7 +344,7 @@ int main(int argc, char** argv) {
   if (sweep->parsed()) {
     sw.plot = !no_plot;
     rd::KokkosSession kokkos(1);  // the cases are child processes; this one only checks the scenes
-    try {
+    return exit_code_of([&] {
       if (!preset.empty()) {
         const auto p = sweep_preset(preset);
         if (p.first.empty()) {
@@ -329,13 +360,15 @@ int main(int argc, char** argv) {
       }
       for (const auto& a : axis_specs) sw.axes.push_back(rd::app::parse_axis(a));
       return rd::app::run_sweep(sw);
-    } catch (const rd::SceneError& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      fmt::print(stderr, "error: {}\n", e.what());
-      return 1;
-    }
+    });
+  }
+  if (plan->parsed()) {
+    pl.plot = !plan_no_plot;
+    rd::KokkosSession kokkos(1);  // the members are child processes; this one only checks the scenes
+    return exit_code_of([&] {
+      rd::app::parse_tolerance(plan_tol, pl);
+      return rd::app::run_plan(pl);
+    });
   }
   if (plot->parsed()) {
     if (plot_h5.empty() && plot_sweep.empty()) {
@@ -465,6 +498,12 @@ int main(int argc, char** argv) {
     if (!opt.quiet) {
       fmt::print("done: {} particles, {} steps, t = {:.4f} s in {:.1f} s wall ({:.3g} particle-steps/s), {} contacts at the end\n", s.particles,
                  s.steps, s.sim_time, s.wall_seconds, s.steps * double(s.particles) / std::max(s.wall_seconds, 1e-9), s.contacts);
+      const rd::NeighborStats ns = sim.engine().neighbor_stats();
+      fmt::print("pair list: {} builds, {} displacement checks ({:.3g} per step), {} dangerous builds\n", ns.rebuilds, ns.checks,
+                 ns.checks / std::max(1.0, double(s.steps)), ns.dangerous);
+      if (ns.dangerous > 0)
+        fmt::print("warning: {} checks found a particle past half the skin after an interval of several steps: a contact may have been "
+                   "missed; set neighbor.check_max = 1 or a larger neighbor.skin\n", ns.dangerous);
       if (!s.h5_path.empty()) fmt::print("output: {} and {} (open the .xdmf in ParaView)\n", s.h5_path, s.xdmf_path);
     }
     if (print_hash) fmt::print("state hash: {:016x}\n", s.state_hash);

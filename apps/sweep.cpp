@@ -26,14 +26,6 @@ namespace {
 
 std::string hex(std::uint64_t h) { return fmt::format("{:016x}", h); }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw SceneError(fmt::format("{}: cannot read the file", path));
-  std::stringstream b;
-  b << f.rdbuf();
-  return b.str();
-}
-
 void write_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -80,10 +72,10 @@ struct Job {
   int* status = nullptr;
 };
 
-// Runs the jobs with at most `width` child processes of this program at once; each job's status is its exit code
-// (128 + signal when killed).
-void run_jobs(std::vector<Job>& jobs, int width) {
-  const std::string self = fs::read_symlink("/proc/self/exe").string();
+// Runs the jobs with at most `width` child processes of `program` (empty: this program) at once; each job's status
+// is its exit code (128 + signal when killed).
+void run_jobs(std::vector<Job>& jobs, int width, const std::string& program) {
+  const std::string self = program.empty() ? fs::read_symlink("/proc/self/exe").string() : program;
   std::map<pid_t, Job*> running;
   std::size_t next = 0;
   while (next < jobs.size() || !running.empty()) {
@@ -121,17 +113,29 @@ void run_jobs(std::vector<Job>& jobs, int width) {
   }
 }
 
-std::string last_line(const std::string& path) {
+// What a failed case's log says: its last "error:" line (the diagnosis), else its last line.
+std::string case_error(const std::string& path) {
   std::ifstream f(path);
-  std::string line, last;
-  while (std::getline(f, line))
-    if (!line.empty()) last = line;
-  return last;
+  std::string line, last, error;
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.rfind("error:", 0) == 0) error = line;
+  }
+  return error.empty() ? last : error;
 }
 
 }  // namespace
 
 constexpr double kMaxSweepCases = 100000;
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw SceneError(fmt::format("{}: cannot read the file", path));
+  std::stringstream b;
+  b << f.rdbuf();
+  return b.str();
+}
 
 std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
@@ -203,7 +207,7 @@ void write_summary_file(const std::string& path, const RunSummary& s) {
 
 int run_sweep(const SweepOptions& opt) {
   if (opt.axes.empty()) throw SceneError("sweep: give at least one --axis key=values");
-  const std::string base = slurp(opt.base_scene);
+  const std::string base = read_text_file(opt.base_scene);
   const Scene base_scene = parse_scene(base, opt.base_scene);
   // every combination, the last axis fastest; counted first (axes of 1000 values each multiply to 1e9 cases, each
   // a folder and a process)
@@ -262,7 +266,7 @@ int run_sweep(const SweepOptions& opt) {
   }
   if (!prep.empty()) {
     fmt::print("sweep: preparing {} specimen(s) for {} case(s)\n", prep.size(), cases.size());
-    run_jobs(prep, jobs);
+    run_jobs(prep, jobs, opt.program);
   }
 
   std::vector<Job> runs;
@@ -289,7 +293,7 @@ int run_sweep(const SweepOptions& opt) {
   }
   fmt::print("sweep: {} case(s), {} already complete, running {} ({} at once, {} thread(s) each)\n", cases.size(), skipped, runs.size(), jobs,
              threads);
-  run_jobs(runs, jobs);
+  run_jobs(runs, jobs, opt.program);
 
   // collect
   std::vector<std::string> columns;
@@ -298,7 +302,7 @@ int run_sweep(const SweepOptions& opt) {
   for (std::size_t k = 0; k < cases.size(); ++k) {
     Case& c = cases[k];
     if (run_status[k] > 0 || (run_status[k] == 0 && !fs::exists(c.dir / "summary.csv")))
-      c.status = fmt::format("failed: exit {}: {}", run_status[k], csv_cell(last_line((c.dir / "log.txt").string())));
+      c.status = fmt::format("failed: exit {}: {}", run_status[k], csv_cell(case_error((c.dir / "log.txt").string())));
     else if (run_status[k] == 0)
       c.status = "complete";
     if (c.status != "complete") {

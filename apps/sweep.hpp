@@ -28,6 +28,7 @@ struct SweepOptions {
   int jobs = 1;     // cases at once
   int threads = 0;  // OpenMP threads per case (0: cores / jobs)
   bool plot = true;
+  std::string program;  // the rollerdem that runs the cases (empty: this one), e.g. a float-pair build's
 };
 
 // Parses "key=v1,v2,v3" or "key=lo:hi:n" (n values evenly spaced, both ends included). Throws SceneError.
@@ -38,6 +39,9 @@ int run_sweep(const SweepOptions& opt);
 // One row of results of a run: header and values in the same order (the case summary file of a sweep).
 std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s);
 void write_summary_file(const std::string& path, const RunSummary& s);
+
+// The whole file as text; SceneError naming it when it cannot be read.
+std::string read_text_file(const std::string& path);
 
 // The Python that has Debian's h5py and matplotlib: /usr/bin/python3 when present (a python3 earlier on PATH,
 // e.g. pyenv's, may lack them), else python3.

@@ -43,4 +43,8 @@ template <class Space> inline std::string space_name() {
   return n;
 }
 
+// Every space name Kokkos has, built here or not: a scene may name any (one this build lacks is refused when the
+// engine is made, listing the build's); a name outside the list is a typo, refused when the scene is read.
+inline constexpr const char* kKokkosSpaceNames[] = {"serial", "openmp", "threads", "cuda", "hip"};
+
 }  // namespace rd

@@ -81,32 +81,42 @@ constexpr int kMaxNesting = 32;
 constexpr std::size_t kMaxSceneBytes = std::size_t(256) << 20;
 
 void check_nesting(const std::string& text, const std::string& path) {
+  enum class In { code, comment, basic, literal };
+  In in = In::code;
+  bool multi = false;  // inside a """...""" or '''...''' string
   int depth = 0, line = 1;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
       ++line;
-    } else if (c == '#') {  // a comment runs to the end of the line
-      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
-    } else if (c == '"' || c == '\'') {  // a string, basic ("...", escapes) or literal ('...'), single or multi-line
-      const bool multi = text.compare(i, 3, std::string(3, c)) == 0;
-      const std::string close = multi ? std::string(3, c) : std::string(1, c);
-      i += close.size();
-      while (i < text.size() && text.compare(i, close.size(), close) != 0) {
-        if (c == '"' && text[i] == '\\') ++i;
-        else if (text[i] == '\n') {
-          if (!multi) break;  // an unterminated string: the parser names it
-          ++line;
+      if (in == In::comment || !multi) in = In::code;  // a comment ends; a one-line string left open: the parser names it
+      continue;
+    }
+    switch (in) {
+      case In::comment: break;
+      case In::basic:
+      case In::literal: {
+        const char q = in == In::basic ? '"' : '\'';
+        if (in == In::basic && c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i;  // an escaped quote or backslash
+        else if (c == q && (!multi || text.compare(i, 3, std::string(3, q)) == 0)) {
+          in = In::code;
+          if (multi) i += 2;
         }
-        ++i;
+        break;
       }
-      if (i < text.size() && text[i] != '\n') i += close.size() - 1;
-      else if (i < text.size()) --i;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxNesting)
-        throw SceneError(fmt::format("{}:{}: arrays or inline tables nested more than {} deep: not a scene", path, line, kMaxNesting));
-    } else if (c == ']' || c == '}') {
-      depth = std::max(0, depth - 1);
+      case In::code:
+        if (c == '#') in = In::comment;
+        else if (c == '"' || c == '\'') {
+          in = c == '"' ? In::basic : In::literal;
+          multi = text.compare(i, 3, std::string(3, c)) == 0;
+          if (multi) i += 2;
+        } else if (c == '[' || c == '{') {
+          if (++depth > kMaxNesting)
+            throw SceneError(fmt::format("{}:{}: arrays or inline tables nested more than {} deep: not a scene", path, line, kMaxNesting));
+        } else if (c == ']' || c == '}') {
+          depth = std::max(0, depth - 1);
+        }
+        break;
     }
   }
 }
@@ -497,7 +507,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   ec.track_energy = rn.boolean_or("track_energy", true);
   {  // checked here so that a typo is named with its file and key: the menu's entries, and every space name
      // Kokkos has (one this build lacks is refused when the engine is made, listing the build's)
-    std::vector<std::string> kernels = kernel_menu(), spaces = {"default", "serial", "openmp", "threads", "cuda", "hip"};
+    std::vector<std::string> kernels = kernel_menu(), spaces = kokkos_space_names();
+    spaces.insert(spaces.begin(), "default");
     kernels.insert(kernels.begin(), "auto");
     for (const auto& a : available_spaces())
       if (std::find(spaces.begin(), spaces.end(), a) == spaces.end()) spaces.push_back(a);
@@ -514,6 +525,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     Node nb = top.table("neighbor");
     ec.skin = nb.number_or("skin", 0.2 * rmin_all, 0.0, kInf, "m", true);
     ec.resort_every = static_cast<int>(nb.integer_or("resort_every", 20, 0, 1000000));
+    ec.check_max = static_cast<int>(nb.integer_or("check_max", ec.check_max, 1, 1000));
     nb.finish();
   } else {
     ec.skin = 0.2 * rmin_all;
@@ -558,10 +570,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
 }
 
 Scene load_scene(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw SceneError(fmt::format("{}: not a regular file: cannot be a scene", path));
-  if (std::filesystem::file_size(path, ec) > kMaxSceneBytes)
-    throw SceneError(fmt::format("{}: a scene file may hold at most {} MiB (particles in bulk go in a packing file)", path, kMaxSceneBytes >> 20));
+  const std::string bad = unreadable_file(path, kMaxSceneBytes);
+  if (!bad.empty()) throw SceneError(fmt::format("{}: cannot be a scene: {} (particles in bulk go in a packing file)", path, bad));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
   std::stringstream ss;

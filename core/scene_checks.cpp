@@ -43,17 +43,21 @@ TimestepChoice check_scene(const Scene& scene) {
   if (!(c.dt > 0.0) || !std::isfinite(c.dt))
     throw SceneError(fmt::format("{}: the time step is {:g} s, not a usable step ({}): check the densities, radii and stiffnesses{}", scene.path,
                                  c.dt, c.summary, scene.dt_auto ? "" : " and run.dt"));
-  auto steps_of = [&](double t, const std::string& key, const std::string& what) {
+  // subject: the key and the duration it sets, as the message shows them
+  auto steps_of = [&](double t, const std::string& subject, const std::string& what) {
     const double n = t / c.dt;
     if (!(n <= kMaxSteps))
-      throw SceneError(fmt::format("{}: key '{}' = {:g} s is {:.3g} steps of {:.4g} s: allowed at most {:.0e} steps ({})", scene.path, key, t, n,
-                                   c.dt, kMaxSteps, what));
+      throw SceneError(fmt::format("{}: {} is {:.3g} steps of {:.4g} s: allowed at most {:.0e} steps ({})", scene.path, subject, n, c.dt, kMaxSteps,
+                                   what));
     if (t > 0.0 && n < 1.0)
-      throw SceneError(fmt::format("{}: key '{}' = {:g} s is shorter than one time step ({:.4g} s): it would run no step", scene.path, key, t, c.dt));
+      throw SceneError(fmt::format("{}: {} is shorter than one time step ({:.4g} s): it would run no step", scene.path, subject, c.dt));
   };
-  steps_of(scene.run_time, "run.time", "the run after deposition");
-  if (scene.deposition.enabled) steps_of(scene.deposition.max_time, "deposition.max_time", "the deposition");
-  if (scene.roller) steps_of(scene.roller->schedule_end(), "roller.velocity", "the roller's schedule: its legs at this velocity");
+  auto key_is = [](const std::string& key, double t) { return fmt::format("key '{}' = {:g} s", key, t); };
+  steps_of(scene.run_time, key_is("run.time", scene.run_time), "the run after deposition");
+  if (scene.deposition.enabled) steps_of(scene.deposition.max_time, key_is("deposition.max_time", scene.deposition.max_time), "the deposition");
+  if (scene.roller)
+    steps_of(scene.roller->schedule_end(), fmt::format("key 'roller.velocity': the roller's schedule of {:g} s", scene.roller->schedule_end()),
+             "its legs at this velocity");
   if (c.dt > ts.recommended)
     c.warnings.push_back(fmt::format("run.dt = {:.4g} s is above the recommended {:.4g} s: stable, but contacts are resolved coarsely", c.dt,
                                      ts.recommended));

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -209,6 +211,35 @@ class Node {
   const std::string* file_;
   std::set<std::string> used_;
 };
+
+// Why `path` cannot be read as a data or scene file ("" when it can): devices and pipes are refused, since /dev/zero
+// would be read without end, and so is a file over max_bytes.
+inline std::string unreadable_file(const std::filesystem::path& path, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return fmt::format("{} is not a regular file", path.string());
+  if (std::filesystem::file_size(path, ec) > max_bytes) return fmt::format("{} holds more than {} MiB", path.string(), max_bytes >> 20);
+  std::ifstream probe(path);
+  if (!probe) return fmt::format("cannot read {}", path.string());
+  return "";
+}
+
+// The data file named by n's `key` (relative to the scene file's folder), read line by line: each(line, where) gets
+// the lines that hold anything once '#' comments are cut, where = "FILE:LINE" for its messages.
+template <class Each>
+std::filesystem::path read_data_lines(Node& n, const std::string& key, const std::string& scene_path, Each&& each) {
+  constexpr std::uintmax_t kMaxDataBytes = std::uintmax_t(1) << 30;
+  std::filesystem::path file = n.string(key);
+  if (file.is_relative()) file = std::filesystem::path(scene_path).parent_path() / file;
+  const std::string bad = unreadable_file(file, kMaxDataBytes);
+  if (!bad.empty()) n.fail(key, bad);
+  std::ifstream in(file);
+  std::string line;
+  for (long long ln = 1; std::getline(in, line); ++ln) {
+    line = line.substr(0, line.find('#'));
+    if (line.find_first_not_of(" \t\r") != std::string::npos) each(line, fmt::format("{}:{}", file.string(), ln));
+  }
+  return file;
+}
 
 // v (D components, read from key) scaled to unit length. Components near the double range's ends are scaled by the
 // largest first, so that [1e200, 1e200] does not square to inf and come out as a zero normal; others keep the

@@ -65,18 +65,8 @@ struct ExplicitParticles {
 ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineConfig& ec, GenerationSpec& g,
                            const std::vector<std::string>& materials) {
   const int D = ec.dim, R = D == 2 ? 1 : 3;
-  std::filesystem::path file = b.string("file");
-  if (file.is_relative()) file = std::filesystem::path(scene_path).parent_path() / file;
-  std::error_code err_fs;
-  // a device or pipe (/dev/zero) would be read without end
-  if (!std::filesystem::is_regular_file(file, err_fs)) b.fail("file", fmt::format("{} is not a regular file", file.string()));
-  std::ifstream in(file);
-  if (!in) b.fail("file", fmt::format("cannot read {}", file.string()));
   ExplicitParticles ep;
-  std::string line;
-  for (long long ln = 1; std::getline(in, line); ++ln) {
-    line = line.substr(0, line.find('#'));
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  const std::filesystem::path file = read_data_lines(b, "file", scene_path, [&](const std::string& line, const std::string& where) {
     std::istringstream ss(line);
     double c[4];
     int got = 0;
@@ -98,24 +88,24 @@ ParticleInput read_packing(Node& b, const std::string& scene_path, const EngineC
     }
     const std::size_t nx = extra.size();
     if (got != D + 1 || !extra_ok || (nx != 0 && nx != static_cast<std::size_t>(D + R) && nx != static_cast<std::size_t>(D + R + 1)))
-      b.fail("file", fmt::format("{}:{}: expected {} numbers ({}, r in m), optionally a material name, then optionally {} numbers (velocity in "
+      b.fail("file", fmt::format("{}: expected {} numbers ({}, r in m), optionally a material name, then optionally {} numbers (velocity in "
                                  "m/s, angular velocity in rad/s) and the flags (0-3), got '{}'",
-                                 file.string(), ln, D + 1, D == 2 ? "x y" : "x y z", D + R, line));
+                                 where, D + 1, D == 2 ? "x y" : "x y z", D + R, line));
     int mat = g.material;
     if (!name.empty()) {
       const auto it = std::find(materials.begin(), materials.end(), name);
-      if (it == materials.end()) b.fail("file", fmt::format("{}:{}: unknown material '{}'", file.string(), ln, name));
+      if (it == materials.end()) b.fail("file", fmt::format("{}: unknown material '{}'", where, name));
       mat = static_cast<int>(it - materials.begin());
     }
     unsigned flags = 0;
     if (nx == static_cast<std::size_t>(D + R + 1)) {
       const double f = extra.back();
-      if (f != 0 && f != 1 && f != 2 && f != 3) b.fail("file", fmt::format("{}:{}: flags {:g} must be 0-3 (1 fixed, 2 rotation locked)", file.string(), ln, f));
+      if (f != 0 && f != 1 && f != 2 && f != 3) b.fail("file", fmt::format("{}: flags {:g} must be 0-3 (1 fixed, 2 rotation locked)", where, f));
       flags = static_cast<unsigned>(f);
     }
-    const std::string err = ep.add(ec, c, c[D], mat, nx ? extra.data() : nullptr, nx ? extra.data() + D : nullptr, flags, fmt::format("{}:{}", file.string(), ln));
+    const std::string err = ep.add(ec, c, c[D], mat, nx ? extra.data() : nullptr, nx ? extra.data() + D : nullptr, flags, where);
     if (!err.empty()) b.fail("file", err);
-  }
+  });
   if (ep.p.radius.empty()) b.fail("file", fmt::format("{} holds no particles", file.string()));
   ep.describe(g);
   return ep.p;

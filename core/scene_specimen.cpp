@@ -89,23 +89,15 @@ std::vector<ClumpTemplate> parse_template(Node& t, const Scene& s) {
         const std::vector<double> v = t.rows("vertices", 2, "x, y (any length unit)");
         for (std::size_t i = 0; i < v.size(); i += 2) o.push_back({v[i], v[i + 1]});
       } else {
-        std::filesystem::path file = t.string("vertices_file");
-        if (file.is_relative()) file = std::filesystem::path(s.path).parent_path() / file;
-        std::error_code err_fs;
-        if (!std::filesystem::is_regular_file(file, err_fs)) t.fail(key, fmt::format("{} is not a readable regular file", file.string()));
-        std::ifstream in(file);
-        std::string line;
-        for (long long ln = 1; std::getline(in, line); ++ln) {
-          line = line.substr(0, line.find('#'));
+        read_data_lines(t, key, s.path, [&](const std::string& line, const std::string& where) {
           std::istringstream ls(line);
           double x, y;
-          if (!(ls >> x)) continue;  // a blank or comment line
           std::string rest;
-          if (!(ls >> y) || (ls >> rest) || !std::isfinite(x) || !std::isfinite(y))
-            t.fail(key, fmt::format("{}:{}: expected two finite numbers, x y", file.string(), ln));
+          if (!(ls >> x) || !(ls >> y) || (ls >> rest) || !std::isfinite(x) || !std::isfinite(y))
+            t.fail(key, where + ": expected two finite numbers, x y");
           o.push_back({x, y});
-          if (o.size() > 100000) t.fail(key, fmt::format("{}: more than 100,000 vertices", file.string()));
-        }
+          if (o.size() > 100000) t.fail(key, where + ": more than 100,000 vertices");
+        });
       }
       const std::string bad = polygon_problem(o);
       if (!bad.empty()) t.fail(key, bad);

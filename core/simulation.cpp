@@ -535,6 +535,7 @@ RunSummary Simulation::run() {
   run_mark_ = phases_now();
   run_wall_mark_ = wall_now();
   run_step_mark_ = engine_->steps_done();
+  run_traffic_mark_ = engine_->host_traffic();
   engine_->run(0);  // the pair list and forces of the present state (a no-op when a step has built them)
   sum.run_contacts_start = engine_->count_contacts();
   if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
@@ -580,6 +581,8 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
     sum.run_steps = engine_->steps_done() - run_step_mark_;
     sum.run_wall_seconds = wall_now() - run_wall_mark_;
     sum.run_phases = phases_now() - run_mark_;
+    const HostTraffic t = engine_->host_traffic();
+    sum.run_traffic = {t.round_trips - run_traffic_mark_.round_trips, t.bytes - run_traffic_mark_.bytes};
   }
   if (scene_.settlement && !settlement_.layers.empty()) {
     sum.settlement_depths = scene_.settlement->depths;

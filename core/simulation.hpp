@@ -111,6 +111,7 @@ struct RunSummary {
   double run_wall_seconds = 0;
   PhaseSeconds run_phases;
   long long run_contacts_start = 0;  // particle-particle contacts when the run phase started
+  HostTraffic run_traffic;           // the run phase's host round trips and bytes (HostTraffic)
   // the drum's vertical vibration amplitude while the excitation is on: sqrt(2) RMS(v_z) / (2 pi f) (m), the
   // amplitude of the sinusoid with the same mean square velocity; 0 without a vibrating roller
   double drum_amplitude = 0;
@@ -175,6 +176,7 @@ class Simulation {
   PhaseSeconds run_mark_;
   double run_wall_mark_ = 0.0;
   long long run_step_mark_ = 0;
+  HostTraffic run_traffic_mark_;
   bool checkpointed_ = false, stopped_ = false, settled_ = false;
   long long checkpoint_index_ = 0;                   // of the last numbered checkpoint
   double next_checkpoint_time_ = 0, next_checkpoint_wall_ = 0;

@@ -69,7 +69,7 @@ template <int D, class Space> struct BodyViews {
   typename T::template V1<long long> pid;
   template <class F> explicit BodyViews(EngineData<D, Space, F>& e)
       : x(e.p.x), v(e.p.v), off(e.p.offset), bx(e.bodies.x), bv(e.bodies.v), bf(e.bodies.f), w(e.p.w), bw(e.bodies.w), bt(e.bodies.t),
-        q(e.bodies.q), pi(e.bodies.pi), inertia(e.bodies.inertia), mass(e.bodies.mass), start(e.bodies.start), idx(e.bodies.index_of_id),
+        q(e.bodies.q), pi(e.bodies.pi), inertia(e.bodies.inertia), mass(e.bodies.mass), start(e.bodies.start), idx(e.p.index_of_id),
         pid(e.bodies.pid) {}
 };
 
@@ -82,14 +82,6 @@ template <class K> KOKKOS_INLINE_FUNCTION void torque_half_kick(const K& k, long
   const double T4[4] = {0.0, tb[0], tb[1], tb[2]};
   quat::mul(q, T4, kick);
   for (int a = 0; a < 4; ++a) pi[a] += dt * kick[a];
-}
-
-// index_of_id(id(i)) = i: after the set-up and every list build (a re-sort moves pebbles).
-template <int D, class Space, class F> void refresh_body_index(EngineData<D, Space, F>& e) {
-  auto id = e.p.id;
-  auto idx = e.bodies.index_of_id;
-  Kokkos::parallel_for(
-      "rd::body_index", typename ViewTypes<D, Space>::Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) { idx(id(i)) = static_cast<int>(i); });
 }
 
 // Set-up after set_masses (ids = input order): the bodies from the input, each pebble's body, flags, mass (the
@@ -133,7 +125,6 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
   }
   // the pebble lists: counts, offsets, ids (ascending: particle i has id i here)
   B.start = typename T::template V1<int>("rd::body_start", nb + 1);
-  B.index_of_id = typename T::template V1<int>("rd::body_index_of_id", n);
   auto body = e.p.body;
   auto start = B.start;
   Kokkos::parallel_for(
@@ -158,7 +149,6 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
       });
   Kokkos::parallel_for(
       "rd::body_sort", Policy(0, nb), KOKKOS_LAMBDA(const long long b) { sort_segment(pid, start(b), start(b + 1), [&](long long p) { return p; }); });
-  refresh_body_index(e);
   // a body without pebbles, or a pebble count of zero, is a caller's error
   {
     int empty = 0;

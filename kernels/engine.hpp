@@ -113,6 +113,7 @@ struct EngineConfig {
   double dt = 1e-5;
   double skin = 1e-3;          // Verlet skin (m)
   int resort_every = 20;       // spatial re-sort every N list rebuilds (0 = never)
+  int check_max = 50;          // the displacement check's longest interval in steps (1: every step)
   double local_damping = 0.0;  // PFC local damping alpha, particles only
   bool track_energy = true;
   bool rotation_locked = false;  // every particle's rotation locked (seed 004)
@@ -228,8 +229,19 @@ struct Diagnosis {
 
 struct PhaseTimes { double neighbor = 0, pair = 0, gather = 0, integrate = 0; };
 
+// Results the host waited for from the execution space, and parameters it sent (walls): on a device each is a copy
+// and a synchronisation, on a host space only the synchronisation. Counted since the engine was made.
+struct HostTraffic {
+  long long round_trips = 0, bytes = 0;
+  void add(long long b) {
+    ++round_trips;
+    bytes += b;
+  }
+};
+
 struct NeighborStats {
   long long pairs = 0, rebuilds = 0;
+  long long checks = 0, dangerous = 0;  // displacement checks; those that found a particle past half the skin after a longer interval
   double cell_size = 0, large_threshold = 0;
   long long large_particles = 0;
 };
@@ -315,6 +327,7 @@ class IEngine {
   virtual double max_free_overlap() = 0;
   virtual NeighborList neighbor_list() = 0;
   virtual NeighborStats neighbor_stats() const = 0;
+  virtual HostTraffic host_traffic() const = 0;
   virtual PhaseTimes phase_times() const = 0;
   virtual void set_profiling(bool on) = 0;  // fence and time each phase
   virtual std::string kernel_name() const = 0;
@@ -329,6 +342,7 @@ std::unique_ptr<IEngine> make_engine(const EngineConfig& cfg, const FeatureNeeds
 std::string choose_kernel(const EngineConfig& cfg, const FeatureNeeds& needs);
 std::vector<std::string> kernel_menu();
 std::vector<std::string> available_spaces();
+std::vector<std::string> kokkos_space_names();  // every name Kokkos has, built here or not
 int device_count();  // GPUs the build's device space (CUDA or HIP) sees; 0 without one
 FeatureNeeds needs_of(const EngineConfig& cfg);  // from the contact table and particle flags
 // The table entry a kernel without a pair table uses for every contact: the first one that can be read.

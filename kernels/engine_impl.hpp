@@ -83,10 +83,48 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void step_begin() override {
     if (!e_.forces_valid) run(0);
     if (e_.bodies.n > 0) phase(kRegionFirstHalf, e_.times.integrate, [&] { return bodies_first_half(e_), 0.0; });
-    const double max_disp2 = phase(kRegionFirstHalf, e_.times.integrate, [&] { return integrate_first_half(e_); });
-    e_.time += e_.cfg.dt;
+    auto& L = e_.pairs;
+    const bool check = --L.until_check <= 0;
+    const double half = 0.5 * e_.cfg.skin, dt = e_.cfg.dt;
+    double t_safe = 0.0;
+    phase(kRegionFirstHalf, e_.times.integrate, [&] { return t_safe = integrate_first_half(e_, check, half), 0.0; });
+    e_.time += dt;
     ++e_.step;
-    if (max_disp2 > 0.25 * e_.cfg.skin * e_.cfg.skin) phase(kRegionNeighbor, e_.times.neighbor, [&] { return rebuild(want_resort()), 0.0; });
+    if (!check) return;
+    // The list is exact while no particle has moved more than half the skin since its build. The next check comes
+    // before any particle, at twice its present speed and acceleration, or a particle thrown by the fastest wall at
+    // twice that wall's speed, could have used up what is left of that half; so the list is rebuilt at the step at
+    // which checking every step would rebuild it, and results do not change (rebuild moments do not matter:
+    // tests/test_determinism.cpp), while no result crosses to the host in between. A check after several steps
+    // that finds a particle past the half is a dangerous build, as LAMMPS counts them: the margin was not enough.
+    e_.traffic.add(sizeof(double));
+    ++L.checks;
+    if (t_safe < 0.0) {
+      if (L.interval > 1) ++L.dangerous;
+      phase(kRegionNeighbor, e_.times.neighbor, [&] { return rebuild(want_resort()), 0.0; });
+      return;  // (rebuild: check at the next step)
+    }
+    if (L.wall_speed > 0.0) t_safe = std::min(t_safe, half / (2.0 * L.wall_speed));
+    const double steps = t_safe / dt;
+    L.interval = steps < e_.cfg.check_max - 1 ? 1 + static_cast<int>(steps) : std::max(1, e_.cfg.check_max);
+    L.until_check = L.interval;
+  }
+  // Host changes that may speed particles up beyond the schedule's margin: check at the next step. A wall's fastest
+  // point (its centre's speed plus its turn times its reach) raises the schedule's wall speed, the largest so far,
+  // so that a drum vibrating at a steady amplitude does not force a check every step.
+  void recheck() { e_.pairs.until_check = 0; }
+  void wall_moved(int w) {
+    const WallDev& d = e_.walls.host(w);
+    double v2 = 0.0, o2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      v2 += d.vel[c] * d.vel[c];
+      o2 += d.omega[c] * d.omega[c];
+    }
+    const double speed = std::sqrt(v2) + std::sqrt(o2) * std::max(d.radius, d.bound);
+    if (speed > e_.pairs.wall_speed) {
+      e_.pairs.wall_speed = speed;
+      recheck();
+    }
   }
   void step_forces() override { compute_forces(e_.cfg.dt); }
   void step_end() override {
@@ -107,7 +145,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     d.cos_a = std::cos(angle);
     d.sin_a = std::sin(angle);
     d.t_ref = e_.time;
-    e_.walls.push();
+    e_.walls.push(w);
+    wall_moved(w);
   }
   void set_wall_velocity(int w, const std::array<double, 3>& vel) override {
     WallDev& d = e_.walls.host(w);
@@ -117,7 +156,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       d.vel[c] = vel[c];
     }
     d.t_ref = e_.time;
-    e_.walls.push();
+    e_.walls.push(w);
+    wall_moved(w);
   }
   std::array<double, 3> wall_position(int w) const override { return rd::wall_position(e_, w); }
   double wall_max_overlap(int w) override { return rd::wall_max_overlap(e_, w); }
@@ -160,10 +200,18 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   const EngineConfig& config() const override { return e_.cfg; }
   PhaseTimes phase_times() const override { return e_.times; }
   void set_profiling(bool on) override { e_.profiling = on; }
+  HostTraffic host_traffic() const override {
+    HostTraffic t = e_.traffic;
+    t.round_trips += e_.bsum.round_trips + e_.walls.pushes;
+    t.bytes += e_.bsum.bytes + e_.walls.pushed_bytes;
+    return t;
+  }
   NeighborStats neighbor_stats() const override {
     NeighborStats s;
     s.pairs = e_.pairs.npairs;
     s.rebuilds = e_.pairs.rebuilds;
+    s.checks = e_.pairs.checks;
+    s.dangerous = e_.pairs.dangerous;
     s.cell_size = e_.pairs.grid.h;
     s.large_threshold = e_.pairs.grid.r_th;
     s.large_particles = e_.pairs.nlarge;
@@ -172,6 +220,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void set_record_wall_forces(bool on) override { e_.record_walls = on; }
   void set_gravity(const std::array<double, 3>& g) override {
     for (int c = 0; c < 3; ++c) e_.gravity[c] = g[c];
+    recheck();
   }
   void set_local_damping(double a) override { e_.alpha = a; }
   void set_contact_table(const std::vector<ContactParams>& table) override {
@@ -187,6 +236,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     for (std::size_t k = 0; k < (F::pair_table ? table.size() : 1); ++k)
       e_.shear_dashpot = e_.shear_dashpot || (th(k).damping == DampingForm::per_mass ? th(k).gamma_t > 0.0 : th(k).beta_s > 0.0);
     Kokkos::deep_copy(e_.table, th);
+    recheck();
   }
   void set_velocity_all(const std::array<double, 3>& vel) override {
     auto v = e_.p.v;
@@ -195,8 +245,12 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         "rd::set_velocity", typename ViewTypes<D, Space>::Policy(0, e_.p.n), KOKKOS_LAMBDA(const long long i) {
           for (int d = 0; d < D; ++d) v(i, d) = u[d];
         });
+    recheck();
   }
-  void force_rebuild(bool resort) override { rebuild(resort); }
+  void force_rebuild(bool resort) override {
+    rebuild(resort);
+    recheck();
+  }
   void scale_radii(double factor) override {
     rd::scale_radii(e_, factor);
     e_.forces_valid = false;  // the next run() rebuilds the list and evaluates the forces of the new radii
@@ -260,7 +314,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void rebuild(bool resort) {
     build_pairs(e_, resort);
-    if (resort && e_.bodies.n > 0) refresh_body_index(e_);
+    e_.pairs.until_check = e_.pairs.interval = 1;  // the next step checks: the speeds are not known here
     e_.walls.near_valid = false;
   }
 
@@ -268,6 +322,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     e_.p.allocate(n, e_.walls.n);
     e_.bodies = Bodies<D, Space>{};
     e_.pairs.allocate(n);
+    for (int w = 0; w < e_.walls.n; ++w) wall_moved(w);  // the walls' own velocities from the scene
     e_.walls.near = decltype(e_.walls.near)("rd::wall_near", n);
     e_.walls.near_valid = false;
     e_.forces_valid = false;

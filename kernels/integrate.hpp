@@ -1,5 +1,6 @@
-// Velocity Verlet for the particles: the first half-kick and the drift (returning the largest squared
-// displacement since the last list build, which decides the next rebuild), and the second half-kick.
+// Velocity Verlet for the particles: the first half-kick and the drift (with check: returning how long every
+// particle can still move before it has moved half the skin since the last list build, which schedules the next
+// check and rebuild; engine_impl.hpp), and the second half-kick.
 // Fixed particles keep their velocity; rotation-locked ones their angular velocity (zero). Clump pebbles are
 // moved by their body (kernels/bodies.hpp) before the first half: here only their displacement is measured.
 // Touches Particles' x, v, w only.
@@ -8,42 +9,90 @@
 
 namespace rd {
 
-template <int D, class Space, class F> double integrate_first_half(EngineData<D, Space, F>& e) {
+// check: the least over the particles of the time (s) in which particle i, at twice its speed and twice its
+// acceleration now, would have moved `half` since the list's build: (sqrt(v'^2 + 2 a' r) - v') / a' with v' = 2|v|,
+// a' = 2|f|/m, r = half - |x - x_build|; negative when a particle has already moved more than half; 1e300 when none
+// moves. Without check: 0, and no result crosses to the host.
+template <int D, class Space, class F> double integrate_first_half(EngineData<D, Space, F>& e, bool check, double half) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto x = e.p.x, v = e.p.v, f = e.p.f, xr = e.pairs.xref;
   auto w = e.p.w, t = e.p.t;
   auto mass = e.p.mass, inertia = e.p.inertia;
   auto flags = e.p.flags;
   const double dt = e.cfg.dt;
-  double max2 = 0.0;
+  // the kick and drift of particle i; its squared displacement since the build
+  auto kick_drift = KOKKOS_LAMBDA(const long long i) {
+    // nvcc: an extended lambda may not first-capture a variable inside if constexpr
+    (void)w;
+    (void)t;
+    (void)inertia;
+    const unsigned fl = flags(i);
+    const double hm = (fl & kFlagFixed) ? 0.0 : 0.5 * dt / mass(i);
+    const bool free = !(fl & kFlagPebble);
+    double d2 = 0.0;
+    for (int d = 0; d < D; ++d) {
+      if (free) {
+        v(i, d) += hm * f(i, d);
+        x(i, d) += dt * v(i, d);
+      }
+      d2 += (x(i, d) - xr(i, d)) * (x(i, d) - xr(i, d));
+    }
+    if constexpr (F::rotation) {
+      if (!(fl & (kFlagNoRotation | kFlagPebble))) {
+        const double hi = 0.5 * dt / inertia(i);
+        for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
+      }
+    }
+    return d2;
+  };
+  if (!check) {
+    Kokkos::parallel_for("rd::integrate_first_half", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) { (void)kick_drift(i); });
+    return 0.0;
+  }
+  double least = 1e300;
+  auto body = e.p.body;
+  auto off = e.p.offset;
+  auto bf = e.bodies.f, bt = e.bodies.t, bw = e.bodies.w;
+  auto b_inertia = e.bodies.inertia;
+  auto b_mass = e.bodies.mass;
   Kokkos::parallel_reduce(
       "rd::integrate_first_half", Policy(0, e.p.n),
-      KOKKOS_LAMBDA(const long long i, double& m2) {
-        // nvcc: an extended lambda may not first-capture a variable inside if constexpr
-        (void)w;
-        (void)t;
-        (void)inertia;
+      KOKKOS_LAMBDA(const long long i, double& t_min) {
+        const double d2 = kick_drift(i);
         const unsigned fl = flags(i);
-        const double hm = (fl & kFlagFixed) ? 0.0 : 0.5 * dt / mass(i);
-        const bool free = !(fl & kFlagPebble);
-        double d2 = 0.0;
+        double v2 = 0.0, f2 = 0.0;
         for (int d = 0; d < D; ++d) {
-          if (free) {
-            v(i, d) += hm * f(i, d);
-            x(i, d) += dt * v(i, d);
-          }
-          d2 += (x(i, d) - xr(i, d)) * (x(i, d) - xr(i, d));
+          v2 += v(i, d) * v(i, d);
+          f2 += f(i, d) * f(i, d);
         }
-        if constexpr (F::rotation) {
-          if (!(fl & (kFlagNoRotation | kFlagPebble))) {
-            const double hi = 0.5 * dt / inertia(i);
-            for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
+        // (a fixed particle's velocity is prescribed: no acceleration)
+        double a = (fl & kFlagFixed) ? 0.0 : compat::sqrt(f2) / mass(i);
+        if (fl & kFlagPebble) {  // moved by its body: the body's acceleration, its turn's and the centripetal one at the pebble
+          const int b = body(i);
+          double F2 = 0.0, T2 = 0.0, W2 = 0.0, o2 = 0.0, imin = 1e300;
+          for (int d = 0; d < D; ++d) {
+            F2 += bf(b, d) * bf(b, d);
+            o2 += off(i, d) * off(i, d);
           }
+          for (int d = 0; d < rot_dim(D); ++d) {
+            T2 += bt(b, d) * bt(b, d);
+            W2 += bw(b, d) * bw(b, d);
+          }
+          for (int c = 0; c < 3; ++c)
+            if (b_inertia(b, c) > 0.0 && b_inertia(b, c) < imin) imin = b_inertia(b, c);
+          const double ro = compat::sqrt(o2);
+          a = compat::sqrt(F2) / b_mass(b) + compat::sqrt(T2) / imin * ro + W2 * ro;
         }
-        if (d2 > m2) m2 = d2;
+        const double vm = 2.0 * compat::sqrt(v2), am = 2.0 * a;
+        const double room = half - compat::sqrt(d2);
+        double ti;
+        if (d2 > half * half) ti = -1.0;  // past the half already (the test a check every step makes)
+        else if (am > 0.0) ti = (compat::sqrt(vm * vm + 2.0 * am * room) - vm) / am;
+        else ti = vm > 0.0 ? room / vm : 1e300;
+        if (ti < t_min) t_min = ti;
       },
-      Kokkos::Max<double>(max2));
-  return max2;
+      Kokkos::Min<double>(least));
+  return least;
 }
 
 template <int D, class Space, class F> void integrate_second_half(EngineData<D, Space, F>& e) {

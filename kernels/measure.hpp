@@ -51,7 +51,7 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
   };
   // per particle: solid inside (exact lens), centres inside, their velocity, and last the whole lens (pebble sum)
   constexpr int W = 3 + D, KP = kMaxBoxes * W;
-  const auto sp = e.bsum.template sum<KP>("rd::region_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  const auto sp = sum_by_id<KP>(e, "rd::region_particles", KOKKOS_LAMBDA(const long long i, double* acc) {
     const Vec<D> xi = load<D>(x, i);
     for (int q = 0; q < nr; ++q) {
       const double d2 = dist2(q, xi);
@@ -103,7 +103,7 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
     const BodyViews<D, Space> bv(e);
     const long long nb = e.bodies.n;
     constexpr int kSeen = 64;  // distinct partners remembered per grain (a grain touching more counts the excess each time)
-    const auto sg = e.bsum.template sum<2 * kMaxBoxes>("rd::region_grains", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+    const auto sg = sum_by_id<2 * kMaxBoxes>(e, "rd::region_grains", KOKKOS_LAMBDA(const long long i, double* acc) {
       const int b = body(i);
       if (b >= 0 && bv.idx(bv.pid(bv.start(b))) != i) return;  // a body is counted at its first pebble
       long long seen[kSeen];
@@ -209,7 +209,7 @@ std::vector<double> layer_porosity(EngineData<D, Space, F>& e, const std::vector
   auto rad = e.p.radius;
   auto solid = e.p.solid;
   const bool clumps = e.bodies.n > 0 && !pebble_sum;  // pebbles count their share of the clump's solid (Particles::solid)
-  const auto s = e.bsum.template sum<kMaxBoxes>("rd::layer_porosity", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  const auto s = sum_by_id<kMaxBoxes>(e, "rd::layer_porosity", KOKKOS_LAMBDA(const long long i, double* acc) {
     const double z = x(i, D - 1), r = rad(i), share = clumps ? solid(i) : 1.0;
     for (int b = 0; b < nb; ++b) {
       bool in = true;
@@ -244,7 +244,7 @@ std::vector<BoxStats> box_stats(EngineData<D, Space, F>& e, const std::vector<Bo
     return true;
   };
   constexpr int K = kMaxBoxes * (1 + D);
-  const auto s = e.bsum.template sum<K>("rd::box_stats", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  const auto s = sum_by_id<K>(e, "rd::box_stats", KOKKOS_LAMBDA(const long long i, double* acc) {
     for (int b = 0; b < nb; ++b) {
       if (!inside(b, i)) continue;
       acc[b * (1 + D)] += 1.0;
@@ -274,7 +274,7 @@ template <int D, class Space, class F> std::array<double, 6> wall_load(EngineDat
   if (!e.record_walls || w < 0 || w >= e.walls.n) return out;
   auto wf = e.p.wall_f;
   auto wt = e.p.wall_t;
-  auto s = e.bsum.template sum<6>("rd::wall_load", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  auto s = sum_by_id<6>(e, "rd::wall_load", KOKKOS_LAMBDA(const long long i, double* acc) {
     for (int d = 0; d < D; ++d) acc[d] += wf(i, w, d);
     for (int d = 0; d < R; ++d) acc[3 + (R == 1 ? 2 : d)] += wt(i, w, d);
   });
@@ -286,7 +286,7 @@ template <int D, class Space, class F> std::array<double, 6> wall_load(EngineDat
 template <int D, class Space, class F> double wall_stored_energy(EngineData<D, Space, F>& e, int w) {
   if (!e.cfg.track_energy || w < 0 || w >= e.walls.n) return 0.0;
   auto hd = e.p.wall_hd;
-  return e.bsum.template sum<1>("rd::wall_stored_energy", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) { acc[0] += hd(i, w, ViewTypes<D, Space>::kWdEnergy); })[0];
+  return sum_by_id<1>(e, "rd::wall_stored_energy", KOKKOS_LAMBDA(const long long i, double* acc) { acc[0] += hd(i, w, ViewTypes<D, Space>::kWdEnergy); })[0];
 }
 
 template <int D, class Space, class F> std::vector<double> wall_forces(EngineData<D, Space, F>& e) {
@@ -294,7 +294,7 @@ template <int D, class Space, class F> std::vector<double> wall_forces(EngineDat
   std::vector<double> out(3 * nw, 0.0);
   if (nw == 0 || !e.record_walls) return out;
   auto wf = e.p.wall_f;
-  auto s = e.bsum.template sum<3 * kMaxWalls>("rd::wall_forces", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  auto s = sum_by_id<3 * kMaxWalls>(e, "rd::wall_forces", KOKKOS_LAMBDA(const long long i, double* acc) {
     for (int w = 0; w < nw; ++w)
       for (int d = 0; d < D; ++d) acc[3 * w + d] += wf(i, w, d);
   });
@@ -308,7 +308,7 @@ template <int D, class Space, class F> std::vector<long long> wall_contact_count
   std::vector<long long> out(nw, 0);
   if (nw == 0) return out;
   auto mask = e.p.wall_mask;
-  auto s = e.bsum.template sum<kMaxWalls>("rd::wall_contact_counts", e.p.n, KOKKOS_LAMBDA(const long long i, double* acc) {
+  auto s = sum_by_id<kMaxWalls>(e, "rd::wall_contact_counts", KOKKOS_LAMBDA(const long long i, double* acc) {
     const unsigned m = mask(i);
     for (int w = 0; w < nw; ++w)
       if (m & (1u << w)) acc[w] += 1.0;

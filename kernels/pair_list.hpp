@@ -269,6 +269,7 @@ template <int D, class Space, class F> void build_pairs(EngineData<D, Space, F>&
       });
   int m = 0;
   Kokkos::deep_copy(m, Kokkos::subview(rp, n));
+  e.traffic.add(sizeof(int));
   L.npairs = m;
   // Capacity with 25 % slack. The history set was swapped with the old list's and may be smaller.
   const long long cap = static_cast<long long>(m * 1.25) + 64;

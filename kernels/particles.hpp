@@ -148,6 +148,14 @@ template <int D, class Space, class F> void copy_particles(EngineData<D, Space, 
     Kokkos::deep_copy(e.p.flags, Kokkos::View<const unsigned*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.flags.data(), n));
 }
 
+// index_of_id(id(i)) = i: after the ids are set and after every re-sort.
+template <int D, class Space, class F> void refresh_index_of_id(EngineData<D, Space, F>& e) {
+  auto id = e.p.id;
+  auto idx = e.p.index_of_id;
+  Kokkos::parallel_for(
+      "rd::index_of_id", typename ViewTypes<D, Space>::Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) { idx(id(i)) = static_cast<int>(i); });
+}
+
 // Ids, masses, inertias, 1/m and rotation flags from radius, material and the flags given.
 template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
@@ -173,6 +181,7 @@ template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& 
         if (flags(i) & kFlagNoRotation)
           for (int c = 0; c < R; ++c) w(i, c) = 0.0;
       });
+  refresh_index_of_id(e);
 }
 
 // Radius expansion of the dense placement: radius *= factor for every particle that is not fixed. A clump grows
@@ -267,6 +276,7 @@ template <class Space, class View, class Perm> void permute_rows(View& v, const 
 template <int D, class Space, class F, class Perm> void resort_particles(EngineData<D, Space, F>& e, const Perm& perm) {
   const long long n = e.p.n;
   e.p.for_each_array([&](const char*, auto& view) { permute_rows<Space>(view, perm, n); });
+  refresh_index_of_id(e);
 }
 
 }  // namespace rd

@@ -213,7 +213,7 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
   auto flags = e.p.flags;
   const double g0 = e.gravity[0], g1 = e.gravity[1], g2 = e.gravity[2];
   constexpr int kKin = 0, kRot = 1, kPot = 2, kChan = 3, kWall = kChan + kChannels;
-  auto s = e.bsum.template sum<kWall + 1>("rd::energy_particles", e.p.n, KOKKOS_LAMBDA(const long long i, double* o) {
+  auto s = sum_by_id<kWall + 1>(e, "rd::energy_particles", KOKKOS_LAMBDA(const long long i, double* o) {
     for (int c = 0; c < kChannels; ++c) o[kChan + c] += acc(i, c);
     o[kWall] += we(i);
     if (flags(i) & kFlagPebble) return;  // its body's motion counts below

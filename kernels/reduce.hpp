@@ -14,6 +14,7 @@ constexpr int kBlock = 1024;
 template <class Space> struct BlockSum {
   using Scratch = Kokkos::View<double**, Kokkos::LayoutRight, typename Space::memory_space>;
   Scratch scratch;
+  long long round_trips = 0, bytes = 0;  // the block sums copied to the host (HostTraffic)
 
   // f(i, double* out) adds index i's K values to out[0..K-1].
   template <int K, class F> std::vector<double> sum(const char* label, long long n, const F& f) { return blocks<K, false>(label, n, f); }
@@ -37,6 +38,8 @@ template <class Space> struct BlockSum {
         });
     auto h = Kokkos::create_mirror_view(s);
     Kokkos::deep_copy(h, s);
+    ++round_trips;
+    bytes += nb * K * static_cast<long long>(sizeof(double));
     std::vector<double> out(K, init);
     for (long long b = 0; b < nb; ++b)
       for (int c = 0; c < K; ++c) out[c] = Max ? (h(b, c) > out[c] ? h(b, c) : out[c]) : out[c] + h(b, c);

@@ -86,6 +86,9 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   typename T::template V1<int> body;
   typename T::VD offset;
   typename T::template V1<double> solid;
+  // index_of_id(id(i)) = i, refilled after every re-sort (refresh_index_of_id). Not in for_each_array: the re-sort
+  // moves particles, not this map. Sums that feed back into the motion run in id order through it (sum_by_id).
+  typename T::template V1<int> index_of_id;
 
   template <class Fn> void for_each_array(Fn&& fn) {
     fn("id", id);
@@ -137,6 +140,7 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     wall_t = decltype(wall_t)("rd::wall_torque", n, nw);
     wall_hd = decltype(wall_hd)("rd::wall_dashpot", n, nw);
     wall_mask = decltype(wall_mask)("rd::wall_mask", n);
+    index_of_id = decltype(index_of_id)("rd::index_of_id", n);
     x0 = decltype(x0)();
     body = decltype(body)();
     offset = decltype(offset)();
@@ -163,8 +167,16 @@ template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   typename T::VPR result;                 // force and torques of the last evaluation (kTi, kTj)
   typename T::VAux aux;                   // losses and stored energy of the last evaluation (PairAuxColumn)
   long long npairs = 0, old_npairs = 0;
+  // the displacement check's schedule (engine_impl.hpp step_begin): steps to the next check, the interval that
+  // led to it, and the checks after an interval of several steps that found a particle past half the skin
+  int until_check = 0, interval = 1;
+  long long checks = 0, dangerous = 0;
+  double wall_speed = 0.0;  // the fastest point of any wall so far (m/s)
 
   void allocate(long long n) {
+    until_check = 0;
+    interval = 1;
+    wall_speed = 0.0;
     xref = decltype(xref)("rd::xref", n);
     row_ptr = V1<int>("rd::row_ptr", n + 1);
     old_row_ptr = V1<int>("rd::old_row_ptr", n + 1);
@@ -187,7 +199,18 @@ template <int D, class Space> struct Walls : ViewTypes<D, Space> {
   bool near_valid = false;
   std::array<std::array<double, 3>, kMaxWalls> near_pos{};
   double near_angle[kMaxWalls] = {};
-  void push() { Kokkos::deep_copy(dev, host); }
+  long long pushes = 0, pushed_bytes = 0;  // HostTraffic
+  void push() {
+    Kokkos::deep_copy(dev, host);
+    ++pushes;
+    pushed_bytes += n * static_cast<long long>(sizeof(WallDev));
+  }
+  // wall w alone (a machine moves one wall per step)
+  void push(int w) {
+    Kokkos::deep_copy(Kokkos::subview(dev, w), Kokkos::subview(host, w));
+    ++pushes;
+    pushed_bytes += static_cast<long long>(sizeof(WallDev));
+  }
 };
 
 // Rigid bodies of several particles (clumps; kernels/bodies.hpp), indexed by body, never permuted: the pebbles'
@@ -202,11 +225,10 @@ template <int D, class Space> struct Bodies : ViewTypes<D, Space> {
   Kokkos::View<double* [4], Kokkos::LayoutRight, typename T::Mem> q, pi;
   Kokkos::View<double* [3], Kokkos::LayoutRight, typename T::Mem> inertia;
   typename T::template V1<double> mass;
-  // the pebbles of body b are the particle ids pid[start(b), start(b+1)), ascending; index_of_id maps a particle id
-  // to its present index (refilled after every re-sort), so the sums run in id order: deterministic
+  // the pebbles of body b are the particle ids pid[start(b), start(b+1)), ascending; Particles::index_of_id maps
+  // each to its present index, so the sums run in id order: deterministic
   typename T::template V1<int> start;
   typename T::template V1<long long> pid;
-  typename T::template V1<int> index_of_id;
 
   template <class Fn> void for_each_array(Fn&& fn) {
     fn("body_x", x);
@@ -220,7 +242,6 @@ template <int D, class Space> struct Bodies : ViewTypes<D, Space> {
     fn("body_mass", mass);
     fn("body_start", start);
     fn("body_pid", pid);
-    fn("body_index_of_id", index_of_id);
   }
 };
 
@@ -237,6 +258,7 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   bool shear_dashpot = true;
   bool forces_valid = false, profiling = false, record_walls = false, has_particles = false;
   PhaseTimes times;
+  HostTraffic traffic;  // the scalar results (the step's displacement check, the list's size); bsum and walls count theirs
   BlockSum<Space> bsum;
   typename ViewTypes<D, Space>::template V1<ContactParams> table;
   typename ViewTypes<D, Space>::template V1<double> density;
@@ -250,6 +272,14 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
 template <class F, class Table> KOKKOS_FORCEINLINE_FUNCTION ContactParams pick_params(const Table& table, int nmat, int a, int b) {
   if constexpr (F::pair_table) return table(a * nmat + b);
   else return table(0);
+}
+
+// A deterministic sum (BlockSum) over the particles in id order, whatever their order in memory: a re-sort, whose
+// moments depend on the skin and on neighbor.resort_every, then changes no sum, neither those that feed back into
+// the motion (a drum's load, a servo wall's force, the deposition's kinetic energy) nor a measurement. f(i, acc).
+template <int K, int D, class Space, class F, class Fn> std::vector<double> sum_by_id(EngineData<D, Space, F>& e, const char* label, const Fn& f) {
+  auto idx = e.p.index_of_id;
+  return e.bsum.template sum<K>(label, e.p.n, KOKKOS_LAMBDA(const long long k, double* acc) { f(static_cast<long long>(idx(k)), acc); });
 }
 
 }  // namespace rd

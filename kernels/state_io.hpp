@@ -25,6 +25,7 @@ template <int D, class Space, class F, class Fn> void visit_state(EngineData<D, 
   fn("table", e.table);
   fn("walls", e.walls.host);
   e.p.for_each_array(fn);
+  fn("index_of_id", e.p.index_of_id);
   fn("nbodies", e.bodies.n);
   e.bodies.for_each_array(fn);
   auto& L = e.pairs;
@@ -32,6 +33,11 @@ template <int D, class Space, class F, class Fn> void visit_state(EngineData<D, 
   fn("ncells", L.ncells);
   fn("nlarge", L.nlarge);
   fn("rebuilds", L.rebuilds);
+  fn("until_check", L.until_check);
+  fn("check_interval", L.interval);
+  fn("checks", L.checks);
+  fn("dangerous", L.dangerous);
+  fn("wall_speed", L.wall_speed);
   fn("npairs", L.npairs);
   fn("old_npairs", L.old_npairs);
   fn("xref", L.xref);

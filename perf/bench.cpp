@@ -263,6 +263,11 @@ int run_case(const Options& o) {
              (s.run_wall_seconds - (phase[0] + phase[1] + phase[2] + phase[3] + phase[4] + phase[5] + phase[6])) / ps * 1e9);
   fmt::print("  contacts per particle {:.4f} -> {:.4f}, kinetic energy {:.6g} J, state {:.0f} bytes per particle\n", cpp0, cpp1,
              s.energy.kinetic_translation, bytes / n);
+  const double steps_run = std::max(1.0, static_cast<double>(s.run_steps));
+  const NeighborStats ns = e.neighbor_stats();
+  fmt::print("  host round trips per step {:.3f} ({:.0f} bytes; a device copies them, a host space only waits); list builds {}, "
+             "displacement checks {}, dangerous builds {}, listed pairs per particle {:.3f}\n",
+             s.run_traffic.round_trips / steps_run, s.run_traffic.bytes / steps_run, ns.rebuilds, ns.checks, ns.dangerous, ns.pairs / n);
   const bool fresh = !fs::exists(o.tsv) || fs::file_size(o.tsv) == 0;
   std::ofstream t(o.tsv, std::ios::app);
   if (fresh)

@@ -197,6 +197,36 @@ def plot_psd(f, out):
     return save(fig, out, "psd.png")
 
 
+def plot_plan(csv_path, out):
+    """The planner's settings (rollerdem plan): run time against error, |difference| + 2 SE, with the tolerance and
+    the Pareto front of the accepted settings."""
+    rows = list(csv.DictReader(open(csv_path)))
+    if not rows:
+        return None
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    colour = {"reference": "k", "accepted": "tab:green", "rejected": "tab:red", "undecided": "tab:orange"}
+    for r in rows:
+        t, b, se = float(r["time_vs_default"]), float(r["bound"]), float(r["std_error"])
+        ax.errorbar([t], [abs(float(r["difference"]))], yerr=[[min(2 * se, abs(float(r["difference"])))], [2 * se]], fmt="o",
+                    color=colour.get(r["verdict"], "gray"), capsize=3)
+        ax.annotate(r["setting"], (t, abs(float(r["difference"]))), textcoords="offset points", xytext=(5, 4), fontsize=7)
+    ok = sorted((float(r["time_vs_default"]), float(r["bound"])) for r in rows if r["verdict"] in ("accepted", "reference"))
+    front, best = [], float("inf")
+    for t, b in ok:
+        if b < best:
+            front.append((t, b))
+            best = b
+    if front:
+        ax.step([f[0] for f in front], [f[1] for f in front], where="post", color="tab:green", alpha=0.5, label="Pareto front (accepted, |diff| + 2 SE)")
+    ax.axhline(float(rows[0]["tolerance"]), color="tab:blue", ls="--", label="tolerance T")
+    ax.set_xlabel("run time / default's")
+    ax.set_ylabel("|mean - reference mean| (error bars: 2 SE), quantity's units")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("error budget: settings against the reference ensemble")
+    return save(fig, out, "plan.png")
+
+
 def save(fig, out, name):
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, name)
@@ -210,11 +240,14 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("h5", nargs="?", help="run output (.h5)")
     p.add_argument("--sweep", help="sweep summary table (.csv)")
+    p.add_argument("--plan", help="planner table (plan.csv of rollerdem plan)")
     p.add_argument("--out", help="folder for the PNGs (default: beside the input)")
     a = p.parse_args(argv)
-    if not a.h5 and not a.sweep:
-        p.error("give RUN.h5 or --sweep SUMMARY.csv")
+    if not a.h5 and not a.sweep and not a.plan:
+        p.error("give RUN.h5, --sweep SUMMARY.csv or --plan PLAN.csv")
     written = []
+    if a.plan:
+        written.append(plot_plan(a.plan, a.out or os.path.dirname(os.path.abspath(a.plan))))
     if a.sweep:
         written.append(plot_sweep(a.sweep, a.out or os.path.dirname(os.path.abspath(a.sweep))))
     if a.h5:

@@ -5,7 +5,7 @@ include(Catch)
 # them over both cores. Each process runs Kokkos with one thread (tests/main.cpp) unless a test sets more.
 file(GLOB ROLLERDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(rollerdem_tests main.cpp ${ROLLERDEM_TEST_SOURCES})
-target_link_libraries(rollerdem_tests PRIVATE rollerdem_core Catch2::Catch2)
+target_link_libraries(rollerdem_tests PRIVATE rollerdem_apps Catch2::Catch2)
 target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>"
                                                    ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")

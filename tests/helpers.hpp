@@ -113,6 +113,19 @@ dt = "auto"
 )";
 
 
+// kSmallScene's two side walls (x = 0 and x = 1 m), to go before its [[particles]]: discs stay in the domain
+inline const std::string kSideWalls = R"([[wall]]
+type = "plane"
+point = [0.0, 0.0]
+normal = [1.0, 0.0]
+material = "sand"
+[[wall]]
+type = "plane"
+point = [1.0, 0.0]
+normal = [-1.0, 0.0]
+material = "sand"
+)";
+
 // text with the first `from` replaced by `to` (the test fails if `from` is not there)
 inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);

@@ -529,8 +529,8 @@ TEST_CASE("an outline read from a file (vertices_file) is the outline listed in 
     return std::string();
   };
   CHECK_THAT(refused("vertices_file = \"bad.xy\"\n"), Catch::Contains("template[0].vertices_file") && Catch::Contains("bad.xy:3: expected two finite numbers"));
-  CHECK_THAT(refused("vertices_file = \"none.xy\"\n"), Catch::Contains("template[0].vertices_file") && Catch::Contains("not a readable regular file"));
-  CHECK_THAT(refused("vertices_file = \"/dev/zero\"\n"), Catch::Contains("not a readable regular file"));
+  CHECK_THAT(refused("vertices_file = \"none.xy\"\n"), Catch::Contains("template[0].vertices_file") && Catch::Contains("not a regular file"));
+  CHECK_THAT(refused("vertices_file = \"/dev/zero\"\n"), Catch::Contains("not a regular file"));
   CHECK_THAT(refused("vertices_file = \"stone.xy\"\nvertices = [[0, 0], [1, 0], [0, 1]]\n"), Catch::Contains("template[0].vertices") && Catch::Contains("one of them"));
   CHECK_THAT(refused(""), Catch::Contains("template[0].vertices") && Catch::Contains("one of them"));
   std::filesystem::remove_all(dir);

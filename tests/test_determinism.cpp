@@ -3,9 +3,12 @@
 // other backend of the build, and between a specialised kernel and the general one.
 #include <catch2/catch.hpp>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "core/scene.hpp"
+#include "core/simulation.hpp"
 #include "helpers.hpp"
 
 using namespace rd;
@@ -141,4 +144,54 @@ TEST_CASE("the near-wall mask misses no wall contact: the same trajectory as tes
   CHECK(a->wall_position(3)[1] < 0.3 - 0.045);  // the lid has moved 150 mask refresh thresholds
   CHECK(max_difference(a->snapshot(), b->snapshot()) == 0.0);
   CHECK(a->state_hash() == b->state_hash());
+}
+
+TEST_CASE("results do not depend on the skin or the re-sort (a drum on a clump bed, bitwise)", "[determinism][roller]") {
+  // The drum's load was summed in memory order, which the re-sorts change at moments set by the skin: seed 001's
+  // roundtrip settled up to 12 % differently with skins of 0.1, 0.2 and 1 r_min (perf/README.md). It is summed in
+  // id order now, as every particle sum is (sum_by_id).
+  const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/seed001_roundtrip_ci.toml";
+  std::ifstream in(path);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string base = test::replaced(test::replaced(buf.str(), "passes = 2", "passes = 1"), "x_end = 1.4", "x_end = 0.9");
+  auto hash = [&](const std::string& neighbor) {
+    RunOptions o;
+    o.quiet = true;
+    o.write_output = false;
+    return Simulation(parse_scene(base + neighbor, path), o).run().state_hash;
+  };
+  const std::uint64_t h = hash("");
+  CHECK(hash("\n[neighbor]\nskin = 0.008\n") == h);  // 1 r_min against the default 0.2 r_min
+  CHECK(hash("\n[neighbor]\nresort_every = 1\n") == h);
+  CHECK(hash("\n[neighbor]\ncheck_max = 1\n") == h);  // the displacement checked every step
+}
+
+TEST_CASE("a displacement check every few steps rebuilds when one every step would (same trajectory)", "[determinism]") {
+  struct Run {
+    std::uint64_t hash;
+    NeighborStats list;
+    HostTraffic traffic;
+  };
+  auto run = [](int check_max, bool clumps) {
+    RunOptions o;
+    o.quiet = true;
+    o.write_output = false;
+    const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/" + (clumps ? "clump_determinism.toml" : "determinism.toml");
+    Scene sc = load_scene(path);
+    sc.engine.check_max = check_max;
+    Simulation sim(sc, o);
+    const RunSummary s = sim.run();
+    return Run{s.state_hash, sim.engine().neighbor_stats(), sim.engine().host_traffic()};
+  };
+  for (const bool clumps : {false, true}) {
+    INFO((clumps ? "clump_determinism.toml" : "determinism.toml"));
+    const Run every = run(1, clumps), scheduled = run(50, clumps);
+    CHECK(scheduled.hash == every.hash);
+    CHECK(scheduled.list.rebuilds == every.list.rebuilds);
+    CHECK(scheduled.list.dangerous == 0);
+    INFO("checks: every step " << every.list.checks << ", scheduled " << scheduled.list.checks);
+    CHECK(scheduled.list.checks * 2 < every.list.checks);
+    CHECK(scheduled.traffic.round_trips < every.traffic.round_trips);
+  }
 }

@@ -110,17 +110,7 @@ TEST_CASE("hostile scenes: deep nesting, overflowing numbers, devices as files, 
 
 TEST_CASE("a roller that leaves the domain stops the run with a diagnosis and a readable file", "[scene][roller]") {
   // a 1e-300 kg drum placed on a bed: the first contact force throws it out of the box (it flew to 4e296 m, exit 0)
-  const std::string walls = with("[[particles]]", R"([[wall]]
-type = "plane"
-point = [0.0, 0.0]
-normal = [1.0, 0.0]
-material = "sand"
-[[wall]]
-type = "plane"
-point = [1.0, 0.0]
-normal = [-1.0, 0.0]
-material = "sand"
-[[particles]])");
+  const std::string walls = with("[[particles]]", test::kSideWalls + "[[particles]]");
   const std::string text = with("[run]\ntime = 0.01\ndt = \"auto\"\n", R"([[material]]
 name = "steel"
 density = 7800.0
@@ -147,6 +137,10 @@ x_start = 0.3
 x_end = 0.7
 velocity = 0.5
 )", walls);
+  // a roller crawling at 5e-324 m/s ran "done" after 0 steps; its schedule is refused, the message naming its duration
+  const std::string crawl = refusal(with("velocity = 0.5\n", "velocity = 5e-324\n", text));
+  CHECK_THAT(crawl, Catch::Contains("key 'roller.velocity': the roller's schedule of inf s") && Catch::Contains("allowed at most 1e+12 steps"));
+
   const fs::path dir = fs::temp_directory_path() / "rollerdem_test_hostile_roller";
   fs::remove_all(dir);
   RunOptions o;

@@ -234,6 +234,7 @@ TEST_CASE("sweep: a case that fails is reported and the others complete", "[rest
   const std::string &r0 = rows[1], &r1 = rows[2];
   CHECK(r0.rfind("0,complete,", 0) == 0);
   CHECK(r1.rfind("1,failed: exit 1", 0) == 0);
+  CHECK(r1.find("failed: exit 1: error: ") != std::string::npos);  // the case's diagnosis, not its last log line
   CHECK(slurp(dir / "log.txt").find("1 complete, 1 failed") != std::string::npos);
   fs::remove_all(dir);
 }

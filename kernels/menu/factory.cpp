@@ -23,6 +23,8 @@ std::vector<std::string> kernel_menu() {
   return m;
 }
 
+std::vector<std::string> kokkos_space_names() { return {std::begin(kKokkosSpaceNames), std::end(kKokkosSpaceNames)}; }
+
 std::vector<std::string> available_spaces() {
   std::vector<std::string> s;
 #define RD_SPACE_NAME(S) s.push_back(space_name<S>());

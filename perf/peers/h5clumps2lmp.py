@@ -35,6 +35,9 @@ if xyzrb:
     np.savetxt(xyzrb, np.column_stack([xyz, r, body, mass, v3, w3]), fmt=['%.12g'] * 4 + ['%d'] + ['%.12g'] * 7)
 free = body < 0
 body[free] = body.max() + 1 + np.arange(free.sum())
+solid = np.pi * r * r if dim == 2 else 4.0 / 3.0 * np.pi * r ** 3
+share = mass * solid / np.bincount(body, weights=solid)[body]
+density = share / solid  # the data file's density column, consistent with OUT.data.masses (2D: per unit thickness)
 lo, hi = x.min(axis=0) - 2 * r.max(), x.max(axis=0) + 2 * r.max()
 box = ['%.9g %.9g xlo xhi' % (min(lo[0], 0.0), hi[0]), '%.9g %.9g ylo yhi' % (min(lo[1], 0.0), hi[1] + (0.1 if dim == 2 else 0.0))]
 box.append('-0.5 0.5 zlo zhi' if dim == 2 else '%.9g %.9g zlo zhi' % (min(lo[2], 0.0), hi[2] + 0.1))
@@ -42,13 +45,11 @@ lines = ['rollerdem clump bed %s snapshot %s' % (args[0], pick), '', '%d atoms' 
         ['', 'Atoms # hybrid sphere molecular', '']
 for i in range(len(r)):
     z = x[i, 2] if dim == 3 else 0.0
-    lines.append('%d 1 %.12g %.12g %.12g %.12g 2230.0 %d' % (i + 1, x[i, 0], x[i, 1], z, 2 * r[i], body[i] + 1))
+    lines.append('%d 1 %.12g %.12g %.12g %.12g %.12g %d' % (i + 1, x[i, 0], x[i, 1], z, 2 * r[i], density[i], body[i] + 1))
 lines += ['', 'Velocities', '']
 for i in range(len(r)):
     lines.append('%d %s' % (i + 1, ' '.join('%.12g' % c for c in list(v3[i]) + list(w3[i]))))
 open(args[1], 'w').write('\n'.join(lines) + '\n')
-solid = np.pi * r * r if dim == 2 else 4.0 / 3.0 * np.pi * r ** 3
-share = mass * solid / np.bincount(body, weights=solid)[body]
 open(args[1] + '.masses', 'w').write(''.join('set atom %d mass %.12g\n' % (i + 1, share[i]) for i in range(len(r))))
 
 # rollerdem's bodies as a rigid/small infile: ID masstotal xcm ycm zcm ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz ixcm iycm izcm

@@ -3,12 +3,12 @@
 # body a YADE clump of its spheres (O.bodies.clump: members of one clump never interact), gives the clump
 # rollerdem's body mass (its inertia scaled by the same factor: YADE sums its members' inertia, overlaps twice)
 # and rollerdem's velocity and angular velocity (the velocity taken at YADE's centre of mass),
-# box WX x WY (5 infinite walls), the S3D contact of s3d_run.py: kn = ks = 1.86e6 N/m, cs = 0, mu = 0.306, and
+# box WX x WY (5 infinite walls), the S3D contact of s3d_common.py with
 # cn = 15884 1/s x the mean body's half mass (LAMMPS's gamma_n times the effective mass of two mean bodies).
 # Env: PACK (default /tmp/rollerdem-peers/clumps/s3d_clumps.xyzrb), NSTEPS (default 2000), WX, WY (default 0.1)
-import os, time, math
-from yade import *
-from yade import utils
+import os, sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
+from s3d_common import *
 pack = os.environ.get('PACK', '/tmp/rollerdem-peers/clumps/s3d_clumps.xyzrb')
 nsteps = int(os.environ.get('NSTEPS', '2000'))
 wx, wy = float(os.environ.get('WX', '0.1')), float(os.environ.get('WY', '0.1'))
@@ -17,12 +17,8 @@ bodies = {}
 for x, y, z, r, b, m, vx, vy, vz, ox, oy, oz in rows:
     bodies.setdefault(int(b) if b >= 0 else -1 - len(bodies), [m, []])[1].append((x, y, z, r, Vector3(vx, vy, vz), Vector3(ox, oy, oz)))
 mean_mass = sum(v[0] for v in bodies.values()) / len(bodies)
-kn, mu = 1.86e6, 0.306
 cn = 15884.0 * 0.5 * mean_mass
-mat = O.materials.append(ViscElMat(density=2200.0, kn=2 * kn, ks=2 * kn, cn=2 * cn, cs=0.0, frictionAngle=math.atan(mu)))
-for w in [((0, 0, 0), 2), ((0, 0, 0), 0), ((wx, 0, 0), 0), ((0, 0, 0), 1), ((0, wy, 0), 1)]:
-    O.bodies.append(utils.wall(w[0], axis=w[1], material=mat))
-nwall = len(O.bodies)
+mat, nwall = setup(cn, wx, wy)
 npeb = 0
 for m, pebbles in bodies.values():
     ids = [O.bodies.append(utils.sphere(p[:3], p[3], material=mat)) for p in pebbles]
@@ -42,19 +38,6 @@ for m, pebbles in bodies.values():
     wl = st.ori.conjugate() * p0[5]
     st.angMom = st.ori * Vector3(st.inertia[0] * wl[0], st.inertia[1] * wl[1], st.inertia[2] * wl[2])
     st.vel = p0[4] - p0[5].cross(Vector3(*p0[:3]) - st.pos)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()], verletDist=0.001),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
-                    [Ip2_ViscElMat_ViscElMat_ViscElPhys()],
-                    [Law2_ScGeom_ViscElPhys_Basic()]),
-    NewtonIntegrator(damping=0.0, gravity=(0, 0, -9.81)),
-]
-O.dt = 6.5e-6
-
-def contacts():
-    n = sum(1 for i in O.interactions if i.isReal and i.id1 >= nwall and i.id2 >= nwall)
-    return 2.0 * n / npeb
 
 def ke():
     # translational and rotational kinetic energy of the bodies (clumps and free spheres)
@@ -69,10 +52,6 @@ def ke():
 
 O.run(1, True)
 print("pebbles %d  bodies %d  threads %s  contacts/pebble(start) %.3f  KE %.4g  cn %.4g" %
-      (npeb, len(bodies), os.environ.get('OMP_NUM_THREADS', '?'), contacts(), ke(), cn))
-t0 = time.time()
-O.run(nsteps, True)
-dt = time.time() - t0
-print("contacts/pebble(end) %.3f  KE_end %.6g" % (contacts(), ke()))
-print("YADE_TIMING spheres=%d steps=%d wall_s=%.3f ms_per_step=%.3f particle_steps_per_s=%.4g" %
-      (npeb, nsteps, dt, 1e3 * dt / nsteps, npeb * nsteps / dt))
+      (npeb, len(bodies), os.environ.get('OMP_NUM_THREADS', '?'), grain_contacts(nwall, npeb), ke(), cn))
+timed(npeb, nsteps)
+print("contacts/pebble(end) %.3f  KE_end %.6g" % (grain_contacts(nwall, npeb), ke()))
