@@ -10,7 +10,7 @@
 namespace rd {
 
 // check: the least over the particles of the time (s) in which particle i, at twice its speed and twice its
-// acceleration now, would have moved `half` since the list's build: (sqrt(v'^2 + 2 a' r) - v') / a' with v' = 2|v|,
+// acceleration now, would have moved `half` since the list's build: 2 r / (sqrt(v'^2 + 2 a' r) + v') with v' = 2|v|,
 // a' = 2|f|/m, r = half - |x - x_build|; negative when a particle has already moved more than half; 1e300 when none
 // moves. Without check: 0, and no result crosses to the host.
 template <int D, class Space, class F> double integrate_first_half(EngineData<D, Space, F>& e, bool check, double half) {
@@ -52,7 +52,8 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
   double least = 1e300;
   auto body = e.p.body;
   auto off = e.p.offset;
-  auto bf = e.bodies.f, bt = e.bodies.t, bw = e.bodies.w;
+  auto bf = e.bodies.f;
+  auto bt = e.bodies.t, bw = e.bodies.w;  // (R components: not bf's type in 2D)
   auto b_inertia = e.bodies.inertia;
   auto b_mass = e.bodies.mass;
   Kokkos::parallel_reduce(
@@ -85,10 +86,11 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
         }
         const double vm = 2.0 * compat::sqrt(v2), am = 2.0 * a;
         const double room = half - compat::sqrt(d2);
+        // the root of v' t + a' t^2 / 2 = room in the form without cancellation: 2 room / (sqrt(v'^2 + 2 a' room) + v')
+        const double den = compat::sqrt(vm * vm + 2.0 * am * room) + vm;
         double ti;
         if (d2 > half * half) ti = -1.0;  // past the half already (the test a check every step makes)
-        else if (am > 0.0) ti = (compat::sqrt(vm * vm + 2.0 * am * room) - vm) / am;
-        else ti = vm > 0.0 ? room / vm : 1e300;
+        else ti = den > 0.0 ? 2.0 * room / den : 1e300;
         if (ti < t_min) t_min = ti;
       },
       Kokkos::Min<double>(least));
