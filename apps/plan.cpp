@@ -351,8 +351,8 @@ int run_plan(const PlanOptions& opt) {
       md += fmt::format("- accepted: **{}**, {:.2f}x the default's speed, difference {:+.3g} +- {:.3g} (1 SE){}\n", s->label, t_def / mean_of(s->wall_seconds),
                         s->j.difference, s->j.std_error, s->note.empty() ? "" : " (" + s->note + ")");
   for (const auto& s : skipped) md += "- skipped: " + s + "\n";
-  md += "\nRun time is the mean wall time of a member's run phase (its bed prepared once and loaded), so it depends on what else the machine ran; "
-        "the particle-steps do not.\n";
+  md += "\nRun time is the mean wall time of a member's run from its bed, prepared once and loaded (the summary's wall_seconds: the load "
+        "and the run phase), so it depends on what else the machine ran; the particle-steps do not.\n";
   {
     std::ofstream(fs::path(opt.out_dir) / "plan.csv") << csv;
     std::ofstream(fs::path(opt.out_dir) / "plan.md") << md;
