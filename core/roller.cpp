@@ -86,9 +86,15 @@ Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec), d
   core_ = spec_.core_vertices();
 }
 
-// Corner circles of the body (radius spec_.radius about each core vertex) against the supports: a linear
-// spring-dashpot normal force and Coulomb friction regularised by a dashpot whose relaxation time is four steps
-// of the body's rotational mass at its reach (stick without a tangential spring, stable at any step).
+// The supports are blocks: a top face at `height` over [x_min, x_max] and vertical sides below its two top edges.
+// Two kinds of contact, as vertex-edge pairs of polygon DEM both ways: each corner circle of the body (radius
+// spec_.radius about a core vertex) against the block's nearest feature (top face, side face or top edge, by
+// the block's Voronoi regions), and each top edge against a flat face of the body (its nearest core feature an
+// edge, not a vertex, which the first kind already covers). A corner that meets a block from the side (a module
+// that has sunk below a frame's height) is pushed back and up along the real normal instead of being thrown
+// upwards by the top face's spring at the full depth. Each contact: a linear spring-dashpot normal force and
+// Coulomb friction regularised by a dashpot whose relaxation time is four steps of the body's rotational mass at
+// its reach (stick without a tangential spring, stable at any step).
 void Roller::support_forces() {
   fsx_ = fsz_ = tsup_ = 0.0;
   sup_dz_ = sup_dx_ = sup_dt_ = 0.0;
@@ -98,28 +104,76 @@ void Roller::support_forces() {
   const double ca = std::cos(angle_), sa = std::sin(angle_);
   const double m_rot = inertia_ / (spec_.reach() * spec_.reach());
   const double c_t = m_rot / (4.0 * dt_);
+  const double rc = spec_.radius;
   const int nv = static_cast<int>(core_.size() / 2);
-  for (int k = 0; k < nv; ++k) {
-    const double u = core_[2 * k], w = core_[2 * k + 1];
-    const double a = ca * u - sg * sa * w, b = sg * sa * u + ca * w - spec_.radius;  // lowest point of the corner
-    const double px = x_ + a, pz = z_ + b;
-    for (const SupportSpec& sp : spec_.supports) {
-      const double pen = sp.height - pz;
-      if (pen <= 0.0 || px < sp.x_min || px > sp.x_max) continue;
-      const double va = vx_ - sg * omega_ * b, vb = vz_ + sg * omega_ * a;
-      const double c_n = 2.0 * sp.damping_ratio * std::sqrt(sp.stiffness * spec_.mass);
-      const double fn = std::max(0.0, sp.stiffness * pen - c_n * vb);
-      const double ft = std::clamp(-c_t * va, -sp.friction * fn, sp.friction * fn);
-      fsx_ += ft;
-      fsz_ += fn;
-      tsup_ += sg * (a * fn - b * ft);
-      rec_.support_energy += 0.5 * sp.stiffness * pen * pen;
-      // the dissipative forces (normal: all but the spring, the no-tension cut included; friction), whose loss
-      // post_force books at the full-step velocities
-      const double fnd = fn - sp.stiffness * pen;
-      sup_dz_ += fnd;
-      sup_dx_ += ft;
-      sup_dt_ += sg * (fnd * a - ft * b);
+  // one contact: lever (a, b) from the centre to the contact point, unit normal (nx, nz) of the force on the body
+  auto contact = [&](const SupportSpec& sp, double a, double b, double nx, double nz, double pen) {
+    const double va = vx_ - sg * omega_ * b, vb = vz_ + sg * omega_ * a;
+    const double vn = va * nx + vb * nz, vt = va * nz - vb * nx;  // tangent (nz, -nx)
+    const double c_n = 2.0 * sp.damping_ratio * std::sqrt(sp.stiffness * spec_.mass);
+    const double fn = std::max(0.0, sp.stiffness * pen - c_n * vn);
+    const double ft = std::clamp(-c_t * vt, -sp.friction * fn, sp.friction * fn);
+    const double fx = fn * nx + ft * nz, fz = fn * nz - ft * nx;
+    fsx_ += fx;
+    fsz_ += fz;
+    tsup_ += sg * (a * fz - b * fx);
+    rec_.support_energy += 0.5 * sp.stiffness * pen * pen;
+    // the dissipative forces (normal: all but the spring, the no-tension cut included; friction), whose loss
+    // post_force books at the full-step velocities
+    const double fnd = fn - sp.stiffness * pen;
+    const double dx = fnd * nx + ft * nz, dz = fnd * nz - ft * nx;
+    sup_dx_ += dx;
+    sup_dz_ += dz;
+    sup_dt_ += sg * (a * dz - b * dx);
+  };
+  for (const SupportSpec& sp : spec_.supports) {
+    const double h = sp.height;
+    for (int k = 0; k < nv; ++k) {
+      const double u = core_[2 * k], w = core_[2 * k + 1];
+      const double ac = ca * u - sg * sa * w, bc = sg * sa * u + ca * w;  // corner centre from the body centre
+      const double cx = x_ + ac, cz = z_ + bc;
+      double sd, nx = 0.0, nz = 1.0;  // signed distance of the corner centre from the block, outward normal
+      if (cx >= sp.x_min && cx <= sp.x_max) {
+        const double top = h - cz, left = cx - sp.x_min, right = sp.x_max - cx;
+        sd = -top;
+        if (top > 0.0 && left < top && left <= right) {
+          sd = -left;
+          nx = -1.0, nz = 0.0;
+        } else if (top > 0.0 && right < top && right < left) {
+          sd = -right;
+          nx = 1.0, nz = 0.0;
+        }
+      } else {
+        const double ex = cx < sp.x_min ? sp.x_min : sp.x_max;
+        const double ox = cx - ex, oz = cz - h;
+        if (oz > 0.0) {
+          sd = std::hypot(ox, oz);
+          nx = ox / sd, nz = oz / sd;
+        } else {
+          sd = std::fabs(ox);
+          nx = ox > 0.0 ? 1.0 : -1.0, nz = 0.0;
+        }
+      }
+      const double pen = rc - sd;
+      if (pen > 0.0) contact(sp, ac - rc * nx, bc - rc * nz, nx, nz, pen);
+    }
+    if (nv < 2) continue;
+    for (const double ex : {sp.x_min, sp.x_max}) {
+      const double a = ex - x_, b = h - z_;
+      const double pu = ca * a + sg * sa * b, pw = -sg * sa * a + ca * b;  // into the body frame
+      double d, nu, nw;
+      convex_distance(core_.data(), nv, pu, pw, d, nu, nw);
+      const double pen = rc - d;
+      if (pen <= 0.0) continue;
+      if (d > 0.0) {  // a vertex nearest: the corner circle's contact above
+        const double qu = pu - d * nu, qw = pw - d * nw;
+        bool at_vertex = false;
+        for (int k = 0; k < nv; ++k) at_vertex = at_vertex || std::hypot(qu - core_[2 * k], qw - core_[2 * k + 1]) <= 1e-9 * spec_.reach();
+        if (at_vertex) continue;
+      }
+      // the body's outward normal there, in the world; the edge pushes the body the other way
+      const double na = ca * nu - sg * sa * nw, nb = sg * sa * nu + ca * nw;
+      contact(sp, a, b, -na, -nb, pen);
     }
   }
 }

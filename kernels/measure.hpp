@@ -395,7 +395,9 @@ template <int D, class Space, class F> double wall_max_overlap(EngineData<D, Spa
 
 // Lowest height (last axis) of wall w's centre above horizontal position x0 (3D: lateral centre y0) at which it
 // touches no particle; -inf when no particle lies under it. Round walls (drums) only: the lowest point of a
-// disc or cylinder of the wall's radius and half-width.
+// disc or cylinder of the wall's radius and half-width. In 3D a sphere whose centre lies a distance e beyond an
+// end face (0 < e < r) still touches the end edge: it cuts the face's plane in a circle of radius sqrt(r^2 - e^2),
+// which is its reach there.
 template <int D, class Space, class F> double rest_height(EngineData<D, Space, F>& e, int iw, double x0, double y0) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   const WallDev& W = e.walls.host(iw);
@@ -408,9 +410,14 @@ template <int D, class Space, class F> double rest_height(EngineData<D, Space, F
   Kokkos::parallel_reduce(
       "rd::rest_height", Policy(0, e.p.n),
       KOKKOS_LAMBDA(const long long i, double& m) {
-        const double reach = radius + rad(i);
+        double r = rad(i);
+        if (D == 3) {
+          const double beyond = compat::fabs(x(i, 1) - y0) - half_width;
+          if (beyond >= r) return;
+          if (beyond > 0.0) r = compat::sqrt(r * r - beyond * beyond);
+        }
+        const double reach = radius + r;
         const double dx = x(i, 0) - x0;
-        if (D == 3 && compat::fabs(x(i, 1) - y0) > half_width) return;
         if (compat::fabs(dx) >= reach) return;
         const double z = x(i, D - 1) + compat::sqrt(reach * reach - dx * dx);
         if (z > m) m = z;

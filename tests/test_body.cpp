@@ -147,6 +147,42 @@ TEST_CASE("3D module and drum: flat end caps and rounded end edges against brute
   }
 }
 
+TEST_CASE("3D drum rests on spheres beside its end faces without overlap", "[body][roller]") {
+  // spheres straddling and beyond the drum's end faces: the resting height must keep every end edge clear of them
+  EngineConfig c = test::config(3, test::linear(1e6, 1e6));
+  WallSpec ws;
+  ws.type = WallSpec::Type::drum;
+  ws.radius = 0.1;
+  ws.half_width = 0.05;
+  c.walls = {ws};
+  const double rp = 0.01;
+  const std::vector<double> beyond = {-0.002, 0.003, 0.006, 0.0095, 0.012};  // centre past the end face, m
+  for (std::size_t k = 0; k < beyond.size(); ++k) {
+    ParticleInput in;
+    // one sphere under the drum's middle, low, and one beside its end face, high: which one holds it up depends on e
+    in.x = {0.0, 0.0, -0.05, 0.02, 0.05 + beyond[k], 0.0};
+    in.v.assign(6, 0.0);
+    in.w.assign(6, 0.0);
+    in.radius = {rp, rp};
+    in.material = {0, 0};
+    in.flags = {kFlagFixed, kFlagFixed};
+    auto e = test::engine(c);
+    e->set_particles(in);
+    const double h = e->rest_height(0, 0.0, 0.0);
+    // brute force: the lowest centre height clear of both spheres, from the exact extrusion distance
+    double lo = 0.0, hi = 0.5;  // at z = 0 the drum overlaps the low sphere; the overlap only shrinks upwards
+    for (int it = 0; it < 80; ++it) {
+      const double z = 0.5 * (lo + hi);
+      e->set_wall_state(0, {0.0, 0.0, z}, {0, 0, 0}, {0, 0, 0}, 0.0);
+      (e->wall_max_overlap(0) > 0.0 ? lo : hi) = z;
+    }
+    INFO("sphere centre " << beyond[k] << " m past the end face: rest height " << h << " m, brute force " << hi << " m");
+    CHECK(h == Approx(hi).margin(1e-9));
+    e->set_wall_state(0, {0.0, 0.0, h + 1e-12}, {0, 0, 0}, {0, 0, 0}, 0.0);
+    CHECK(e->wall_max_overlap(0) <= 1e-9);
+  }
+}
+
 TEST_CASE("particle on a module face and on a corner: force kn * overlap along the normal, torque about the centre", "[body]") {
   for (const int dim : {2, 3}) {
     const RollerSpec r = module_spec(0.1, 0.01);
@@ -197,14 +233,18 @@ TEST_CASE("particle on a module face and on a corner: force kn * overlap along t
 }
 
 namespace {
-// A towed module on one long support, no particles near: rotation and lift from the support contact only.
+// A towed module on one long support, no particles near: rotation and lift from the support contact only. With
+// step > 0 the support ends at x = 0.001 m and a second one, step higher, begins at x = 0 (the module meets its
+// side, as a module sunk into a bed meets the far frame).
 struct Towed {
   double rotation, x_travel, z_min, z_max;
+  double vz_max = 0.0, force_max = 0.0;  // m/s, N
+  double balance = 0.0, throughput = 0.0;  // the machine's energy: held - put in, and the largest work term (J)
 };
-Towed tow(int dim, double friction) {
+Towed tow(int dim, double friction, double step = 0.0) {
   RollerSpec r = module_spec(0.115, 0.01);
   r.half_width = 0.05;
-  r.x_start = 0.0;
+  r.x_start = step > 0.0 ? 0.2 : 0.0;
   r.x_end = -0.3;
   r.velocity = 0.299;
   r.passes = 1;
@@ -217,6 +257,13 @@ Towed tow(int dim, double friction) {
   sp.damping_ratio = 0.3;
   sp.friction = friction;
   r.supports = {sp};
+  if (step > 0.0) {
+    r.supports[0].x_min = 0.001;
+    SupportSpec high = sp;
+    high.x_max = 0.0;
+    high.height = step;
+    r.supports.push_back(high);
+  }
   EngineConfig c = test::config(dim, test::linear(1e5, 1e5), 1000.0);
   c.dt = 5e-6;
   c.walls = {polygon_wall(r, 0.05, 0.0)};
@@ -239,11 +286,19 @@ Towed tow(int dim, double friction) {
     e->step_forces();
     m.post_force(*e);
     e->step_end();
-    t.z_min = std::min(t.z_min, m.record().z - z0);
-    t.z_max = std::max(t.z_max, m.record().z - z0);
-    if (m.record().pass == 0) t.rotation = m.record().angle;  // the end of a one-way pass sets the module back
+    const RollerRecord& q = m.record();
+    t.z_min = std::min(t.z_min, q.z - z0);
+    t.z_max = std::max(t.z_max, q.z - z0);
+    t.vz_max = std::max(t.vz_max, std::fabs(q.vz));
+    t.force_max = std::max(t.force_max, std::hypot(q.f_support_x, q.f_support_z));
+    if (q.pass == 0) t.rotation = q.angle;  // the end of a one-way pass sets the module back
   }
   t.x_travel = r.x_end - r.x_start;  // one-way pass: at the end the module is set back at x_start
+  const RollerRecord& q = m.record();
+  const double held = q.kinetic + q.support_energy + q.support_dissipated;
+  const double input = q.work_drive + q.work_gravity + q.work_reposition + q.work_contact;
+  t.balance = held - input;
+  for (const double w : {q.work_drive, q.work_gravity, q.work_reposition, q.support_dissipated}) t.throughput = std::max(t.throughput, std::fabs(w));
   return t;
 }
 }  // namespace
@@ -264,5 +319,23 @@ TEST_CASE("towed square module rolls over its corners without slip on a rough su
     const Towed smooth = tow(dim, 0.3);
     INFO("smooth support: rotation " << smooth.rotation << " rad");
     CHECK(std::fabs(smooth.rotation) < 0.1 * std::fabs(expected));
+  }
+}
+
+TEST_CASE("towed module climbs onto a higher frame along the edge's normal, not thrown up by its top face", "[body][roller]") {
+  // 15 mm up (a 3D bed settled by about that under the seed 004 module): the corner meets the frame's side first
+  const double step = 0.015, lift = (0.5 * 0.115 - 0.01) * std::sqrt(2.0) + 0.01 - 0.5 * 0.115;
+  // rough: it rolls over its corners, the next corner lands on the frame's top; smooth: it slides flat, and its
+  // leading lower corner runs into the frame's side 15 mm below the top
+  for (const int dim : {2, 3})
+    for (const double friction : {2.0, 0.3}) {
+    const Towed t = tow(dim, friction, step);
+    INFO("dim " << dim << ", friction " << friction << ": rise " << t.z_min << " .. " << t.z_max << " m, largest |vz| " << t.vz_max << " m/s, support force up to "
+                << t.force_max << " N, energy held - put in " << t.balance << " J of " << t.throughput << " J");
+    CHECK(t.z_max > step);                 // it is up on the frame
+    CHECK(t.z_max < step + lift + 0.005);  // over the frame on a corner at most, never thrown
+    CHECK(t.vz_max < 1.0);                 // the tow's speed is 0.3 m/s
+    CHECK(t.force_max < 200.0 * 3.64 * 9.81);
+    CHECK(std::fabs(t.balance) < 0.01 * t.throughput);
   }
 }
