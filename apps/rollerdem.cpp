@@ -23,6 +23,7 @@
 
 #include "core/calibration.hpp"
 #include "core/energy_study.hpp"
+#include "core/stability_study.hpp"
 #include "core/machine.hpp"
 #include "core/runtime.hpp"
 #include "core/scene.hpp"
@@ -116,6 +117,41 @@ int run_plot_script(const std::string& h5, const std::string& out, const std::st
   const int rc = std::system(cmd.c_str());
   if (rc != 0) fmt::print(stderr, "error: plot: '{}' failed (Debian packages python3-h5py and python3-matplotlib needed)\n", cmd);
   return rc == 0 ? 0 : 1;
+}
+
+// The stability table: every row (or those whose name contains `only`), its critical step by bisection.
+int verify_stability(const std::string& out_dir, const std::string& only, int iterations) {
+  std::vector<rd::StabilityResult> results;
+  bool accepts_unstable = false;
+  for (const rd::StabilityRow& row : rd::stability_rows()) {
+    if (!only.empty() && row.name.find(only) == std::string::npos) continue;
+    const rd::StabilityResult r = rd::stability_row(row, iterations);
+    // impacts: an accuracy limit below the dense-bed one (each impact resolved in a few steps there); the
+    // automatic step must hold for them too
+    const bool failed = !r.at_limit.stable || (row.scenario != "impact" && !r.at_auto.accurate);
+    accepts_unstable = accepts_unstable || (r.error.empty() && failed);
+    auto verdict = [](const rd::StabilityProbe& p) {
+      return !p.stable ? "UNSTABLE (" + p.why + ")" : fmt::format("{}, growth {:.2g} %", p.accurate ? "accurate" : "stable", 100 * p.drift);
+    };
+    fmt::print("{:<40} hard limit {:.4g} s, dense-bed limit {:.4g} s: {}; automatic step {:.4g} s: {}; critical {}\n", row.name, r.hard_limit,
+               r.bed_limit, !r.error.empty() && r.stable_dt == 0 ? r.error : verdict(r.at_limit), r.auto_dt, verdict(r.at_auto),
+               r.stable_dt > 0 ? fmt::format("{:.4g} .. {:.4g} s ({:.3f} x the limit)", r.stable_dt, r.unstable_dt,
+                                             std::sqrt(r.stable_dt * r.unstable_dt) / r.hard_limit)
+                               : std::string("-"));
+    std::fflush(stdout);
+    results.push_back(r);
+  }
+  if (results.empty()) {
+    fmt::print(stderr, "error: verify stability: no row's name contains '{}'\n", only);
+    return 2;
+  }
+  std::filesystem::create_directories(out_dir);
+  const std::string md = out_dir + "/stability.md", csv = out_dir + "/stability.csv";
+  std::ofstream(md) << rd::stability_markdown(results);
+  std::ofstream(csv) << rd::stability_csv(results);
+  fmt::print("table: {} and {}\n", md, csv);
+  if (accepts_unstable) fmt::print("failed: a row unstable at the dense-bed limit, or a lasting contact above 1 % growth at the automatic step\n");
+  return accepts_unstable ? 1 : 0;
 }
 
 int verify_energy(const std::string& path, const std::vector<double>& scales, const std::vector<std::uint64_t>& seeds, int per_seed,
@@ -218,6 +254,15 @@ int main(int argc, char** argv) {
                      "to amplify it")->check(CLI::Range(1, 64))->capture_default_str();
   energy->add_option("--kernel", energy_kernel, "kernel menu entry (default: chosen from the scene)");
   std::string energy_out;
+  auto* stability = verify->add_subcommand("stability", "the real critical time step of each contact law, damping, rotation setting and dimension "
+                                           "(pair, bed at rest, drum on a bed) by bisection, beside the estimate's hard limit");
+  std::string stability_out = "out/stability", stability_only;
+  int stability_iterations = 10;
+  stability->add_option("--out", stability_out, "folder of stability.md and stability.csv")->capture_default_str();
+  stability->add_option("--only", stability_only, "only the rows whose name contains this");
+  stability->add_option("--iterations", stability_iterations, "bisection steps between 1/16 and 4x the hard limit (0: the probe at the limit only)")
+      ->check(CLI::Range(0, 30))
+      ->capture_default_str();
   energy->add_option("--out", energy_out, "keep each run's output in DIR/dt<scale>_seed<seed>_p<perturbation>/ (default: none)");
   rd::TwoDofParams tp;  // defaults: seed 000 Table 1 (Sakai SV510D)
   double t_end = 42.0, vdt = 1e-5, window = 2.0;
@@ -443,6 +488,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
+    if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_iterations);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
     if (calibrate->parsed()) {
       std::ifstream in(cal_scene, std::ios::binary);

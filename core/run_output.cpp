@@ -28,6 +28,7 @@ RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e,
   h5.set_attr("/meta", "kernel", e.kernel_name());
   h5.set_attr("/meta", "dt", ec.dt);
   h5.set_attr("/meta", "dt_hard_limit", ts.hard_limit);
+  h5.set_attr("/meta", "dt_bed_limit", ts.bed_limit);
   h5.set_attr("/meta", "dt_recommended", ts.recommended);
   h5.set_attr("/meta", "dt_seed004_eq8", ts.seed004);
   h5.set_attr("/meta", "dt_units", "s");

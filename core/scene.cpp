@@ -517,6 +517,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   }
   s.check_interval = rn.number_or("check_interval", s.check_interval, 0.0, kInf, "s", true);
   s.hertz_velocity = rn.number_or("hertz_velocity", s.hertz_velocity, 0.0, kInf, "m/s", true);
+  s.dt_limit_contact = rn.string_or("dt_limit", "dense-bed", {"dense-bed", "contact"}) == "contact";
   rn.finish();
 
   double rmin_all = kInf;

@@ -103,6 +103,9 @@ struct Scene {
   double run_time = 0.0;            // s, after deposition
   bool dt_auto = true;
   double dt_fixed = 0.0, dt_safety = 0.5;
+  // run.dt_limit = "contact": a fixed step is checked against one contact's hard limit instead of the dense-bed
+  // limit (benchmarks that run a peer code's step; dense beds were measured unstable above the dense-bed limit)
+  bool dt_limit_contact = false;
   double series_interval = 1e-3;    // s
   double snapshot_interval = 0.0;   // s (0: first and last only)
   bool contact_snapshots = true;    // the contacts (force chains) with every snapshot, /contacts

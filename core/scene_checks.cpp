@@ -28,15 +28,20 @@ TimestepChoice check_scene(const Scene& scene) {
   c.report = estimate_timestep(ec, scene.hertz_velocity, clumps);
   const TimestepReport& ts = c.report;
   c.summary = fmt::format(
-      "hard stability limit {:.4g} s (set by {}), recommended {:.4g} s (PFC per-body rule, typical coordination), seed 004 eq. 8 {:.4g} s",
-      ts.hard_limit, ts.limiting, ts.recommended, ts.seed004);
+      "dense-bed limit {:.4g} s ({:.3g} x the hard stability limit of one contact, {:.4g} s, set by {}), recommended {:.4g} s (PFC per-body "
+      "rule, typical coordination), seed 004 eq. 8 {:.4g} s",
+      ts.bed_limit, ts.bed_limit / ts.hard_limit, ts.hard_limit, ts.limiting, ts.recommended, ts.seed004);
   if (scene.dt_auto) {
-    c.dt = scene.dt_safety * std::min(ts.recommended, ts.hard_limit);
+    c.dt = scene.dt_safety * std::min(ts.recommended, ts.bed_limit);
   } else {
     c.dt = scene.dt_fixed;
-    if (c.dt > ts.hard_limit)
-      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the {}; use run.dt <= {:.4g} s or \"auto\"", scene.path, c.dt, c.summary,
-                                   ts.hard_limit));
+    if (scene.dt_limit_contact && c.dt > ts.hard_limit)
+      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the hard stability limit of one contact ({}); use run.dt <= {:.4g} s or \"auto\"",
+                                   scene.path, c.dt, c.summary, ts.hard_limit));
+    if (!scene.dt_limit_contact && c.dt > ts.bed_limit)
+      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the {}; the energy of dense beds was measured growing from 0.58 x the "
+                                   "hard limit (docs/stability.md); use run.dt <= {:.4g} s or \"auto\" (or run.dt_limit = \"contact\" to accept it)",
+                                   scene.path, c.dt, c.summary, ts.bed_limit));
   }
   // A step that is not a number, or a run of no steps or of more than anyone can wait for, is refused here
   // instead of "done" after 0 steps (an overflowing time / dt rounds to zero steps).

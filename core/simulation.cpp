@@ -191,8 +191,8 @@ void Simulation::check_stability() {
     const double given = e0.kinetic() + (std::isfinite(e0.elastic) ? e0.elastic : 0.0) + (e0.gravity_potential - e.gravity_potential) + (e.wall_work - e0.wall_work);
     if (e.kinetic() > 10.0 * std::max(given, 1e-300) && e.kinetic() > 1e-9)
       why = fmt::format("energy blow-up: kinetic energy {:.4g} J exceeds 10x the energy put in ({:.4g} J); the time step {:.4g} s is "
-                        "probably too large for the stiffest contact (hard limit {:.4g} s)",
-                        e.kinetic(), given, scene_.engine.dt, ts_.hard_limit);
+                        "probably too large for the stiffest contact (dense-bed limit {:.4g} s, one contact's hard limit {:.4g} s)",
+                        e.kinetic(), given, scene_.engine.dt, ts_.bed_limit, ts_.hard_limit);
   }
   if (why.empty()) return;
   if (out_) {

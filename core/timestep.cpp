@@ -120,11 +120,19 @@ template <class K> double clump_mode(const ClumpTemplate& t, double d, double m,
 
 double stability_limit(double omega, double beta) { return 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta); }
 
+
 TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz, const std::vector<BlockClumps>& clumps) {
   TimestepReport rep;
   rep.hard_limit = rep.recommended = rep.seed004 = std::numeric_limits<double>::infinity();
   const bool rot = !cfg.rotation_locked;
   const int Z = cfg.dim == 2 ? 4 : 6;
+  // one mode of one contact: its single-contact limit dt
+  auto candidate = [&](double dt, const std::string& limiting) {
+    if (dt < rep.hard_limit) {
+      rep.hard_limit = dt;
+      rep.limiting = limiting;
+    }
+  };
   std::vector<Body> bodies;
   for (std::size_t b = 0; b < cfg.blocks.size(); ++b) {
     const auto& g = cfg.blocks[b];
@@ -167,10 +175,7 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz, const 
           // the dashpot's damping ratio on that mode: c / k sqrt(lambda) / 2 (flat on a wall: sqrt(2) beta, issue 14)
           const double beta = dashpot(p, !tang, kmax, mc) / kmax * std::sqrt(lam) / 2.0;
           const double dt = stability_limit(std::sqrt(lam), beta);
-          if (dt < rep.hard_limit) {
-            rep.hard_limit = dt;
-            rep.limiting = fmt::format("{} against {} ({} mode)", a.what, label, tang ? "tangential-rotational" : "normal");
-          }
+          candidate(dt, fmt::format("{} against {} ({} mode)", a.what, label, tang ? "tangential-rotational" : "normal"));
           // PFC's per-body rule over Z contacts: translation sqrt(m / Z k), rotation sqrt(I / Z k d^2), d the largest
           // lever arm of a contact point (the bounding radius)
           const double lever = a.t ? a.t->bounding_radius * a.d : a.r;
@@ -190,22 +195,13 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz, const 
     stiffness(cfg, p, a.r, c ? c->r : 0.0, mc, v_hertz, kn, ks);
     const double bn = mode_damping(dashpot(p, true, kn, mc), kn, mc);
     const auto limit = stability_limit;
-    double dt = limit(std::sqrt(kn / mc), bn);
-    std::string mode = "normal";
+    candidate(limit(std::sqrt(kn / mc), bn), fmt::format("{} against {} (normal mode)", a.what, label));
     double bs = 0.0;
     if (ks > 0) {
       double inv = 1.0 / a.m + (c ? 1.0 / c->m : 0.0);
       if (rot) inv += a.r * a.r / a.I + (c ? c->r * c->r / c->I : 0.0);
       bs = mode_damping(dashpot(p, false, ks, mc), ks, 1.0 / inv);
-      const double dts = limit(std::sqrt(ks * inv), bs);
-      if (dts < dt) {
-        dt = dts;
-        mode = rot ? "tangential-rotational" : "tangential";
-      }
-    }
-    if (dt < rep.hard_limit) {
-      rep.hard_limit = dt;
-      rep.limiting = fmt::format("{} against {} ({} mode)", a.what, label, mode);
+      candidate(limit(std::sqrt(ks * inv), bs), fmt::format("{} against {} ({} mode)", a.what, label, rot ? "tangential-rotational" : "tangential"));
     }
     // PFC per-body rule with Z such contacts (for a packing, whose highest mode lies above a single pair's), with
     // the dashpots' explicit-integration factor: heavily damped beds (seed 002's beta 0.7) need it
@@ -218,6 +214,7 @@ TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz, const 
     for (const auto& c : bodies) consider(a, &c, -1, c.what);
     for (std::size_t w = 0; w < cfg.walls.size(); ++w) consider(a, nullptr, cfg.walls[w].material, fmt::format("wall[{}]", w));
   }
+  rep.bed_limit = kDenseBedFactor * rep.hard_limit;
   return rep;
 }
 

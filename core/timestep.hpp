@@ -4,7 +4,11 @@
 //      (sqrt(3) faster than the normal one for discs, sqrt(3.5) for spheres when k_s = k_n);
 //  (b) recommended: PFC's per-body rule sqrt(m / sum k) with a typical coordination (4 in 2D, 6 in 3D),
 //      translation and rotation;
-//  (c) seed 004 eq. 8: TSSFAC 0.2 pi sqrt(m / k_n), TSSFAC = 0.9.
+//  (c) seed 004 eq. 8: TSSFAC 0.2 pi sqrt(m / k_n), TSSFAC = 0.9;
+//  (d) bed_limit: kDenseBedFactor x the hard limit. A dense bed's highest modes lie above a single pair's (each
+//      grain on several springs): `rollerdem verify stability` measured the energy balance of dense beds and drums
+//      on beds growing by more than 1 % per 100 periods from 0.58 x the hard limit, and blowing up from 0.878 x
+//      it (docs/stability.md). The largest step a scene may set (run.dt_limit = "contact": the hard limit).
 // Evaluated for the smallest and largest particle of every generation block against every block and wall.
 #pragma once
 #include <string>
@@ -17,11 +21,15 @@ namespace rd {
 
 struct TimestepReport {
   double hard_limit = 0, recommended = 0, seed004 = 0;
+  double bed_limit = 0;  // the dense-bed limit (d)
   std::string limiting;  // which pair and mode sets the hard limit
 };
 
 // Central-difference stability limit of one spring-dashpot mode: 2 / omega x (sqrt(1 + beta^2) - beta).
 double stability_limit(double omega, double beta);
+// Under the lowest step / hard limit at which the stability table measured a bed's balance growing by 1 % per 100
+// periods (0.58: 2D, rotation free, beta 0.3).
+inline constexpr double kDenseBedFactor = 0.55;
 
 // Clump grains of a block for the estimate: its templates (at their least and largest grain size d = 2 r) and
 // whether some of its sizes are discs (spheres).

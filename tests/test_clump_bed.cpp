@@ -404,9 +404,9 @@ TEST_CASE("clump time step: the estimate is a flat two-disc clump's limit on a w
   // the estimate: at most this state's exact limit, 2 / omega, and above half of it
   CHECK(tc.report.hard_limit <= 2.0 / omega1 * (1 + 1e-9));
   CHECK(tc.report.hard_limit >= 0.5 * 2.0 / omega1);
-  // a run step above the estimate is refused
-  CHECK_THROWS_WITH(check_scene(parse_scene(set_scene_key(text, "t.toml", "run.dt", fmt::format("{:.17g}", 1.01 * tc.report.hard_limit)), "t.toml")),
-                    Catch::Contains("above the hard stability limit"));
+  // a run step above the dense-bed limit is refused
+  CHECK_THROWS_WITH(check_scene(parse_scene(set_scene_key(text, "t.toml", "run.dt", fmt::format("{:.17g}", 1.01 * tc.report.bed_limit)), "t.toml")),
+                    Catch::Contains("above the dense-bed limit"));
   // between a floor and a lid, each pebble 1 % of r into both, slightly tilted: the contacts persist, and the modes are
   // those of one wall doubled, omega_s^2 = 2 omega1^2
   const double omega_s = std::sqrt(2.0) * omega1;

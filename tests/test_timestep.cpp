@@ -1,10 +1,16 @@
-// Time step: the estimates against hand values, seed 004's coarse 6.53e-6 s runs, and the hard limit is real
-// (a resting particle is stable just below it and blows up just above).
+// Time step: the estimates against hand values, seed 004's coarse 6.53e-6 s runs, the hard limit is real
+// (a resting particle is stable just below it and blows up just above), and the stability table holds.
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include <filesystem>
+
+#include "core/scene_checks.hpp"
+#include "core/simulation.hpp"
+#include "core/stability_study.hpp"
 #include "core/timestep.hpp"
 #include "helpers.hpp"
+#include "tests/h5_read.hpp"
 
 using namespace rd;
 
@@ -85,4 +91,76 @@ TEST_CASE("the hard limit is real: stable just below, unstable just above", "[ti
   INFO("limit " << limit << " s; largest speed over 2000 steps: below " << below << " m/s, above " << above << " m/s");
   CHECK(below < 0.01);
   CHECK(above > 100 * below);
+}
+
+namespace {
+// Every row of the table (`rollerdem verify stability`, docs/stability.md) at the dense-bed limit (the largest step a
+// scene may set: no row may be unstable there) and at the automatic step (lasting contacts within 1 %; repeated
+// impacts lose more, the contact's start within a step, and the table says so). 3D: pairs and impacts only in CI
+// (the 3D beds' depositions take 2.5 minutes here); the hidden test runs the rest.
+void stability_rows_hold(bool beds_3d) {
+  for (const StabilityRow& row : stability_rows()) {
+    const bool bed_3d = row.dim == 3 && (row.scenario == "bed" || row.scenario == "drum");
+    if (bed_3d != beds_3d) continue;
+    const StabilityResult r = stability_row(row, 0);
+    INFO(row.name << ": hard limit " << r.hard_limit << " s, dense-bed limit " << r.bed_limit << " s (growth " << r.at_limit.drift << " " << r.at_limit.why
+                  << "), automatic step " << r.auto_dt << " s (growth " << r.at_auto.drift << " " << r.at_auto.why << ") " << r.error);
+    CHECK(r.error.empty());
+    CHECK(r.at_limit.stable);
+    if (row.scenario != "impact") CHECK(r.at_auto.accurate);
+    CHECK(r.bed_limit <= r.hard_limit);
+  }
+}
+}  // namespace
+
+TEST_CASE("stability table: no row unstable at the dense-bed limit (2D, 3D pairs)", "[timestep][stability]") { stability_rows_hold(false); }
+TEST_CASE("stability table: the 3D beds and drum", "[.][stability]") { stability_rows_hold(true); }
+
+TEST_CASE("stability bisection: a grain on a plane is stable up to sqrt(2) x the limit of two free grains", "[timestep][stability]") {
+  // the estimate takes the pair of two free grains (reduced mass m / 2); the grain on the plane oscillates at
+  // sqrt(k / m), with its damping ratio scaled alike: the critical step is sqrt(2) x the estimate, damped or not
+  int rows = 0;
+  for (const StabilityRow& row : stability_rows()) {
+    if (row.scenario != "pair" || row.rotation || row.law != "linear") continue;
+    const StabilityResult r = stability_row(row, 8);
+    const double ratio = std::sqrt(r.stable_dt * r.unstable_dt) / r.hard_limit;
+    INFO(row.name << ": critical " << r.stable_dt << " .. " << r.unstable_dt << " s, " << ratio << " x the hard limit " << r.hard_limit << " s");
+    CHECK(ratio == Approx(std::sqrt(2.0)).epsilon(0.03));
+    ++rows;
+  }
+  CHECK(rows == 4);
+}
+
+TEST_CASE("a bed run above its critical step stops with a diagnosis and a readable file", "[timestep][stability]") {
+  // the table's 2D rotation-locked bed blows up from 0.88 x the hard limit: at 1.3 x it the run must stop (exit 3
+  // in the program) instead of finishing, and the output written so far must say why
+  StabilityRow row;
+  for (const StabilityRow& r : stability_rows())
+    if (r.name == "bed 2D linear locked beta 0") row = r;
+  REQUIRE(!row.text.empty());
+  Scene s = parse_scene(row.text, "unstable.toml");
+  const TimestepChoice c = check_scene(s);
+  s.dt_safety = 1.3 * c.report.hard_limit / std::min(c.report.recommended, c.report.bed_limit);
+  s.deposition.enabled = false;  // from the generated (loose) bed, falling: contacts form at this step from the start
+  s.run_time = 0.5;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "rollerdem_test_unstable_bed";
+  std::filesystem::remove_all(dir);
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = dir.string();
+  std::string msg;
+  try {
+    Simulation(s, o).run();
+  } catch (const SimulationError& e) {
+    msg = e.what();
+  }
+  INFO(msg);
+  REQUIRE(!msg.empty());
+  CHECK(msg.find("unstable.toml: run stopped at") != std::string::npos);
+  std::filesystem::path h5;
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    if (f.path().extension() == ".h5") h5 = f.path();
+  REQUIRE(!h5.empty());
+  CHECK(test::read_string_attr(h5.string(), "/", "status").find("unstable: ") == 0);
+  std::filesystem::remove_all(dir);
 }
