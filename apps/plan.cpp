@@ -184,11 +184,7 @@ bool run_members(const PlanOptions& opt, Setting& s) {
   std::ifstream f(fs::path(sw.out_dir) / "summary.csv");
   std::string line;
   std::getline(f, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) head.push_back(cell);
-  }
+  const std::vector<std::string> head = split_csv_line(line);
   auto col = [&](const std::string& name) {
     const auto it = std::find(head.begin(), head.end(), name);
     return it == head.end() ? -1 : static_cast<int>(it - head.begin());
@@ -209,9 +205,7 @@ bool run_members(const PlanOptions& opt, Setting& s) {
     throw SceneError(fmt::format("plan: --quantity '{}' is not in the runs' summary (this scene gives: {})", opt.quantity, known));
   }
   while (std::getline(f, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    const std::vector<std::string> cells = split_csv_line(line);
     if (static_cast<int>(cells.size()) <= std::max({q, st, w, n, p}) || cells[st] != "complete") {
       ++s.failed;
       continue;

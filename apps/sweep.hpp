@@ -43,6 +43,9 @@ void write_summary_file(const std::string& path, const RunSummary& s);
 // The whole file as text; SceneError naming it when it cannot be read.
 std::string read_text_file(const std::string& path);
 
+// The cells of one line of a summary CSV (its cells hold no commas: csv_cell replaces them).
+std::vector<std::string> split_csv_line(const std::string& line);
+
 // The Python that has Debian's h5py and matplotlib: /usr/bin/python3 when present (a python3 earlier on PATH,
 // e.g. pyenv's, may lack them), else python3.
 std::string python();

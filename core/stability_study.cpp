@@ -119,13 +119,13 @@ StabilityRow bed(int dim, const std::string& law, bool rotation, double beta, do
   return r;
 }
 
-// Radius ratio 20 in 2D: discs of 10 mm and of 0.5 mm, the small ones in the large ones' voids.
+// Radius ratio 25 in 2D: discs of 10 mm and of 0.4 mm, the small ones in the large ones' voids.
 StabilityRow bed_ratio20() {
-  StabilityRow r{"bed 2D linear rot beta 0 ratio 20", "bed", 2, "linear", true, 0.0, "radius ratio 20 (10 mm and 0.5 mm discs)", "", 0.0};
+  StabilityRow r{"bed 2D linear rot beta 0 ratio 25", "bed", 2, "linear", true, 0.0, "radius ratio 25 (10 mm and 0.4 mm discs)", "", 0.0};
   std::string t = header(2, true, true, {0, 0, 0}, {0.1, 0.1, 0.4});
   t += contact("grain", "grain", "linear", 1e6, 0.0) + box(2, 0.1);
   t += block(2, 0.1, 0.2, 0.01, 0.01, 30);
-  t += fmt::format("[[particles]]\nmaterial = \"grain\"\nregion_lo = [0.0, 0.2]\nregion_hi = [0.1, 0.38]\nradius_min = 0.0005\nradius_max = 0.0005\ncount = 400\n\n");
+  t += fmt::format("[[particles]]\nmaterial = \"grain\"\nregion_lo = [0.0, 0.2]\nregion_hi = [0.1, 0.38]\nradius_min = 0.0004\nradius_max = 0.0004\ncount = 400\n\n");
   t += deposition(1e-5) + run(1.0);
   r.text = t;
   return r;

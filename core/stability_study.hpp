@@ -6,7 +6,7 @@
 // the bisection finds the unstable step, since the 1 % growth of a chaotic bed or of the integrator's bounded
 // energy error near the limit is not monotonic in the step. Three scenarios: a
 // single pair in lasting contact, a dense bed at rest, a drum resting on a bed; and stress cases the
-// verification issue names (repeated impacts, at 10 m/s with large Hertz overlaps among them; radius ratio 20).
+// verification issue names (repeated impacts, at 10 m/s with large Hertz overlaps among them; radius ratio 25).
 #pragma once
 #include <string>
 #include <vector>

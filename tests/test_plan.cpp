@@ -7,11 +7,11 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
 #include "apps/plan.hpp"
+#include "apps/sweep.hpp"
 #include "core/scene.hpp"
 #include "tests/helpers.hpp"
 
@@ -24,16 +24,10 @@ std::vector<std::map<std::string, std::string>> read_csv(const fs::path& path) {
   std::ifstream f(path);
   std::string line;
   std::getline(f, line);
-  auto split = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::stringstream ss(l);
-    for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
-    return out;
-  };
-  const auto head = split(line);
+  const auto head = app::split_csv_line(line);
   std::vector<std::map<std::string, std::string>> rows;
   while (std::getline(f, line)) {
-    const auto cells = split(line);
+    const auto cells = app::split_csv_line(line);
     std::map<std::string, std::string> r;
     for (std::size_t k = 0; k < head.size() && k < cells.size(); ++k) r[head[k]] = cells[k];
     rows.push_back(r);
