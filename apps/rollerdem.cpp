@@ -120,12 +120,12 @@ int run_plot_script(const std::string& h5, const std::string& out, const std::st
 }
 
 // The stability table: every row (or those whose name contains `only`), its critical step by bisection.
-int verify_stability(const std::string& out_dir, const std::string& only, int iterations) {
+int verify_stability(const std::string& out_dir, const std::string& only, int iterations, double unstable_growth) {
   std::vector<rd::StabilityResult> results;
   bool accepts_unstable = false;
   for (const rd::StabilityRow& row : rd::stability_rows()) {
     if (!only.empty() && row.name.find(only) == std::string::npos) continue;
-    const rd::StabilityResult r = rd::stability_row(row, iterations);
+    const rd::StabilityResult r = rd::stability_row(row, iterations, unstable_growth);
     // impacts: an accuracy limit below the dense-bed one (each impact resolved in a few steps there); the
     // automatic step must hold for them too
     const bool failed = !r.at_limit.stable || (row.scenario != "impact" && !r.at_auto.accurate);
@@ -262,6 +262,11 @@ int main(int argc, char** argv) {
   stability->add_option("--only", stability_only, "only the rows whose name contains this");
   stability->add_option("--iterations", stability_iterations, "bisection steps between 1/16 and 4x the hard limit (0: the probe at the limit only)")
       ->check(CLI::Range(0, 30))
+      ->capture_default_str();
+  double stability_growth = 1.0;
+  stability->add_option("--unstable-growth", stability_growth, "balance growth over the second 100 periods, of the energy scale, that counts as "
+                        "unstable besides a blow-up (0.01: the 1 % criterion; not monotonic in the step for chaotic beds)")
+      ->check(CLI::Range(1e-6, 1e6))
       ->capture_default_str();
   energy->add_option("--out", energy_out, "keep each run's output in DIR/dt<scale>_seed<seed>_p<perturbation>/ (default: none)");
   rd::TwoDofParams tp;  // defaults: seed 000 Table 1 (Sakai SV510D)
@@ -488,7 +493,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
-    if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_iterations);
+    if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_iterations, stability_growth);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
     if (calibrate->parsed()) {
       std::ifstream in(cal_scene, std::ios::binary);

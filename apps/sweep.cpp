@@ -127,7 +127,6 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return out;
 }
 
-
 constexpr double kMaxSweepCases = 100000;
 
 std::string read_text_file(const std::string& path) {

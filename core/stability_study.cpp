@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 #include <unistd.h>
 
 #include "core/scene.hpp"
@@ -18,7 +19,6 @@ namespace {
 constexpr double kDensity = 2500.0;  // kg/m^3, every row's grains
 constexpr double kPeriods = 100.0;   // contact periods per probe
 constexpr double kDrift = 0.01;      // accurate: the balance grows by at most 1 % of the energy scale
-constexpr double kUnstable = 1.0;    // unstable: it grows by the system's whole energy (or the run blows up)
 
 std::string vec(int dim, double x, double y, double z) { return dim == 2 ? fmt::format("[{}, {}]", x, z) : fmt::format("[{}, {}, {}]", x, y, z); }
 
@@ -186,13 +186,15 @@ std::vector<StabilityRow> stability_rows() {
   for (StabilityRow& r : rows) {
     const double limit = check_scene(parse_scene(r.text, r.name)).report.hard_limit;
     const std::string key = r.scenario == "drum" ? "settle_time = 1e-3" : "time = 1e-3";
-    const std::size_t at = r.scenario == "drum" ? r.text.find(key) : r.text.find("\n" + key) + 1;
+    const std::size_t found = r.text.find((r.scenario == "drum" ? "" : "\n") + key);
+    if (found == std::string::npos) throw std::logic_error("stability row " + r.name + ": no '" + key + "' to set");
+    const std::size_t at = r.scenario == "drum" ? found : found + 1;
     r.text.replace(at, key.size(), fmt::format("{} = {:.6g}", key.substr(0, key.find(' ')), 2.0 * kPeriods * M_PI * limit));
   }
   return rows;
 }
 
-StabilityResult stability_row(const StabilityRow& row, int iterations) {
+StabilityResult stability_row(const StabilityRow& row, int iterations, double unstable_growth) {
   StabilityResult res;
   res.row = row;
   Scene base = parse_scene(row.text, fmt::format("<stability: {}>", row.name));
@@ -237,7 +239,7 @@ StabilityResult stability_row(const StabilityRow& row, int iterations) {
       balance_of(row, Simulation(first, o).run(), scale, half);
       balance_of(row, Simulation(s, o).run(), scale, end);
       p.drift = std::fabs(end - half) / scale;
-      p.stable = std::isfinite(p.drift) && p.drift <= kUnstable;
+      p.stable = std::isfinite(p.drift) && p.drift <= unstable_growth;
       p.accurate = p.stable && p.drift <= kDrift;
       if (!p.accurate)
         p.why = fmt::format("the balance grew by {:.3g} of the energy scale {:.3g} J over the second half ({:.3g} over the first)", p.drift, scale,

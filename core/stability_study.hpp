@@ -48,7 +48,9 @@ struct StabilityResult {
 
 // One row: its bed prepared once (bed and drum scenarios), probes at the automatic step and at the dense-bed limit, then `iterations` bisection
 // steps on a log scale between 1/16 and 4 times the hard limit (iterations 0: the probe at the limit only).
-StabilityResult stability_row(const StabilityRow& row, int iterations);
+// unstable_growth: the balance's growth over the second half (of the energy scale) that counts as unstable besides
+// a blow-up; 1: the system's whole energy (the table's), 0.01: the 1 % criterion itself.
+StabilityResult stability_row(const StabilityRow& row, int iterations, double unstable_growth = 1.0);
 
 // The table as Markdown and CSV.
 std::string stability_markdown(const std::vector<StabilityResult>& results);

@@ -120,7 +120,6 @@ template <class K> double clump_mode(const ClumpTemplate& t, double d, double m,
 
 double stability_limit(double omega, double beta) { return 2.0 / omega * (std::sqrt(1.0 + beta * beta) - beta); }
 
-
 TimestepReport estimate_timestep(const EngineConfig& cfg, double v_hertz, const std::vector<BlockClumps>& clumps) {
   TimestepReport rep;
   rep.hard_limit = rep.recommended = rep.seed004 = std::numeric_limits<double>::infinity();

@@ -28,7 +28,7 @@ struct TimestepReport {
 // Central-difference stability limit of one spring-dashpot mode: 2 / omega x (sqrt(1 + beta^2) - beta).
 double stability_limit(double omega, double beta);
 // Under the lowest step / hard limit at which the stability table measured a bed's balance growing by 1 % per 100
-// periods (0.58: 2D, rotation free, beta 0.3).
+// periods (0.583: 2D, rotation free, beta 0.3; `rollerdem verify stability --only 2D --unstable-growth 0.01`).
 inline constexpr double kDenseBedFactor = 0.55;
 
 // Clump grains of a block for the estimate: its templates (at their least and largest grain size d = 2 r) and
