@@ -19,6 +19,7 @@ void energy(Row& r, double t, long long step, bool deposition, const EnergyRepor
   r.add("dissipated_friction", "J", "cumulative sliding loss", e.diss_friction);
   r.add("dissipated_rolling", "J", "cumulative rolling-spring loss", e.diss_rolling);
   r.add("dissipated_local_damping", "J", "cumulative", e.diss_local);
+  r.add("released_bond_breakage", "J", "cumulative strain energy of the bonds when they broke", e.diss_bond);
   r.add("wall_work", "J", "cumulative work of moving walls on the particles", e.wall_work);
   r.add("balance_input", "J", "energy put in since generation: gravity on the bed, moving walls or the machine's works (core/energy_ledger.hpp)",
         l.input());

@@ -19,6 +19,7 @@ constexpr int kMaxSizeClasses = 16;
 constexpr int kMaxWalls = 16;
 constexpr int kMaxBodyVertices = 8;
 constexpr int kMaxBoxes = 16;
+constexpr int kMaxPolygonVertices = 8;  // a polygon particle's vertices (2D)
 
 struct WallSpec {
   // Rigid bodies driven from the host each step (set_wall_state) by a roller machine, centre at `point`:
@@ -143,6 +144,21 @@ struct BodyInput {
   long long count() const { return static_cast<long long>(mass.size()); }
 };
 
+// A linear parallel bond (kernels/contact/parallel_bond.hpp) between particles id_i and id_j (their input rows), made
+// at set-up with zero force in the geometry given: its centre `point` (m) and unit normal `normal` (i -> j) follow
+// the two particles from then on (the engine keeps them in each one's body frame). 2D, between polygons or discs.
+enum BondState : int { kBondIntact = 0, kBondTension = 1, kBondShear = 2 };  // a bond's state; how it broke
+struct BondSpec {
+  long long id_i = -1, id_j = -1;
+  double point[3] = {0, 0, 0}, normal[3] = {0, 0, 0};
+  double half_width = 0.0;         // R_b (m): A = 2 R_b t, I = (2/3) R_b^3 t
+  double kn = 0.0, ks = 0.0;       // stiffness per unit area (Pa/m)
+  double tensile = 0.0;            // sigma_c (Pa)
+  double cohesion = 0.0;           // c (Pa): the shear strength at zero normal stress
+  double tan_phi = 0.0;            // tan of the friction angle of the shear strength
+  double beta_m = 1.0;             // moment-contribution factor of the tensile stress
+};
+
 // Explicit particles (tests, restarts): host arrays, row-major.
 struct ParticleInput {
   std::vector<double> x, v, w;  // n*D, n*D, n*R
@@ -153,7 +169,16 @@ struct ParticleInput {
   // velocity, angular velocity and flags come from its body (bodies are free: neither fixed nor locked)
   std::vector<long long> body;
   BodyInput bodies;
+  // polygon particles (2D; empty: none): nvert[i] vertices of particle i (0: a disc, else 3 to kMaxPolygonVertices),
+  // counter-clockwise in its body frame about its centroid, the centre x, at vertices[i * 2 * kMaxPolygonVertices
+  // ...] (m); angle[i] its orientation (rad, empty: 0). The engine derives a polygon's radius (its bounding circle
+  // about the centroid, the neighbour search's), mass and inertia from them (radius[i] is not read).
+  std::vector<int> nvert;
+  std::vector<double> vertices, angle;
+  // bonds (2D; empty: none), at most kMaxBondsPerParticle per particle
+  std::vector<BondSpec> bonds;
 };
+constexpr int kMaxBondsPerParticle = 8;
 constexpr unsigned kFlagFixed = 1u, kFlagNoRotation = 2u, kFlagPebble = 4u;
 
 // The engine's complete state between two steps, as named raw blocks (restarts, sweeps): a load into an engine
@@ -174,9 +199,10 @@ struct EnergyReport {
   double elastic = 0;            // stored in contact springs (normal, shear, rolling), J
   double gravity_potential = 0;  // -sum m g.x, J
   double diss_normal = 0, diss_shear = 0, diss_friction = 0, diss_rolling = 0, diss_local = 0;  // cumulative, J
+  double diss_bond = 0;          // strain energy the bonds held when they broke, cumulative, J
   double wall_work = 0;          // cumulative work of moving walls on the particles, J
   double kinetic() const { return kinetic_translation + kinetic_rotation; }
-  double dissipated() const { return diss_normal + diss_shear + diss_friction + diss_rolling + diss_local; }
+  double dissipated() const { return diss_normal + diss_shear + diss_friction + diss_rolling + diss_local + diss_bond; }
 };
 
 // The bodies (clumps) by body index: pose, velocities, mass properties.
@@ -197,6 +223,24 @@ struct HostSnapshot {  // ordered by particle id
   std::vector<double> x, v, w, radius, mass;
   std::vector<double> displacement;  // n*D: x minus the set_reference() position (0 before any reference), m
   std::vector<int> material;
+  // polygon particles (empty without them): orientation (rad), vertex count (0: a disc) and world vertices
+  // (n * 2 * kMaxPolygonVertices, m; the unused slots 0)
+  std::vector<double> angle, vertices;
+  std::vector<int> nvert;
+};
+
+// The bonds by bond index (their input order): centre (m) and normal now, or where and when they broke.
+struct BondSnapshot {
+  long long n = 0;
+  int dim = 2;
+  double time = 0.0;                  // s, of the snapshot
+  std::vector<long long> id_i, id_j;
+  std::vector<double> point, normal;  // n*D: the bond's centre (m) and unit normal i -> j; frozen when it broke
+  std::vector<double> normal_force;   // n: on i, tension positive (N)
+  std::vector<double> shear_force;    // n*D: on i (N)
+  std::vector<double> moment;         // n*R: on i (N m)
+  std::vector<int> state;             // n: BondState (0 intact, 1 broke in tension, 2 in shear)
+  std::vector<double> broke_at;       // n: time it broke (s), -1 while intact
 };
 
 // The particle-particle contacts in force at the last force evaluation (force chains), row-major.
@@ -298,6 +342,7 @@ class IEngine {
   virtual void set_record_wall_forces(bool on) = 0;
   virtual HostSnapshot snapshot() = 0;
   virtual BodySnapshot bodies() = 0;  // empty without clumps
+  virtual BondSnapshot bond_snapshot() = 0;  // empty without bonds
   virtual long long num_bodies() const = 0;
   virtual EngineState save_state() = 0;
   // Throws std::runtime_error if the state is from another kernel or dimension or lacks a block.

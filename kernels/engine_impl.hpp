@@ -9,6 +9,7 @@
 #pragma once
 #include <Kokkos_Core.hpp>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -62,6 +63,13 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     copy_particles(e_, in);
     finish_setup();
     setup_bodies(e_, in);  // after set_masses: pebbles then take their body's mass
+    setup_bonds(e_, in);
+    const double limit = polygon_step_limit(e_);
+    if (e_.cfg.dt > limit) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg, "engine: the time step %.4g s is above the hard stability limit %.4g s of the polygon particles", e_.cfg.dt, limit);
+      throw std::runtime_error(std::string(msg) + " (their mass and inertia against the contact and bond stiffness)");
+    }
   }
 
   // ---- the time step ---------------------------------------------------------------------------------
@@ -177,6 +185,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   std::vector<double> wall_forces() override { return rd::wall_forces(e_); }
   std::vector<long long> wall_contact_counts() override { return rd::wall_contact_counts(e_); }
   long long count_contacts() override { return rd::count_contacts(e_); }
+  BondSnapshot bond_snapshot() override { return rd::bond_snapshot(e_); }
   double kinetic_energy() override { return rd::energies(e_, false).kinetic(); }
   EnergyReport energies() override { return rd::energies(e_, true); }
   HostSnapshot snapshot() override { return rd::snapshot(e_); }

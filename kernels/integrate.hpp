@@ -20,12 +20,16 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
   auto mass = e.p.mass, inertia = e.p.inertia;
   auto flags = e.p.flags;
   const double dt = e.cfg.dt;
+  auto angle = e.p.angle;  // polygons' orientation (empty without them)
+  const bool poly = e.p.has_polygons();
   // the kick and drift of particle i; its squared displacement since the build
   auto kick_drift = KOKKOS_LAMBDA(const long long i) {
     // nvcc: an extended lambda may not first-capture a variable inside if constexpr
     (void)w;
     (void)t;
     (void)inertia;
+    (void)angle;
+    (void)poly;
     const unsigned fl = flags(i);
     const double hm = (fl & kFlagFixed) ? 0.0 : 0.5 * dt / mass(i);
     const bool free = !(fl & kFlagPebble);
@@ -42,6 +46,7 @@ template <int D, class Space, class F> double integrate_first_half(EngineData<D,
         const double hi = 0.5 * dt / inertia(i);
         for (int d = 0; d < rot_dim(D); ++d) w(i, d) += hi * t(i, d);  // (nvcc: no local constexpr inside if constexpr)
       }
+      if (poly) angle(i) += dt * w(i, 0);  // (2D only: polygons are)
     }
     return d2;
   };

@@ -43,7 +43,8 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
   auto x = e.p.x, v = e.p.v;
   auto rad = e.p.radius;
   auto solid = e.p.solid;
-  const bool clumps = e.bodies.n > 0;  // pebbles count their share of the clump's solid (Particles::solid)
+  // pebbles count their share of the clump's solid, polygons theirs of their bounding disc (Particles::solid)
+  const bool clumps = e.p.solid.extent(0) > 0;
   auto dist2 = [=] KOKKOS_FUNCTION(int q, const Vec<D>& p) {
     double d2 = 0.0;
     for (int d = 0; d < D; ++d) d2 += (p[d] - rs.c[q][d]) * (p[d] - rs.c[q][d]);
@@ -208,7 +209,8 @@ std::vector<double> layer_porosity(EngineData<D, Space, F>& e, const std::vector
   auto x = e.p.x;
   auto rad = e.p.radius;
   auto solid = e.p.solid;
-  const bool clumps = e.bodies.n > 0 && !pebble_sum;  // pebbles count their share of the clump's solid (Particles::solid)
+  // pebbles count their share of the clump's solid (Particles::solid), polygons theirs of their bounding disc
+  const bool clumps = e.p.solid.extent(0) > 0 && !(pebble_sum && e.bodies.n > 0);
   const auto s = sum_by_id<kMaxBoxes>(e, "rd::layer_porosity", KOKKOS_LAMBDA(const long long i, double* acc) {
     const double z = x(i, D - 1), r = rad(i), share = clumps ? solid(i) : 1.0;
     for (int b = 0; b < nb; ++b) {
@@ -322,15 +324,13 @@ template <int D, class Space, class F> long long count_contacts(EngineData<D, Sp
   auto x = e.p.x;
   auto rad = e.p.radius;
   auto own = e.pairs.owner, par = e.pairs.partner;
+  auto pf = e.pairs.result;
+  const bool poly = e.p.has_polygons();
   long long c = 0;
   Kokkos::parallel_reduce(
       "rd::count_contacts", Policy(0, e.pairs.npairs),
       KOKKOS_LAMBDA(const long long k, long long& acc) {
-        const int i = own(k), j = par(k);
-        double d2 = 0.0;
-        for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
-        const double rs = rad(i) + rad(j);
-        if (d2 < rs * rs) ++acc;
+        if (pair_touching<D>(x, rad, pf, poly, own(k), par(k), k)) ++acc;
       },
       c);
   return c;

@@ -4,9 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "kernels/state.hpp"
 // after state.hpp: shape.hpp then sees Kokkos and marks its functions for the device
+#include "kernels/contact/parallel_bond.hpp"
+#include "kernels/polygon.hpp"
 #include "kernels/shape.hpp"
 
 namespace rd {
@@ -146,6 +151,147 @@ template <int D, class Space, class F> void copy_particles(EngineData<D, Space, 
     Kokkos::deep_copy(e.p.material, Kokkos::View<const int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.material.data(), n));
   if (!in.flags.empty())
     Kokkos::deep_copy(e.p.flags, Kokkos::View<const unsigned*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.flags.data(), n));
+  if (in.nvert.empty()) return;
+  // polygons: set_masses derives their radius, mass, inertia and solid share from the vertices
+  constexpr int K = 2 * kMaxPolygonVertices;
+  if (D != 2) throw std::runtime_error("engine: polygon particles are 2D only");
+  if (!in.body.empty()) throw std::runtime_error("engine: polygon particles and clumps do not mix in one engine");
+  if (in.nvert.size() != static_cast<std::size_t>(n) || in.vertices.size() != static_cast<std::size_t>(n * K) ||
+      (!in.angle.empty() && in.angle.size() != static_cast<std::size_t>(n)))
+    throw std::runtime_error("engine: polygon input needs nvert (n), vertices (n x 2 x kMaxPolygonVertices) and angle (n or none)");
+  for (int k : in.nvert)
+    if (k != 0 && (k < 3 || k > kMaxPolygonVertices)) throw std::runtime_error("engine: a polygon particle has 3 to 8 vertices");
+  for (const WallSpec& w : e.cfg.walls) {
+    const bool drum = w.type == WallSpec::Type::drum ||
+                      (w.type == WallSpec::Type::polygon && w.nvert == 1 && w.vert[0] == 0.0 && w.vert[1] == 0.0);
+    if (w.type != WallSpec::Type::plane && !drum)
+      throw std::runtime_error("engine: polygon particles meet plane and drum walls only (not segments or polygon walls)");
+  }
+  e.p.nvert = decltype(e.p.nvert)("rd::nvert", n);
+  e.p.vert = decltype(e.p.vert)("rd::vert", n);
+  e.p.angle = decltype(e.p.angle)("rd::angle", n);
+  e.p.solid = decltype(e.p.solid)("rd::solid", n);
+  Kokkos::deep_copy(e.p.nvert, Kokkos::View<const int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.nvert.data(), n));
+  using HK = Kokkos::View<const double* [K], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
+  Kokkos::deep_copy(e.p.vert, HK(in.vertices.data(), n));
+  if (!in.angle.empty()) Kokkos::deep_copy(e.p.angle, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(in.angle.data(), n));
+}
+
+// Bonds from the input (after set_masses: ids are the input rows, no re-sort yet): each bond's centre and normal in
+// both particles' body frames, and each particle's bond slots. Set-up from the input's host arrays, like the copy
+// above; the slots are filled in bond order, so they do not depend on threads.
+template <int D, class Space, class F> void setup_bonds(EngineData<D, Space, F>& e, const ParticleInput& in) {
+  auto& B = e.bonds;
+  B.n = static_cast<long long>(in.bonds.size());
+  if (B.n == 0) return;
+  if (D != 2) throw std::runtime_error("engine: bonds are 2D only");
+  if (in.nvert.empty())  // (the bond turns with the particles: their angles live with the polygons' arrays)
+    throw std::runtime_error("engine: bonds need the polygon input arrays (nvert, vertices, angle; a disc has nvert 0)");
+  if (!in.body.empty()) throw std::runtime_error("engine: bonds and clumps do not mix in one engine");
+  const long long n = e.p.n;
+  constexpr int K = 2 * kMaxPolygonVertices;
+  auto ids = Kokkos::create_mirror_view(B.ids = decltype(B.ids)("rd::bond_ids", B.n));
+  auto spec = Kokkos::create_mirror_view(B.spec = decltype(B.spec)("rd::bond_spec", B.n));
+  auto anchor = Kokkos::create_mirror_view(B.anchor = decltype(B.anchor)("rd::bond_anchor", B.n));
+  auto axis = Kokkos::create_mirror_view(B.axis = decltype(B.axis)("rd::bond_axis", B.n));
+  B.force = decltype(B.force)("rd::bond_force", B.n);
+  B.state = decltype(B.state)("rd::bond_state", B.n);
+  B.crack = decltype(B.crack)("rd::bond_crack", B.n);
+  auto slot = Kokkos::create_mirror_view(e.p.bond_slot = decltype(e.p.bond_slot)("rd::bond_slot", n));
+  Kokkos::deep_copy(slot, -1);
+  const double skin = e.cfg.skin;
+  for (long long b = 0; b < B.n; ++b) {
+    const BondSpec& s = in.bonds[b];
+    const std::string what = "engine: bond " + std::to_string(b);
+    if (s.id_i < 0 || s.id_i >= n || s.id_j < 0 || s.id_j >= n || s.id_i == s.id_j)
+      throw std::runtime_error(what + " needs two different particles among the " + std::to_string(n));
+    if (!(s.half_width > 0) || !(s.kn > 0) || !(s.ks > 0) || !(s.tensile > 0) || !(s.cohesion > 0) || !(s.tan_phi >= 0) || !(s.beta_m >= 0))
+      throw std::runtime_error(what + ": half-width, stiffnesses and strengths must be positive, tan(phi) and beta_m not negative");
+    const double nl = std::hypot(s.normal[0], s.normal[1]);
+    if (!(nl > 0)) throw std::runtime_error(what + ": the normal must not be zero");
+    ids(b, 0) = s.id_i;
+    ids(b, 1) = s.id_j;
+    spec(b) = s;
+    for (int side = 0; side < 2; ++side) {
+      const long long p = side == 0 ? s.id_i : s.id_j;
+      // its reach (a polygon's farthest vertex from its centre): the bond's centre within it, so that the pair is listed
+      double reach = in.radius[p];
+      if (!in.nvert.empty() && in.nvert[p] > 0) {
+        reach = 0.0;
+        for (int k = 0; k < in.nvert[p]; ++k) reach = std::max(reach, std::hypot(in.vertices[p * K + 2 * k], in.vertices[p * K + 2 * k + 1]));
+      }
+      const double th = in.angle.empty() ? 0.0 : in.angle[p], c = std::cos(th), sn = std::sin(th);
+      const double dx = s.point[0] - in.x[p * D], dy = s.point[1] - in.x[p * D + 1];
+      if (std::hypot(dx, dy) > reach + 0.5 * skin)
+        throw std::runtime_error(what + ": its centre lies outside particle " + std::to_string(p) + "'s reach");
+      anchor(b, 2 * side) = c * dx + sn * dy;  // into the body frame
+      anchor(b, 2 * side + 1) = -sn * dx + c * dy;
+      axis(b, 2 * side) = (c * s.normal[0] + sn * s.normal[1]) / nl;
+      axis(b, 2 * side + 1) = (-sn * s.normal[0] + c * s.normal[1]) / nl;
+      int k = 0;
+      while (k < kMaxBondsPerParticle && slot(p, k) >= 0) ++k;
+      if (k == kMaxBondsPerParticle) throw std::runtime_error(what + ": particle " + std::to_string(p) + " has more than 8 bonds");
+      slot(p, k) = static_cast<int>(b);
+    }
+  }
+  Kokkos::deep_copy(B.ids, ids);
+  Kokkos::deep_copy(B.spec, spec);
+  Kokkos::deep_copy(B.anchor, anchor);
+  Kokkos::deep_copy(B.axis, axis);
+  Kokkos::deep_copy(e.p.bond_slot, slot);
+  Kokkos::deep_copy(Kokkos::subview(B.crack, Kokkos::ALL, 0), -1.0);
+}
+
+// The hard stability limit (s) of the polygon particles' step: per polygon, 2 / omega with omega^2 the sum over a
+// contact and its bonds of k (1/m + rho^2 / I), doubled for a free partner of its kind (the pair estimate's
+// sqrt(2)), plus each bond's bending k_n I_b / I: k the larger of the table's normal and shear stiffness against any
+// material (a contact's lever rho its bounding radius), k_n A and k_s A for a bond (lever: the bond's centre). A
+// sliver (a small I for its m rho^2) sets it. +inf without polygons.
+template <int D, class Space, class F> double polygon_step_limit(EngineData<D, Space, F>& e) {
+  if (!e.p.has_polygons()) return std::numeric_limits<double>::infinity();
+  auto nv = e.p.nvert;
+  auto rad = e.p.radius, mass = e.p.mass, inertia = e.p.inertia;
+  auto mat = e.p.material;
+  auto table = e.table;
+  auto slot = e.p.bond_slot;
+  auto spec = e.bonds.spec;
+  auto anchor = e.bonds.anchor;
+  auto ids = e.bonds.ids;
+  auto id = e.p.id;
+  const int nmat = e.nmat;
+  const double thick = e.cfg.thickness;
+  const bool bonded = e.bonds.n > 0;
+  double least = std::numeric_limits<double>::infinity();
+  Kokkos::parallel_reduce(
+      "rd::polygon_step_limit", typename ViewTypes<D, Space>::Policy(0, e.p.n),
+      KOKKOS_LAMBDA(const long long i, double& lo) {
+        if (nv(i) == 0) return;
+        const double m = mass(i), I = inertia(i), r = rad(i);
+        double k = 0.0;
+        for (int other = 0; other < nmat; ++other) {
+          const ContactParams p = pick_params<F>(table, nmat, mat(i), other);
+          double A, L, kn, ks;
+          contact::modulus_geometry<D>(r, r, thick, A, L);
+          contact::linear_stiffness(p, A, L, kn, ks);
+          k = k > kn ? k : kn;
+          k = k > ks ? k : ks;
+        }
+        double w2 = 2.0 * k * (1.0 / m + r * r / I);
+        for (int s = 0; bonded && s < kMaxBondsPerParticle; ++s) {
+          const int b = slot(i, s);
+          if (b < 0) break;
+          const int side = ids(b, 0) == id(i) ? 0 : 1;
+          const double rho2 = anchor(b, 2 * side) * anchor(b, 2 * side) + anchor(b, 2 * side + 1) * anchor(b, 2 * side + 1);
+          double A, Ib;
+          contact::bond_section(spec(b).half_width, thick, A, Ib);
+          const double kb = (spec(b).kn > spec(b).ks ? spec(b).kn : spec(b).ks) * A;
+          w2 += 2.0 * (kb * (1.0 / m + rho2 / I) + spec(b).kn * Ib / I);
+        }
+        const double limit = 2.0 / compat::sqrt(w2);
+        if (limit < lo) lo = limit;
+      },
+      Kokkos::Min<double>(least));
+  return least;
 }
 
 // index_of_id(id(i)) = i: after the ids are set and after every re-sort.
@@ -168,11 +314,30 @@ template <int D, class Space, class F> void set_masses(EngineData<D, Space, F>& 
   auto w = e.p.w;
   const double t = e.cfg.thickness;
   const bool locked = e.cfg.rotation_locked || !F::rotation;
+  const bool poly = e.p.has_polygons();
+  auto nv = e.p.nvert;
+  auto vt = e.p.vert;
+  auto solid = e.p.solid;
   Kokkos::parallel_for(
       "rd::masses", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) {
         id(i) = i;
         double m, I;
-        ball_mass_inertia(D, dens(mat(i)), rad(i), t, m, I);
+        if (poly && nv(i) > 0) {  // a polygon: its bounding circle about the centroid, area and polar moment
+          double vb[2 * kMaxPolygonVertices], area, polar, r2 = 0.0;
+          for (int k = 0; k < 2 * nv(i); ++k) vb[k] = vt(i, k);
+          for (int k = 0; k < nv(i); ++k) {
+            const double rk = vb[2 * k] * vb[2 * k] + vb[2 * k + 1] * vb[2 * k + 1];
+            if (rk > r2) r2 = rk;
+          }
+          poly::area_moment(vb, nv(i), area, polar);
+          rad(i) = compat::sqrt(r2);
+          m = dens(mat(i)) * area * t;
+          I = dens(mat(i)) * polar * t;
+          solid(i) = area / (3.14159265358979323846 * r2);
+        } else {
+          ball_mass_inertia(D, dens(mat(i)), rad(i), t, m, I);
+          if (poly) solid(i) = 1.0;
+        }
         mass(i) = m;
         inertia(i) = I;
         // the pair kernel's 1 / m (0: translation prescribed)

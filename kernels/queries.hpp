@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "kernels/bodies.hpp"
+#include "kernels/pair_forces.hpp"
+#include "kernels/polygon.hpp"
 #include "kernels/state.hpp"
 
 namespace rd {
@@ -70,6 +72,77 @@ template <int D, class Space, class F> HostSnapshot snapshot(EngineData<D, Space
     h.body.resize(n_);
     Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.body.data(), n_), bs);
   }
+  if constexpr (D == 2) {
+    if (e.p.has_polygons()) {
+      constexpr int K = 2 * kMaxPolygonVertices;
+      decltype(e.p.vert) vs_("rd::snap_vert", n_);
+      typename T::template V1<double> as("rd::snap_angle", n_);
+      typename T::template V1<int> ns("rd::snap_nvert", n_);
+      auto nv = e.p.nvert;
+      auto vt = e.p.vert;
+      auto ang = e.p.angle;
+      Kokkos::parallel_for(
+          "rd::snapshot_polygons", Policy(0, n_), KOKKOS_LAMBDA(const long long i) {
+            const long long t = id(i);
+            as(t) = ang(i);
+            ns(t) = nv(i);
+            poly::world_vertices(&vt(i, 0), nv(i), x(i, 0), x(i, 1), compat::cos(ang(i)), compat::sin(ang(i)), &vs_(t, 0));
+          });
+      h.angle.resize(n_);
+      h.nvert.resize(n_);
+      h.vertices.resize(n_ * K);
+      Kokkos::deep_copy(Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.angle.data(), n_), as);
+      Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.nvert.data(), n_), ns);
+      Kokkos::deep_copy(Kokkos::View<double* [K], Kokkos::LayoutRight, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.vertices.data(), n_), vs_);
+    }
+  }
+  return h;
+}
+
+// The bonds by bond index: centre and normal at the poses now (where it broke for a broken bond), forces, state.
+template <int D, class Space, class F> BondSnapshot bond_snapshot(EngineData<D, Space, F>& e) {
+  constexpr int R = rot_dim(D);
+  BondSnapshot h;
+  h.dim = D;
+  h.time = e.time;
+  h.n = e.bonds.n;
+  if (h.n == 0) return h;
+  const long long nb = h.n;
+  Kokkos::View<double* [2 * D], Kokkos::LayoutRight, typename ViewTypes<D, Space>::Mem> pn("rd::bond_pose", nb);
+  if constexpr (D == 2) {
+    const BondViews<D, Space> bv(e);
+    auto idx = e.p.index_of_id;
+    auto ids = e.bonds.ids;
+    Kokkos::parallel_for(
+        "rd::bond_pose", typename ViewTypes<D, Space>::Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
+          Vec<D> c, n;
+          bv.pose(b, idx(ids(b, 0)), idx(ids(b, 1)), c, n);
+          if (bv.state(b) != kBondIntact)
+            for (int d = 0; d < D; ++d) c[d] = bv.crack(b, 1 + d);
+          for (int d = 0; d < D; ++d) {
+            pn(b, d) = c[d];
+            pn(b, D + d) = n[d];
+          }
+        });
+  }
+  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pn);
+  auto hi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.ids);
+  auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.force);
+  auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.state);
+  auto hc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.crack);
+  for (long long b = 0; b < nb; ++b) {  // (bonds, not particles: a host copy of what the device gave)
+    h.id_i.push_back(hi(b, 0));
+    h.id_j.push_back(hi(b, 1));
+    for (int d = 0; d < D; ++d) {
+      h.point.push_back(hp(b, d));
+      h.normal.push_back(hp(b, D + d));
+      h.shear_force.push_back(hf(b, 1 + d));
+    }
+    h.normal_force.push_back(hf(b, 0));
+    for (int d = 0; d < R; ++d) h.moment.push_back(hf(b, 1 + D + d));
+    h.state.push_back(hs(b));
+    h.broke_at.push_back(hs(b) != kBondIntact ? hc(b, 0) : -1.0);
+  }
   return h;
 }
 
@@ -97,13 +170,6 @@ template <int D, class Space, class F> BodySnapshot body_snapshot(EngineData<D, 
   return h;
 }
 
-template <int D, class VD, class VR> KOKKOS_INLINE_FUNCTION bool touching(const VD& x, const VR& rad, int i, int j) {
-  double d2 = 0.0;
-  for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
-  const double rs = rad(i) + rad(j);
-  return d2 < rs * rs && d2 > 0.0;
-}
-
 template <int D, class Space, class F> ContactSnapshot contacts(EngineData<D, Space, F>& e) {
   using T = ViewTypes<D, Space>;
   using Policy = typename T::Policy;
@@ -113,13 +179,14 @@ template <int D, class Space, class F> ContactSnapshot contacts(EngineData<D, Sp
   auto id = e.p.id;
   auto own = e.pairs.owner, par = e.pairs.partner;
   auto pf = e.pairs.result;
+  const bool poly = e.p.has_polygons();
   typename T::template V1<long long> slot("rd::contact_slot", np + 1);
   long long m = 0;
   Kokkos::parallel_scan(
       "rd::contact_scan", Policy(0, np),
       KOKKOS_LAMBDA(const long long k, long long& upd, const bool final) {
         if (final) slot(k) = upd;
-        if (touching<D>(x, rad, own(k), par(k))) ++upd;
+        if (pair_touching<D>(x, rad, pf, poly, own(k), par(k), k)) ++upd;
       },
       m);
   ContactSnapshot c;
@@ -131,7 +198,7 @@ template <int D, class Space, class F> ContactSnapshot contacts(EngineData<D, Sp
   typename T::template V1<double> fn("rd::contact_fn", m);
   Kokkos::parallel_for(
       "rd::contact_fill", Policy(0, np), KOKKOS_LAMBDA(const long long k) {
-        if (!touching<D>(x, rad, own(k), par(k))) return;
+        if (!pair_touching<D>(x, rad, pf, poly, own(k), par(k), k)) return;
         const long long s = slot(k);
         const int i = own(k), j = par(k);
         ii(s) = id(i);
@@ -262,6 +329,7 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
   r.diss_friction = s[kChan + kLossFriction];
   r.diss_rolling = s[kChan + kLossRolling];
   r.diss_local = s[kChan + kLossLocal];
+  r.diss_bond = s[kChan + kLossBond];
   r.wall_work = s[kChan + kWallWork];
   auto aux = e.pairs.aux;
   auto sp = e.bsum.template sum<1>("rd::energy_pairs", e.pairs.npairs, KOKKOS_LAMBDA(const long long k, double* o) { o[0] += aux(k, kAuxEnergy); });

@@ -27,9 +27,10 @@
 namespace rd {
 
 // Energy channels accumulated per particle by the gather: the columns of Particles::acc (cumulative, J).
-enum EnergyChannel : int { kLossNormal = 0, kLossShear, kLossFriction, kLossRolling, kLossLocal, kWallWork, kChannels };
+enum EnergyChannel : int { kLossNormal = 0, kLossShear, kLossFriction, kLossRolling, kLossLocal, kWallWork, kLossBond, kChannels };
 // Per pair, the last evaluation's losses (J) and stored spring energy (J): the columns of PairList::aux.
-enum PairAuxColumn : int { kAuxNormal = 0, kAuxShear, kAuxSlip, kAuxRolling, kAuxEnergy, kAuxColumns };
+// kAuxBond: the strain energy of a bond that broke at this evaluation.
+enum PairAuxColumn : int { kAuxNormal = 0, kAuxShear, kAuxSlip, kAuxRolling, kAuxEnergy, kAuxBond, kAuxColumns };
 
 template <int D, class Space> struct ViewTypes {
   static constexpr int R = rot_dim(D);
@@ -86,6 +87,14 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
   typename T::template V1<int> body;
   typename T::VD offset;
   typename T::template V1<double> solid;
+  // polygons (2D, empty without them; kernels/polygon.hpp): vertex count (0: a disc), the vertices in the body
+  // frame about the centroid x (u0, w0, u1, ...), and the orientation (rad), which the drift advances with w
+  typename T::template V1<int> nvert;
+  Kokkos::View<double* [2 * kMaxPolygonVertices], Kokkos::LayoutRight, typename T::Mem> vert;
+  typename T::template V1<double> angle;
+  // bonds (empty without them): the bonds of each particle (indices into Bonds, -1: none), which pair_forces looks
+  // its partner's id up in
+  Kokkos::View<int* [kMaxBondsPerParticle], Kokkos::LayoutRight, typename T::Mem> bond_slot;
   // index_of_id(id(i)) = i, refilled after every re-sort (refresh_index_of_id). Not in for_each_array: the re-sort
   // moves particles, not this map. Sums that feed back into the motion run in id order through it (sum_by_id).
   typename T::template V1<int> index_of_id;
@@ -115,6 +124,10 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     fn("body", body);
     fn("offset", offset);
     fn("solid", solid);
+    fn("nvert", nvert);
+    fn("vert", vert);
+    fn("angle", angle);
+    fn("bond_slot", bond_slot);
   }
 
   void allocate(long long count, int nwall) {
@@ -145,7 +158,12 @@ template <int D, class Space> struct Particles : ViewTypes<D, Space> {
     body = decltype(body)();
     offset = decltype(offset)();
     solid = decltype(solid)();
+    nvert = decltype(nvert)();
+    vert = decltype(vert)();
+    angle = decltype(angle)();
+    bond_slot = decltype(bond_slot)();
   }
+  bool has_polygons() const { return nvert.extent(0) == static_cast<std::size_t>(n) && n > 0; }
   bool has_reference() const { return x0.extent(0) == static_cast<std::size_t>(n); }
 };
 
@@ -245,6 +263,31 @@ template <int D, class Space> struct Bodies : ViewTypes<D, Space> {
   }
 };
 
+// Bonds by bond index, never permuted (kernels/contact/parallel_bond.hpp; evaluated with their pair in
+// pair_forces.hpp). anchor: the bond's centre in i's body frame (0, 1) and in j's (2, 3); axis: its normal (i -> j)
+// in i's frame (0, 1) and in j's (2, 3); force: the force on i, normal (0, tension positive), shear (1..D), moment
+// (D + 1); state: BondState; crack: when and where it broke (time, then D coordinates).
+template <int D, class Space> struct Bonds : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  long long n = 0;
+  Kokkos::View<long long* [2], Kokkos::LayoutRight, typename T::Mem> ids;
+  typename T::template V1<BondSpec> spec;
+  Kokkos::View<double* [4], Kokkos::LayoutRight, typename T::Mem> anchor, axis;
+  Kokkos::View<double* [D + 1 + rot_dim(D)], Kokkos::LayoutRight, typename T::Mem> force;
+  typename T::template V1<int> state;
+  Kokkos::View<double* [D + 1], Kokkos::LayoutRight, typename T::Mem> crack;
+
+  template <class Fn> void for_each_array(Fn&& fn) {
+    fn("bond_ids", ids);
+    fn("bond_spec", spec);
+    fn("bond_anchor", anchor);
+    fn("bond_axis", axis);
+    fn("bond_force", force);
+    fn("bond_state", state);
+    fn("bond_crack", crack);
+  }
+};
+
 template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   using Feat = F;
   EngineConfig cfg;
@@ -264,9 +307,24 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   typename ViewTypes<D, Space>::template V1<double> density;
   Particles<D, Space> p;
   Bodies<D, Space> bodies;
+  Bonds<D, Space> bonds;
   PairList<D, Space> pairs;
   Walls<D, Space> walls;
 };
+
+// Whether listed pair k (particles i, j) is a contact: the bounding circles overlap; with polygons (poly), whose
+// shapes may not touch inside them, whether the last evaluation gave the pair a force.
+template <int D, class VD, class VR, class VP>
+KOKKOS_INLINE_FUNCTION bool pair_touching(const VD& x, const VR& rad, const VP& result, bool poly, int i, int j, long long k) {
+  double d2 = 0.0;
+  for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
+  const double rs = rad(i) + rad(j);
+  if (!(d2 < rs * rs && d2 > 0.0)) return false;
+  if (!poly) return true;
+  for (int d = 0; d < D; ++d)
+    if (result(k, d) != 0.0) return true;
+  return false;
+}
 
 // The contact parameters of a material pair: the table entry, or entry 0 in a kernel without a pair table.
 template <class F, class Table> KOKKOS_FORCEINLINE_FUNCTION ContactParams pick_params(const Table& table, int nmat, int a, int b) {

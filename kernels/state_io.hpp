@@ -28,6 +28,8 @@ template <int D, class Space, class F, class Fn> void visit_state(EngineData<D, 
   fn("index_of_id", e.p.index_of_id);
   fn("nbodies", e.bodies.n);
   e.bodies.for_each_array(fn);
+  fn("nbonds", e.bonds.n);
+  e.bonds.for_each_array(fn);
   auto& L = e.pairs;
   fn("grid", L.grid);
   fn("ncells", L.ncells);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "kernels/polygon.hpp"
 #include "kernels/state.hpp"
 
 namespace rd {
@@ -93,13 +94,41 @@ template <int D, class Space, class F> struct WallContactKernel {
   typename T::template V1<ContactParams> table;
   typename T::template V1<double> mass;
   typename T::template V1<int> material;
+  // polygons (empty without them; kernels/polygon.hpp): they meet planes and drums
+  typename T::template V1<int> nvert;
+  decltype(Particles<D, Space>::vert) vert;
+  typename T::template V1<double> angle;
   int nmat;
   double thick, now;
-  bool energy, record, tdash;
+  bool energy, record, tdash, poly;
 
   explicit WallContactKernel(const EngineData<D, Space, F>& e)
       : walls(e.walls.dev), near(e.walls.near), mask(e.p.wall_mask), hs(e.p.wall_hs), wf(e.p.wall_f), hr(e.p.wall_hr), wt(e.p.wall_t), hd(e.p.wall_hd),
-        table(e.table), mass(e.p.mass), material(e.p.material), nmat(e.nmat), thick(e.cfg.thickness), now(e.time), energy(e.cfg.track_energy), record(e.record_walls), tdash(e.shear_dashpot) {}
+        table(e.table), mass(e.p.mass), material(e.p.material), nvert(e.p.nvert), vert(e.p.vert), angle(e.p.angle), nmat(e.nmat), thick(e.cfg.thickness),
+        now(e.time), energy(e.cfg.track_energy), record(e.record_walls), tdash(e.shear_dashpot), poly(e.p.has_polygons()) {}
+
+  // Polygon p (centre xp) against wall W: the contact's geometry into hit (normal, the wall's velocity at the
+  // contact point) and cp (the point, about xp); the overlap, or -1 when the shapes do not touch.
+  KOKKOS_FORCEINLINE_FUNCTION double polygon_hit(long long p, const Vec<D>& xp, const WallDev& W, double tau, WallHit<D>& hit, Vec<D>& cp,
+                                                  double& length) const {
+    double pv[2 * kMaxPolygonVertices];
+    const int nv = nvert(p);
+    poly::world_vertices(&vert(p, 0), nv, 0.0, 0.0, compat::cos(angle(p)), compat::sin(angle(p)), pv);
+    poly::Geom pg{};
+    bool touch;
+    if (W.type == 0)  // a plane (walls.hpp's: its point moves with its velocity)
+      touch = poly::plane(pv, nv, W.p[0] + W.vel[0] * tau - xp[0], W.p[1] + W.vel[1] * tau - xp[1], W.n[0], W.n[1], pg);
+    else  // a drum (copy_particles refuses the other walls)
+      touch = poly::round(pv, nv, hit.cen[0] - xp[0], hit.cen[1] - xp[1], W.radius, pg);
+    if (!touch) return -1.0;
+    for (int d = 0; d < 2; ++d) {
+      hit.n[d] = pg.n[d];
+      cp[d] = pg.c[d];
+    }
+    hit.vw = wall_velocity<D>(W) + cross(wall_omega<D>(W), xp + cp - hit.cen);
+    length = pg.length;
+    return pg.overlap;
+  }
 
   // The previous evaluation's wall force on particle p (minus the recorded force on the wall) and its moment,
   // against the wall's present velocities: the second half of that force's work (velocity Verlet).
@@ -143,9 +172,18 @@ template <int D, class Space, class F> struct WallContactKernel {
       }
       WallHit<D> hit;
       double overlap = -1.0;
+      bool polygon = false;
+      Vec<D> cp = Vec<D>::zero();  // a polygon contact's point, about xp, and its chord (flat contacts)
+      double chord = 0.0;
       if (!far) {
         hit = wall_hit<D>(W, xp, tau);
         overlap = r - hit.dist;
+        if constexpr (D == 2) {
+          if (poly && nvert(p) > 0) {
+            polygon = true;
+            if (overlap > 0.0) overlap = polygon_hit(p, xp, W, tau, hit, cp, chord);
+          }
+        }
       }
       if (!(overlap > 0.0)) {
         if (touching & bit) {  // contact ended: book the second halves, clear its history and recorded load
@@ -177,21 +215,31 @@ template <int D, class Space, class F> struct WallContactKernel {
       g.wrel = Vec<R>::zero();
       if constexpr (F::rotation) {
         const Vec<R> wp = load<R>(w, p);
-        g.vrel -= cross(wp, (r - 0.5 * overlap) * n);
-        g.wrel = wall_omega<D>(W) - wp;  // a turning drum or module bends the rolling spring as a partner would
+        if (polygon) {  // at the contact point; no rolling resistance for polygons
+          g.vrel -= cross(wp, cp);
+        } else {
+          g.vrel -= cross(wp, (r - 0.5 * overlap) * n);
+          g.wrel = wall_omega<D>(W) - wp;  // a turning drum or module bends the rolling spring as a partner would
+        }
       }
       contact::History<D> h;
       for (int d = 0; d < D; ++d) h.shear[d] = hs(p, iw, d);
       for (int d = 0; d < R; ++d) h.rolling[d] = hr(p, iw, d);
-      const auto res = contact::evaluate<D, F>(pick_params<F>(table, nmat, W.material, material(p)), g, h, thick, dt, energy);
+      const ContactParams prm = pick_params<F>(table, nmat, W.material, material(p));
+      const auto res = contact::evaluate<D, F>(prm, g, h, thick, dt, energy);
+      // a polygon's face on a plane: the rocking dashpot's moment on the particle (kernels/polygon.hpp)
+      Vec<R> rock = Vec<R>::zero();
+      if constexpr (F::rotation) {
+        if (polygon && chord > 0.0) rock = poly::rocking_dashpot(contact::normal_dashpot<D>(prm, g, thick), chord) * (wall_omega<D>(W) - load<R>(w, p));
+      }
       for (int d = 0; d < D; ++d) hs(p, iw, d) = res.hist.shear[d];
       for (int d = 0; d < R; ++d) hr(p, iw, d) = res.hist.rolling[d];
       fs += res.f_i;
-      ts += res.t_i;
+      ts += polygon ? cross(cp, res.f_i) + rock : res.t_i;
       // moment about the wall's centre of the wall's force on the particle, less the rolling moment on the wall
       // (minus the torque on the wall)
       Vec<R> moment = Vec<R>::zero();
-      if (energy || record) moment = cross(xp + (r - 0.5 * overlap) * n - cen, res.f_i) - res.t_j;
+      if (energy || record) moment = cross(xp + (polygon ? cp : (r - 0.5 * overlap) * n) - cen, res.f_i) - res.t_j + rock;
       if (energy) {
         contact::pending_dashpot_loss<D>(hd(p, iw, 0), previous_dash_t(p, iw), n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
         // the force's power with the wall's velocity and the moment's with its angular velocity: the rigid wall's work
@@ -209,7 +257,7 @@ template <int D, class Space, class F> struct WallContactKernel {
       if (record && W.type >= 2)  // torque on the rigid body about its centre
         for (int d = 0; d < R; ++d) wt(p, iw, d) = -moment[d];
       if (energy) {
-        loss[kLossNormal] += res.loss_normal;
+        loss[kLossNormal] += res.loss_normal - dot(rock, load<R>(w, p) - wall_omega<D>(W)) * dt;
         loss[kLossShear] += res.loss_shear;
         loss[kLossFriction] += res.loss_slip;
         loss[kLossRolling] += res.loss_rolling;

@@ -1,11 +1,12 @@
 find_package(Catch2 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)  # (header-only: the bonded cantilever's discrete model)
 include(Catch)
 
 # One executable; every TEST_CASE becomes its own CTest test (catch_discover_tests), so `ctest -j2` spreads
 # them over both cores. Each process runs Kokkos with one thread (tests/main.cpp) unless a test sets more.
 file(GLOB ROLLERDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(rollerdem_tests main.cpp ${ROLLERDEM_TEST_SOURCES})
-target_link_libraries(rollerdem_tests PRIVATE rollerdem_apps Catch2::Catch2)
+target_link_libraries(rollerdem_tests PRIVATE rollerdem_apps Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>"
                                                    ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")

@@ -20,7 +20,8 @@ namespace rd::io {
 // (core/restart.cpp, core/simulation.cpp). Bump it when one of them changes meaning; a build reads the states of
 // any build with the same layout (a code change alone does not invalidate saved specimens and checkpoints, though
 // only the build that saved one continues it bitwise). Written as the host value "state_layout".
-constexpr long long kStateLayout = 3;  // 2: clump blocks (pebble body and offset, the bodies); 3: the pebbles' solid share
+constexpr long long kStateLayout = 4;  // 2: clump blocks (pebble body and offset, the bodies); 3: the pebbles' solid share;
+                                       // 4: polygon blocks (vertex counts, vertices, angles)
 
 struct SavedState {
   std::string program_version, git_revision, specimen_hash;

@@ -52,6 +52,20 @@ KOKKOS_FORCEINLINE_FUNCTION void pending_dashpot_loss(double dash_n, const Vec<D
   shear += 0.5 * dot(dash_t, vrel - vn * n) * dt;
 }
 
+// The normal dashpot's coefficient (N s/m) that evaluate() gives contact g (polygons' rocking dashpot scales it).
+template <int D> KOKKOS_FORCEINLINE_FUNCTION double normal_dashpot(const ContactParams& p, const Geometry<D>& g, double thickness) {
+  double kn = 0.0, ks = 0.0;
+  if (p.model == NormalModel::hertz_mindlin) {
+    const double r_bar = g.r_j > 0.0 ? g.r_i * g.r_j / (g.r_i + g.r_j) : g.r_i;
+    kn = hertz_normal(p, r_bar, g.m_c, g.overlap, 0.0, ks).k_tangent;
+  } else {
+    double A, L;
+    modulus_geometry<D>(g.r_i, g.r_j, thickness, A, L);
+    linear_stiffness(p, A, L, kn, ks);
+  }
+  return dashpot_coefficient(p, true, kn, g.m_c);
+}
+
 // energy = false: the stored energy and the losses are left zero (the run keeps no energy balance).
 template <int D, class F>
 KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geometry<D>& g, const History<D>& h, double thickness, double dt,
