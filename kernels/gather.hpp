@@ -34,7 +34,7 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
         (void)inertia;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
         Vec<D> fs = Vec<D>::zero();
         Vec<R> ts = Vec<R>::zero();
-        double loss[kChannels] = {};
+        double loss[kChannels] = {0, 0, 0, 0, 0, 0};
         for (int s = ip(p); s < ip(p + 1); ++s) {
           const int c = inc(s);
           const int k = c >> 1;
@@ -50,7 +50,6 @@ template <int D, class Space, class F> void gather(EngineData<D, Space, F>& e, d
             loss[kLossShear] += 0.5 * aux(k, kAuxShear);
             loss[kLossFriction] += 0.5 * aux(k, kAuxSlip);
             loss[kLossRolling] += 0.5 * aux(k, kAuxRolling);
-            loss[kLossBond] += 0.5 * aux(k, kAuxBond);
           }
         }
         const Vec<D> xp = load<D>(x, p), vp = load<D>(v, p);

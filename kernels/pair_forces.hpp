@@ -2,11 +2,17 @@
 // pair list's per-pair arrays (result row, springs, losses). Reads particle state; writes only PairList's
 // per-pair arrays. The per-particle sum is the gather's (gather.hpp).
 #pragma once
+#include <type_traits>
+
 #include "kernels/contact/parallel_bond.hpp"
 #include "kernels/polygon.hpp"
 #include "kernels/state.hpp"
 
 namespace rd {
+
+struct NoBondViews {
+  template <class E> explicit NoBondViews(const E&) {}
+};
 
 // What the pair kernel needs of the bonds, by value for a device lambda.
 template <int D, class Space> struct BondViews {
@@ -23,11 +29,12 @@ template <int D, class Space> struct BondViews {
   decltype(Bonds<D, Space>::force) force;
   decltype(Bonds<D, Space>::state) state;
   decltype(Bonds<D, Space>::crack) crack;
+  decltype(Bonds<D, Space>::released) released;
   double now;
   template <class E>
   explicit BondViews(const E& e)
       : x(e.p.x), v(e.p.v), w(e.p.w), angle(e.p.angle), id(e.p.id), slot(e.p.bond_slot), ids(e.bonds.ids), spec(e.bonds.spec), anchor(e.bonds.anchor),
-        axis(e.bonds.axis), force(e.bonds.force), state(e.bonds.state), crack(e.bonds.crack), now(e.time) {}
+        axis(e.bonds.axis), force(e.bonds.force), state(e.bonds.state), crack(e.bonds.crack), released(e.bonds.released), now(e.time) {}
 
   // The bond's centre (world) and unit normal (first -> second particle) at the particles' poses now: the mean of
   // its two anchors and of its two axes. a, b: the indices of the bond's first and second particle.
@@ -44,8 +51,7 @@ template <int D, class Space> struct BondViews {
 
   // Pair (owner i, partner j): if bonded by an intact bond, its step (dt > 0 advances and stores it, and a break
   // records its crack) and its force and torques on owner and partner.
-  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int i, int j, double dt, double thick, Vec<D>& f_i, Vec<R>& t_i, Vec<R>& t_j, double& energy,
-                                            double& released) const {
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int i, int j, double dt, double thick, Vec<D>& f_i, Vec<R>& t_i, Vec<R>& t_j, double& energy) const {
     const long long idj = id(j);
     int bnd = -1;
     for (int s = 0; s < kMaxBondsPerParticle && bnd < 0; ++s) {
@@ -73,7 +79,7 @@ template <int D, class Space> struct BondViews {
         state(bnd) = r.state;
         crack(bnd, 0) = now;
         for (int d = 0; d < D; ++d) crack(bnd, 1 + d) = c[d];
-        released = r.released;
+        released(bnd) = r.released;
       }
     }
     energy = r.energy;
@@ -90,7 +96,9 @@ template <int D, class Space> struct BondViews {
 //
 // Energy: a dashpot's loss over a step is F_d . v_rel dt at the full-step velocity, the mean of the half-step
 // velocities before and after (velocity Verlet); booked half now, half at the next evaluation (hist_d).
-template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>& e, double dt) {
+// Shapes: polygons or bonds are present. The scene without them runs the instantiation without their code (a disc
+// pair then costs what it did before they existed: perf/README.md).
+template <bool Shapes, int D, class Space, class F> void pair_forces_launch(EngineData<D, Space, F>& e, double dt) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   constexpr int R = rot_dim(D);
   [[maybe_unused]] constexpr int kTi = ViewTypes<D, Space>::kTi, kTj = ViewTypes<D, Space>::kTj;
@@ -116,7 +124,8 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
   // bonds (2D; kernels/contact/parallel_bond.hpp): a bonded pair's bond is evaluated with the pair, once, by its
   // thread, and acts whether the shapes touch or not; it is found among the owner's bond slots by the partner's id
   const bool bonded = e.bonds.n > 0;
-  const BondViews<D, Space> bv(e);
+  // (without shapes the lambda carries none of the bonds' views)
+  const std::conditional_t<Shapes && D == 2, BondViews<D, Space>, NoBondViews> bv(e);
   Kokkos::parallel_for(
       "rd::pair_forces", Policy(0, e.pairs.npairs), KOKKOS_LAMBDA(const long long k) {
         (void)w;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
@@ -131,12 +140,12 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         (void)dt;
         (void)thick;
         const int i = own(k), j = par(k);
-        // the bond's force and torques on owner and partner, its strain energy, and what it released if it broke now
+        // the bond's force and torques on owner and partner, and its strain energy
         Vec<D> bf = Vec<D>::zero();
         Vec<R> bti = Vec<R>::zero(), btj = Vec<R>::zero();
-        double b_energy = 0.0, b_released = 0.0;
-        if constexpr (D == 2) {
-          if (bonded) bv.evaluate(i, j, dt, thick, bf, bti, btj, b_energy, b_released);
+        double b_energy = 0.0;
+        if constexpr (Shapes && D == 2) {
+          if (bonded) bv.evaluate(i, j, dt, thick, bf, bti, btj, b_energy);
         }
         Vec<D> dx;
         for (int d = 0; d < D; ++d) dx[d] = x(j, d) - x(i, d);
@@ -145,7 +154,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         bool touch = dist2 < rs * rs, polygon = false;
         Vec<D> cp = Vec<D>::zero();  // a polygon contact's point, about i's centre
         poly::Geom pg{};
-        if constexpr (D == 2) {
+        if constexpr (Shapes && D == 2) {
           if (touch && poly && (nv(i) > 0 || nv(j) > 0)) {
             polygon = true;
             double pi_[2 * kMaxPolygonVertices], pj_[2 * kMaxPolygonVertices];
@@ -165,7 +174,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
           }
         }
         if (!touch) {
-          store<D>(pr, k, bf);
+          store<D>(pr, k, bf);  // (zero without a bond)
           if constexpr (F::rotation) {
             store_at<R, kTi>(pr, k, bti);
             store_at<R, kTj>(pr, k, btj);
@@ -176,7 +185,6 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
           if (energy) {
             for (int c = 0; c < kAuxColumns; ++c) aux(k, c) = 0.0;
             aux(k, kAuxEnergy) = b_energy;
-            aux(k, kAuxBond) = b_released;
             if (hd(k, 0) != 0.0 || (tdash && norm2(load_at<D, 1>(hd, k)) != 0.0)) {  // the contact ended: its dashpots' last half
               const double dist = compat::sqrt(dist2);
               Vec<D> vrel = load<D>(v, j) - load<D>(v, i);
@@ -198,7 +206,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         const double dist = compat::sqrt(dist2);
         g.n = (1.0 / dist) * dx;
         g.overlap = rs - dist;
-        if (polygon) {
+        if (Shapes && polygon) {
           for (int d = 0; d < 2; ++d) g.n[d] = pg.n[d];
           g.overlap = pg.overlap;
         }
@@ -211,7 +219,7 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         g.wrel = Vec<R>::zero();
         if constexpr (F::rotation) {
           const Vec<R> wi = load<R>(w, i), wj = load<R>(w, j);
-          if (polygon) {  // at the contact point; no rolling resistance between polygons
+          if (Shapes && polygon) {  // at the contact point; no rolling resistance between polygons
             g.vrel += cross(wj, cp - dx) - cross(wi, cp);
           } else {
             g.vrel += cross(wj, (-(g.r_j - 0.5 * g.overlap)) * g.n) - cross(wi, (g.r_i - 0.5 * g.overlap) * g.n);
@@ -223,17 +231,17 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
         h.rolling = load<R>(hr, k);
         const ContactParams prm = pick_params<F>(table, nmat, mat(i), mat(j));
         const auto res = contact::evaluate<D, F>(prm, g, h, thick, dt, energy);
-        store<D>(pr, k, res.f_i + bf);
+        store<D>(pr, k, Shapes ? res.f_i + bf : res.f_i);
         double rock_loss = 0.0;
         if constexpr (F::rotation) {
-          if (polygon) {  // the whole force acts at the contact point, off the centre line; a face contact's rocking dashpot
+          if (Shapes && polygon) {  // the whole force acts at the contact point, off the centre line; a face contact's rocking dashpot
             const Vec<R> mr = poly::rocking_dashpot(contact::normal_dashpot<D>(prm, g, thick), pg.length) * (load<R>(w, j) - load<R>(w, i));
             store_at<R, kTi>(pr, k, cross(cp, res.f_i) + mr + bti);
             store_at<R, kTj>(pr, k, cross(cp - dx, (-1.0) * res.f_i) - mr + btj);
             rock_loss = dot(mr, load<R>(w, j) - load<R>(w, i)) * dt;
           } else {
-            store_at<R, kTi>(pr, k, res.t_i + bti);
-            store_at<R, kTj>(pr, k, res.t_j + btj);
+            store_at<R, kTi>(pr, k, Shapes ? res.t_i + bti : res.t_i);
+            store_at<R, kTj>(pr, k, Shapes ? res.t_j + btj : res.t_j);
           }
         }
         if constexpr (F::history) store<D>(hs, k, res.hist.shear);
@@ -246,14 +254,18 @@ template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>&
             if (tdash)
               for (int d = 0; d < D; ++d) hd(k, 1 + d) = res.dash_t[d];
           }
-          aux(k, kAuxNormal) = ln + rock_loss;
+          aux(k, kAuxNormal) = Shapes ? ln + rock_loss : ln;
           aux(k, kAuxShear) = ls;
           aux(k, kAuxSlip) = res.loss_slip;
           aux(k, kAuxRolling) = res.loss_rolling;
-          aux(k, kAuxEnergy) = res.energy + b_energy;
-          aux(k, kAuxBond) = b_released;
+          aux(k, kAuxEnergy) = Shapes ? res.energy + b_energy : res.energy;
         }
       });
+}
+
+template <int D, class Space, class F> void pair_forces(EngineData<D, Space, F>& e, double dt) {
+  if (e.p.has_polygons() || e.bonds.n > 0) pair_forces_launch<true>(e, dt);
+  else pair_forces_launch<false>(e, dt);
 }
 
 }  // namespace rd

@@ -197,6 +197,7 @@ template <int D, class Space, class F> void setup_bonds(EngineData<D, Space, F>&
   B.force = decltype(B.force)("rd::bond_force", B.n);
   B.state = decltype(B.state)("rd::bond_state", B.n);
   B.crack = decltype(B.crack)("rd::bond_crack", B.n);
+  B.released = decltype(B.released)("rd::bond_released", B.n);
   auto slot = Kokkos::create_mirror_view(e.p.bond_slot = decltype(e.p.bond_slot)("rd::bond_slot", n));
   Kokkos::deep_copy(slot, -1);
   const double skin = e.cfg.skin;

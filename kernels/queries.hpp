@@ -329,7 +329,10 @@ template <int D, class Space, class F> EnergyReport energies(EngineData<D, Space
   r.diss_friction = s[kChan + kLossFriction];
   r.diss_rolling = s[kChan + kLossRolling];
   r.diss_local = s[kChan + kLossLocal];
-  r.diss_bond = s[kChan + kLossBond];
+  if (e.bonds.n > 0) {  // what the broken bonds held, summed in bond order
+    auto rel = e.bonds.released;
+    r.diss_bond = e.bsum.template sum<1>("rd::energy_bonds", e.bonds.n, KOKKOS_LAMBDA(const long long b, double* o) { o[0] += rel(b); })[0];
+  }
   r.wall_work = s[kChan + kWallWork];
   auto aux = e.pairs.aux;
   auto sp = e.bsum.template sum<1>("rd::energy_pairs", e.pairs.npairs, KOKKOS_LAMBDA(const long long k, double* o) { o[0] += aux(k, kAuxEnergy); });

@@ -27,10 +27,9 @@
 namespace rd {
 
 // Energy channels accumulated per particle by the gather: the columns of Particles::acc (cumulative, J).
-enum EnergyChannel : int { kLossNormal = 0, kLossShear, kLossFriction, kLossRolling, kLossLocal, kWallWork, kLossBond, kChannels };
+enum EnergyChannel : int { kLossNormal = 0, kLossShear, kLossFriction, kLossRolling, kLossLocal, kWallWork, kChannels };
 // Per pair, the last evaluation's losses (J) and stored spring energy (J): the columns of PairList::aux.
-// kAuxBond: the strain energy of a bond that broke at this evaluation.
-enum PairAuxColumn : int { kAuxNormal = 0, kAuxShear, kAuxSlip, kAuxRolling, kAuxEnergy, kAuxBond, kAuxColumns };
+enum PairAuxColumn : int { kAuxNormal = 0, kAuxShear, kAuxSlip, kAuxRolling, kAuxEnergy, kAuxColumns };
 
 template <int D, class Space> struct ViewTypes {
   static constexpr int R = rot_dim(D);
@@ -266,7 +265,8 @@ template <int D, class Space> struct Bodies : ViewTypes<D, Space> {
 // Bonds by bond index, never permuted (kernels/contact/parallel_bond.hpp; evaluated with their pair in
 // pair_forces.hpp). anchor: the bond's centre in i's body frame (0, 1) and in j's (2, 3); axis: its normal (i -> j)
 // in i's frame (0, 1) and in j's (2, 3); force: the force on i, normal (0, tension positive), shear (1..D), moment
-// (D + 1); state: BondState; crack: when and where it broke (time, then D coordinates).
+// (D + 1); state: BondState; crack: when and where it broke (time, then D coordinates); released: the strain
+// energy it held when it broke (J; 0 while intact), which energies() sums as dissipated.
 template <int D, class Space> struct Bonds : ViewTypes<D, Space> {
   using T = ViewTypes<D, Space>;
   long long n = 0;
@@ -276,6 +276,7 @@ template <int D, class Space> struct Bonds : ViewTypes<D, Space> {
   Kokkos::View<double* [D + 1 + rot_dim(D)], Kokkos::LayoutRight, typename T::Mem> force;
   typename T::template V1<int> state;
   Kokkos::View<double* [D + 1], Kokkos::LayoutRight, typename T::Mem> crack;
+  typename T::template V1<double> released;
 
   template <class Fn> void for_each_array(Fn&& fn) {
     fn("bond_ids", ids);
@@ -285,6 +286,7 @@ template <int D, class Space> struct Bonds : ViewTypes<D, Space> {
     fn("bond_force", force);
     fn("bond_state", state);
     fn("bond_crack", crack);
+    fn("bond_released", released);
   }
 };
 

@@ -239,7 +239,10 @@ template <int D, class Space, class F> struct WallContactKernel {
       // moment about the wall's centre of the wall's force on the particle, less the rolling moment on the wall
       // (minus the torque on the wall)
       Vec<R> moment = Vec<R>::zero();
-      if (energy || record) moment = cross(xp + (polygon ? cp : (r - 0.5 * overlap) * n) - cen, res.f_i) - res.t_j + rock;
+      if (energy || record) {
+        moment = cross(xp + (polygon ? cp : (r - 0.5 * overlap) * n) - cen, res.f_i) - res.t_j;
+        if (polygon) moment += rock;
+      }
       if (energy) {
         contact::pending_dashpot_loss<D>(hd(p, iw, 0), previous_dash_t(p, iw), n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
         // the force's power with the wall's velocity and the moment's with its angular velocity: the rigid wall's work
@@ -257,7 +260,8 @@ template <int D, class Space, class F> struct WallContactKernel {
       if (record && W.type >= 2)  // torque on the rigid body about its centre
         for (int d = 0; d < R; ++d) wt(p, iw, d) = -moment[d];
       if (energy) {
-        loss[kLossNormal] += res.loss_normal - dot(rock, load<R>(w, p) - wall_omega<D>(W)) * dt;
+        loss[kLossNormal] += res.loss_normal;
+        if (polygon) loss[kLossNormal] -= dot(rock, load<R>(w, p) - wall_omega<D>(W)) * dt;  // the rocking dashpot's
         loss[kLossShear] += res.loss_shear;
         loss[kLossFriction] += res.loss_slip;
         loss[kLossRolling] += res.loss_rolling;
