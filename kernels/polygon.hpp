@@ -11,8 +11,9 @@
 //   conversion. A corner pressed into a face has delta = half its penetration. The contact point is the overlap's
 //   centroid: a face contact tilted by theta then carries the moment
 //   k_n theta L^2 / 12 of an elastic foundation of k_n / L per unit length (at the chord's midpoint, Feng et al.'s
-//   choice, a face contact resists no tilt until a corner lifts). The elastic contact then conserves energy to
-//   within what tests/test_polygons.cpp measures (impacts face-on and corner-on).
+//   choice, a face contact resists no tilt until a corner lifts). The force is not derived from a potential: an
+//   elastic impact returns its energy to 0.25 % (tests/test_polygons.cpp), but the reported 1/2 k_n delta^2 is the
+//   work done only face-to-face, and crushing a meshed grain makes energy (docs/architecture.md, "Energy").
 //   The normal dashpot acts at that point too, so it does not see a face contact's rocking (a turn about the
 //   point): rocking_dashpot() adds the moment c_n L^2 / 12 times the relative turn rate, the foundation's dashpot
 //   of c_n / L per unit length, without which a square sliding on a floor rocks on without end.
