@@ -229,15 +229,27 @@ template <bool Shapes, int D, class Space, class F> void pair_forces_launch(Engi
         contact::History<D> h;
         h.shear = load<D>(hs, k);
         h.rolling = load<R>(hr, k);
-        const ContactParams prm = pick_params<F>(table, nmat, mat(i), mat(j));
+        ContactParams prm = pick_params<F>(table, nmat, mat(i), mat(j));
+        if constexpr (Shapes && D == 2)
+          if (polygon) prm.mu *= poly::normal_share(pg);
         const auto res = contact::evaluate<D, F>(prm, g, h, thick, dt, energy);
-        store<D>(pr, k, Shapes ? res.f_i + bf : res.f_i);
+        // a flat polygon contact's elastic force from the chord's change of length, on i (kernels/polygon.hpp)
+        Vec<D> fl = Vec<D>::zero();
+        Vec<R> tl = Vec<R>::zero();
+        if constexpr (Shapes && D == 2) {
+          if (polygon) {
+            fl[0] = res.f_elastic * pg.dl[0];
+            fl[1] = res.f_elastic * pg.dl[1];
+            tl[0] = res.f_elastic * pg.dl[2];
+          }
+        }
+        store<D>(pr, k, Shapes ? res.f_i + fl + bf : res.f_i);
         double rock_loss = 0.0;
         if constexpr (F::rotation) {
-          if (Shapes && polygon) {  // the whole force acts at the contact point, off the centre line; a face contact's rocking dashpot
+          if (Shapes && polygon) {  // the law's force acts at the contact point, off the centre line; a face contact's rocking dashpot
             const Vec<R> mr = poly::rocking_dashpot(contact::normal_dashpot<D>(prm, g, thick), pg.length) * (load<R>(w, j) - load<R>(w, i));
-            store_at<R, kTi>(pr, k, cross(cp, res.f_i) + mr + bti);
-            store_at<R, kTj>(pr, k, cross(cp - dx, (-1.0) * res.f_i) - mr + btj);
+            store_at<R, kTi>(pr, k, cross(cp, res.f_i) + tl + mr + bti);
+            store_at<R, kTj>(pr, k, cross(cp - dx, (-1.0) * res.f_i) - tl + cross(dx, fl) - mr + btj);
             rock_loss = dot(mr, load<R>(w, j) - load<R>(w, i)) * dt;
           } else {
             store_at<R, kTi>(pr, k, Shapes ? res.t_i + bti : res.t_i);

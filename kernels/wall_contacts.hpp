@@ -110,11 +110,10 @@ template <int D, class Space, class F> struct WallContactKernel {
   // Polygon p (centre xp) against wall W: the contact's geometry into hit (normal, the wall's velocity at the
   // contact point) and cp (the point, about xp); the overlap, or -1 when the shapes do not touch.
   KOKKOS_FORCEINLINE_FUNCTION double polygon_hit(long long p, const Vec<D>& xp, const WallDev& W, double tau, WallHit<D>& hit, Vec<D>& cp,
-                                                  double& length) const {
+                                                  poly::Geom& pg) const {
     double pv[2 * kMaxPolygonVertices];
     const int nv = nvert(p);
     poly::world_vertices(&vert(p, 0), nv, 0.0, 0.0, compat::cos(angle(p)), compat::sin(angle(p)), pv);
-    poly::Geom pg{};
     bool touch;
     if (W.type == 0)  // a plane (walls.hpp's: its point moves with its velocity)
       touch = poly::plane(pv, nv, W.p[0] + W.vel[0] * tau - xp[0], W.p[1] + W.vel[1] * tau - xp[1], W.n[0], W.n[1], pg);
@@ -126,7 +125,6 @@ template <int D, class Space, class F> struct WallContactKernel {
       cp[d] = pg.c[d];
     }
     hit.vw = wall_velocity<D>(W) + cross(wall_omega<D>(W), xp + cp - hit.cen);
-    length = pg.length;
     return pg.overlap;
   }
 
@@ -173,15 +171,15 @@ template <int D, class Space, class F> struct WallContactKernel {
       WallHit<D> hit;
       double overlap = -1.0;
       bool polygon = false;
-      Vec<D> cp = Vec<D>::zero();  // a polygon contact's point, about xp, and its chord (flat contacts)
-      double chord = 0.0;
+      Vec<D> cp = Vec<D>::zero();  // a polygon contact's point, about xp, and its geometry
+      poly::Geom pg{};
       if (!far) {
         hit = wall_hit<D>(W, xp, tau);
         overlap = r - hit.dist;
         if constexpr (D == 2) {
           if (poly && nvert(p) > 0) {
             polygon = true;
-            if (overlap > 0.0) overlap = polygon_hit(p, xp, W, tau, hit, cp, chord);
+            if (overlap > 0.0) overlap = polygon_hit(p, xp, W, tau, hit, cp, pg);
           }
         }
       }
@@ -225,28 +223,39 @@ template <int D, class Space, class F> struct WallContactKernel {
       contact::History<D> h;
       for (int d = 0; d < D; ++d) h.shear[d] = hs(p, iw, d);
       for (int d = 0; d < R; ++d) h.rolling[d] = hr(p, iw, d);
-      const ContactParams prm = pick_params<F>(table, nmat, W.material, material(p));
+      ContactParams prm = pick_params<F>(table, nmat, W.material, material(p));
+      if constexpr (D == 2)
+        if (polygon) prm.mu *= poly::normal_share(pg);
       const auto res = contact::evaluate<D, F>(prm, g, h, thick, dt, energy);
       // a polygon's face on a plane: the rocking dashpot's moment on the particle (kernels/polygon.hpp)
-      Vec<R> rock = Vec<R>::zero();
-      if constexpr (F::rotation) {
-        if (polygon && chord > 0.0) rock = poly::rocking_dashpot(contact::normal_dashpot<D>(prm, g, thick), chord) * (wall_omega<D>(W) - load<R>(w, p));
+      // and the elastic force's part from its chord's change of length (a force fl and a torque tl on the particle)
+      Vec<R> rock = Vec<R>::zero(), tl = Vec<R>::zero();
+      Vec<D> fl = Vec<D>::zero();
+      if constexpr (D == 2) {
+        if (polygon) {
+          if constexpr (F::rotation)
+            if (pg.length > 0.0) rock = poly::rocking_dashpot(contact::normal_dashpot<D>(prm, g, thick), pg.length) * (wall_omega<D>(W) - load<R>(w, p));
+          fl[0] = res.f_elastic * pg.dl[0];
+          fl[1] = res.f_elastic * pg.dl[1];
+          tl[0] = res.f_elastic * pg.dl[2];
+        }
       }
+      const Vec<D> f = polygon ? res.f_i + fl : res.f_i;
       for (int d = 0; d < D; ++d) hs(p, iw, d) = res.hist.shear[d];
       for (int d = 0; d < R; ++d) hr(p, iw, d) = res.hist.rolling[d];
-      fs += res.f_i;
-      ts += polygon ? cross(cp, res.f_i) + rock : res.t_i;
+      fs += f;
+      ts += polygon ? cross(cp, res.f_i) + tl + rock : res.t_i;
       // moment about the wall's centre of the wall's force on the particle, less the rolling moment on the wall
       // (minus the torque on the wall)
       Vec<R> moment = Vec<R>::zero();
       if (energy || record) {
         moment = cross(xp + (polygon ? cp : (r - 0.5 * overlap) * n) - cen, res.f_i) - res.t_j;
-        if (polygon) moment += rock;
+        if (polygon) moment += cross(xp - cen, fl) + tl + rock;
       }
       if (energy) {
         contact::pending_dashpot_loss<D>(hd(p, iw, 0), previous_dash_t(p, iw), n, g.vrel, dt, loss[kLossNormal], loss[kLossShear]);
         // the force's power with the wall's velocity and the moment's with its angular velocity: the rigid wall's work
-        loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(res.f_i, wall_velocity<D>(W)) + dot(moment, wall_omega<D>(W))) * dt;
+        loss[kWallWork] += 0.5 * (previous_work_rate(p, iw, W) + dot(f, wall_velocity<D>(W)) + dot(moment, wall_omega<D>(W))) * dt;
         if (dt > 0.0) {
           hd(p, iw, 0) = res.dash_n;
           if (tdash)
@@ -256,7 +265,7 @@ template <int D, class Space, class F> struct WallContactKernel {
         hd(p, iw, T::kWdEnergy) = res.energy;
       }
       if (record || energy)
-        for (int d = 0; d < D; ++d) wf(p, iw, d) = -res.f_i[d];
+        for (int d = 0; d < D; ++d) wf(p, iw, d) = -f[d];
       if (record && W.type >= 2)  // torque on the rigid body about its centre
         for (int d = 0; d < R; ++d) wt(p, iw, d) = -moment[d];
       if (energy) {

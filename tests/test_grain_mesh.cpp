@@ -81,7 +81,7 @@ TEST_CASE("grains: a bonded grain crushed between two plates breaks into fragmen
   // between its triangles: Table 6's contact, or a soft one (1 N/m; the bonds alone hold the grain together)
   for (bool soft : {false, true}) {
     EngineConfig c = test::config(2, test::linear(kn, kn, 0.2, 0.5), 2720);
-    c.dt = 2e-6;
+    c.dt = 1e-6;  // (the residual is the integration's: 1.4 % at 2 us, 0.5 % at 1 us with Table 6's contact)
     c.skin = 2e-3;
     c.walls = {test::plane({0, -r - 1e-3, 0}, {0, 1, 0}), test::plane({0, r + 1e-3, 0}, {0, -1, 0})};  // (clear of it)
     if (soft) {
@@ -114,8 +114,8 @@ TEST_CASE("grains: a bonded grain crushed between two plates breaks into fragmen
     CHECK(broken > 0);
     CHECK(pieces.size() > 1);
     CHECK(er.diss_bond > 0.0);
-    // bonds, their release and the wall contacts close; the stiff contacts between triangles do not (docs/architecture.md)
-    if (soft) CHECK(std::fabs(residual) < 0.01 * er.wall_work);
+    // the bonds, their release, the contacts between triangles and with the plates close
+    CHECK(std::fabs(residual) < 0.01 * er.wall_work);
   }
 }
 

@@ -8,6 +8,7 @@
 #include "core/clump.hpp"
 #include "core/scene.hpp"
 #include "helpers.hpp"
+#include "kernels/polygon.hpp"
 
 namespace rd {
 namespace {
@@ -107,6 +108,70 @@ TEST_CASE("polygons: elastic impacts keep their energy within 1 % (face-on, corn
   }
 }
 
+// The flat contacts' elastic force is -W'(delta) grad(delta) (kernels/polygon.hpp): the gradient it uses (n, Geom::c,
+// Geom::dl) against central differences of delta itself, over random overlapping polygons and planes.
+TEST_CASE("polygons: the flat contact's force is the gradient of its depth (finite differences)", "[contact][polygon]") {
+  const double r = 0.05, h = 1e-7 * r;
+  // world vertices of outline o turned by a and moved by (x, y), about the origin (the first shape's centre)
+  auto place = [](const std::vector<Point2>& o, double a, double x, double y) {
+    std::vector<double> out;
+    for (const Point2& v : o) out.insert(out.end(), {x + std::cos(a) * v[0] - std::sin(a) * v[1], y + std::sin(a) * v[0] + std::cos(a) * v[1]});
+    return out;
+  };
+  auto centred = [](std::vector<Point2> o) {
+    const PlanarProps pp = polygon_props(o);
+    for (Point2& v : o) v = {v[0] - pp.centroid[0], v[1] - pp.centroid[1]};
+    return o;
+  };
+  int checked = 0, pairs = 0, planes = 0;
+  double worst = 0.0;
+  for (long long k = 0; k < 400; ++k) {
+    const std::vector<Point2> a = centred(random_convex_outline(3 + k % 6, 0.5, r, 11, 2 * k)), b = centred(random_convex_outline(3 + (k / 6) % 6, 0.5, r, 11, 2 * k + 1));
+    const double phi = 0.7 * k, dist = r * (1.2 + 0.6 * std::sin(1.3 * k)), turn = 0.37 * k;
+    const bool wall = k % 4 == 3;
+    const std::vector<double> q = place(b, turn, dist * std::cos(phi), dist * std::sin(phi));
+    const double mx = -std::cos(phi), my = -std::sin(phi), off = 0.5 * dist;  // the plane's normal, into the domain
+    auto depth = [&](double x, double y, double t, poly::Geom& g) {
+      const std::vector<double> pw = place(a, t, x, y);
+      g = poly::Geom{};
+      // (p's vertices are about its own centre at (x, y); the plane's point and q are moved the other way)
+      std::vector<double> pl = place(a, t, 0, 0), ql = q;
+      for (std::size_t i = 0; i < ql.size(); i += 2) {
+        ql[i] -= x;
+        ql[i + 1] -= y;
+      }
+      const bool touch = wall ? poly::plane(pl.data(), static_cast<int>(a.size()), off * std::cos(phi) - x, off * std::sin(phi) - y, mx, my, g)
+                              : poly::pair(pl.data(), static_cast<int>(a.size()), ql.data(), static_cast<int>(b.size()), g);
+      (void)pw;
+      return touch && g.length > 0.0 ? g.overlap : -1.0;
+    };
+    poly::Geom g0, gp, gm;
+    if (depth(0, 0, 0, g0) <= 0.0) continue;
+    const double grad[3] = {g0.n[0] - g0.dl[0], g0.n[1] - g0.dl[1], g0.c[0] * g0.n[1] - g0.c[1] * g0.n[0] - g0.dl[2]};
+    const double step[3][3] = {{h, 0, 0}, {0, h, 0}, {0, 0, h / r}};
+    bool smooth = true;
+    double fd[3];
+    for (int d = 0; d < 3; ++d) {
+      const double up = depth(step[d][0], step[d][1], step[d][2], gp), down = depth(-step[d][0], -step[d][1], -step[d][2], gm);
+      smooth = smooth && up > 0.0 && down > 0.0;
+      fd[d] = (up - down) / (2.0 * (d < 2 ? h : h / r));
+    }
+    if (!smooth) continue;
+    ++checked;
+    (wall ? planes : pairs)++;
+    for (int d = 0; d < 3; ++d) {
+      const double scale = d < 2 ? 1.0 : r;
+      const double err = std::fabs(fd[d] - grad[d]) / scale;
+      worst = std::max(worst, err);
+      INFO("case " << k << (wall ? " (plane)" : " (pair)") << ", coordinate " << d << ": gradient " << grad[d] << ", differences " << fd[d]);
+      CHECK(err < 1e-5);
+    }
+  }
+  INFO("checked " << pairs << " pairs and " << planes << " planes, worst relative error " << worst);
+  CHECK(pairs > 100);
+  CHECK(planes > 30);
+}
+
 TEST_CASE("polygons: face-on impact has the analytic restitution and duration", "[contact][polygon]") {
   const double kn = 1e6, side = 0.1, v = 0.1, rho = 2500;
   for (double beta : {0.0, 0.2, 0.5}) {
@@ -182,13 +247,15 @@ TEST_CASE("polygons: a square slides down an incline at g (sin - mu cos) and sti
     if (mu < std::tan(theta)) {
       CHECK(a == Approx(g * (std::sin(theta) - mu * std::cos(theta))).epsilon(0.01));
     } else {
-      CHECK(std::fabs(v2) < 1e-3);  // (sliding at mu = 0.2 it is at 0.45 m/s by now)
+      // (sliding at mu = 0.2 it is at 0.45 m/s by now); it creeps at 0.8 mm/s, rocking on its corner region
+      CHECK(std::fabs(v2) < 1e-3);
     }
-    // slides or sticks on its face, not tumbling or rocking: tilted by the friction's moment (the contact point moves
-    // downhill by mu h / 2 through the overlap's centroid, a tilt of 12 (mg / k_n) mu (h / 2) / L^2 = 5e-4 rad at most)
+    // slides or sticks on its face, not tumbling: a face contact has no rocking stiffness until a corner lifts, so
+    // the friction's moment tilts it onto its downhill corner region, by about twice its depth over its side (a few
+    // 1e-4 rad), where it rocks by a few 1e-6 rad (docs/architecture.md, "Energy")
     const HostSnapshot sn = e->snapshot();
     CHECK(std::fabs(sn.angle[0]) < 1e-3);
-    CHECK(std::fabs(sn.w[0]) < 1e-3);
+    CHECK(std::fabs(sn.w[0]) < 2e-2);
   }
 }
 

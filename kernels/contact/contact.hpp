@@ -40,6 +40,7 @@ template <int D> struct Result {
   double dash_n;     // dissipative part of the normal force (dashpot, or the no-tension cut), N, repulsive > 0
   Vec<D> dash_t;     // tangential dashpot force on the owner, N
   double f_normal;   // total normal force, N
+  double f_elastic;  // its spring part, N (W'(overlap): polygons' flat contacts scale Geom::dl by it)
 };
 
 // The second half of the previous evaluation's dashpot losses, with this evaluation's relative velocity
@@ -87,6 +88,7 @@ KOKKOS_FORCEINLINE_FUNCTION Result<D> evaluate(const ContactParams& p, const Geo
     nr = linear_normal(p, kn, g.m_c, g.overlap, overlap_rate);
   }
   out.f_normal = nr.f_total;
+  out.f_elastic = nr.f_elastic;
   out.dash_n = nr.f_total - nr.f_elastic;
   out.loss_normal = 0.5 * out.dash_n * overlap_rate * dt;
   const Vec<D> vt = g.vrel - vn * g.n;
