@@ -555,6 +555,10 @@ int main(int argc, char** argv) {
       if (ns.dangerous > 0)
         fmt::print("warning: {} checks found a particle past half the skin after an interval of several steps: a contact may have been "
                    "missed; set neighbor.check_max = 1 or a larger neighbor.skin\n", ns.dangerous);
+      if (s.bonds > 0)
+        fmt::print("breakage: {} of {} bonds broken, {} grains into {} fragments; Marsal's B_g {:.2f} % by smallest width ({:.2f} % by equal-area "
+                   "diameter; sieves 800-5 mm)\n",
+                   s.bonds_broken, s.bonds, s.grains, s.fragments, s.breakage_ratio, s.breakage_ratio_area);
       if (!s.h5_path.empty()) fmt::print("output: {} and {} (open the .xdmf in ParaView)\n", s.h5_path, s.xdmf_path);
     }
     if (print_hash) fmt::print("state hash: {:016x}\n", s.state_hash);

@@ -118,6 +118,39 @@ std::vector<long long> fragment_of(long long n, const BondSnapshot& bonds) {
   return out;
 }
 
+std::vector<FragmentSize> fragment_sizes(const HostSnapshot& s, const BondSnapshot& b, bool as_meshed) {
+  std::vector<FragmentSize> out;
+  if (s.nvert.empty()) return out;
+  BondSnapshot intact = b;
+  if (as_meshed) intact.state.assign(static_cast<std::size_t>(b.n), kBondIntact);
+  const std::vector<long long> root = fragment_of(s.n, intact);
+  std::vector<long long> slot(static_cast<std::size_t>(s.n), -1);  // root -> index in out
+  std::vector<std::vector<Point2>> points;
+  for (long long i = 0; i < s.n; ++i) {
+    const int nv = s.nvert[i];
+    if (nv == 0) continue;
+    const long long r = root[i];
+    if (slot[r] < 0) {
+      slot[r] = static_cast<long long>(out.size());
+      out.push_back({});
+      out.back().root = r;
+      points.emplace_back();
+    }
+    FragmentSize& f = out[slot[r]];
+    std::vector<Point2> v;
+    for (int k = 0; k < nv; ++k) v.push_back({s.vertices[(2 * i) * kMaxPolygonVertices + 2 * k], s.vertices[(2 * i) * kMaxPolygonVertices + 2 * k + 1]});
+    f.triangles += 1;
+    f.area += polygon_props(v).area;
+    f.mass += s.mass[i];
+    points[slot[r]].insert(points[slot[r]].end(), v.begin(), v.end());
+  }
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    out[k].feret_min = polygon_min_width(points[k]);
+    out[k].d_area = std::sqrt(4.0 * out[k].area / M_PI);
+  }
+  return out;
+}
+
 double marsal_breakage(const std::vector<double>& sieves, const std::vector<double>& size_before, const std::vector<double>& mass_before,
                        const std::vector<double>& size_after, const std::vector<double>& mass_after) {
   for (std::size_t k = 1; k < sieves.size(); ++k)

@@ -32,6 +32,23 @@ void append_bonded_grain(ParticleInput& in, const GrainMesh& m, const Point2& of
 // The fragments: for each of the n particles, the smallest id of the group its intact bonds link it to.
 std::vector<long long> fragment_of(long long n, const BondSnapshot& bonds);
 
+// A fragment of polygon particles (the grains as meshed, or what their intact bonds still hold together): its triangle
+// count, area (m^2), mass (kg, area x density x thickness as the engine has it), smallest width (the least caliper
+// width of its vertices' convex hull, m: the opening of the square sieve it passes) and equal-area diameter
+// sqrt(4 A / pi) (m). One triangle is the smallest fragment there is.
+struct FragmentSize {
+  long long root = 0;  // its smallest particle id
+  int triangles = 0;
+  double area = 0, mass = 0, feret_min = 0, d_area = 0;
+};
+// The fragments of snapshot s's polygon particles (id order; discs are left out) under bonds b; as_meshed: every
+// bond counted intact, so the fragments are the grains as they were made.
+std::vector<FragmentSize> fragment_sizes(const HostSnapshot& s, const BondSnapshot& b, bool as_meshed = false);
+
+// The sieve set for seed 000's B_g, which the seed does not give (issue 16): 800, 400, 200, 100, 60, 40, 20, 10 and
+// 5 mm, and the pan.
+inline const std::vector<double> kRockfillSieves = {0.8, 0.4, 0.2, 0.1, 0.06, 0.04, 0.02, 0.01, 0.005};
+
 // Marsal's breakage ratio B_g (%): the sum over sieve intervals of max(0, W_before - W_after), W the percentage of the
 // total mass retained in the interval (not cumulative). `sieves` (m) in descending order; the intervals are above the
 // first sieve, between consecutive sieves, and the pan below the last. Each sample: sizes (m) and masses (kg).

@@ -1,5 +1,6 @@
 #include "core/run_output.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/io/xdmf.hpp"
@@ -34,6 +35,12 @@ RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e,
   h5.set_attr("/meta", "dt_units", "s");
   h5.set_attr("/meta", "n_particles", e.num_particles());
   declare_series(h5, "energy", [&](Row& r) { series::energy(r, 0.0, 0, true, EnergyReport{}, EnergyLedger{}); });
+  if (const BondSnapshot b = e.bond_snapshot(); b.n > 0) {  // the crack map (issue 16): a row per bond as it breaks
+    BondSnapshot one = b;  // (a row's shape: any bond's)
+    one.broke_at.assign(b.n, 0.0);
+    declare_series(h5, "cracks", [&](Row& r) { series::crack(r, one, 0); });
+    crack_written_.assign(static_cast<std::size_t>(b.n), 0);
+  }
   if (nwall_ > 0) declare_series(h5, "walls", [&](Row& r) { series::walls(r, 0.0, dim_, std::vector<double>(3 * nwall_, 0.0)); });
   if (scene.layers)
     declare_series(h5, "layers", [&](Row& r) {
@@ -61,6 +68,35 @@ void RunOutput::snapshot(IEngine& e, const Scene& scene) {
                               {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
   if (!h.body.empty()) f.push_back({"body_id", "1", nullptr, nullptr, h.body.data(), n, 1});  // -1: a free particle
   h5_->write_snapshot(e.time(), e.steps_done(), f);
+  if (!h.nvert.empty()) {  // the polygons: /polygons/NNNNNN, their world vertices and XDMF Mixed cells (type 3: polygon)
+    std::vector<double> vertices, vel, angle;
+    std::vector<long long> cells, ids;
+    std::vector<int> material;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int nv = h.nvert[i];
+      if (nv == 0) continue;
+      cells.push_back(3);
+      cells.push_back(nv);
+      for (int k = 0; k < nv; ++k) {
+        cells.push_back(static_cast<long long>(vertices.size() / 2));
+        vertices.push_back(h.vertices[i * 2 * kMaxPolygonVertices + 2 * k]);
+        vertices.push_back(h.vertices[i * 2 * kMaxPolygonVertices + 2 * k + 1]);
+      }
+      ids.push_back(h.id[i]);
+      vel.insert(vel.end(), {h.v[2 * i], h.v[2 * i + 1]});
+      angle.push_back(h.angle[i]);
+      material.push_back(h.material[i]);
+    }
+    const std::size_t np = ids.size();
+    h5_->write_polygons(e.time(), e.steps_done(), static_cast<long long>(np),
+                        {{"vertices", "m", vertices.data(), nullptr, nullptr, vertices.size() / 2, 2},
+                         {"cells", "1", nullptr, nullptr, cells.data(), cells.size(), 1},
+                         {"id", "1", nullptr, nullptr, ids.data(), np, 1},
+                         {"velocity", "m/s", vel.data(), nullptr, nullptr, np, 2},
+                         {"angle", "rad", angle.data(), nullptr, nullptr, np, 1},
+                         {"material", "1", nullptr, material.data(), nullptr, np, 1}});
+  }
+  record_cracks(e);
   if (e.num_bodies() > 0) {  // the clumps: /bodies/NNNNNN, the same NNNNNN and time as the particle snapshot
     const BodySnapshot b = e.bodies();
     const auto nb = static_cast<std::size_t>(b.n);
@@ -111,6 +147,20 @@ void RunOutput::snapshot(IEngine& e, const Scene& scene) {
                          {"normal_force", "N", c.normal_force.data(), nullptr, nullptr, m, 1}});
   }
   h5_->flush();
+}
+
+void RunOutput::record_cracks(IEngine& e) {
+  if (crack_written_.empty()) return;
+  const BondSnapshot b = e.bond_snapshot();
+  // in the order they broke (ties: bond order)
+  std::vector<long long> fresh;
+  for (long long k = 0; k < b.n; ++k)
+    if (b.state[k] != kBondIntact && !crack_written_[k]) fresh.push_back(k);
+  std::stable_sort(fresh.begin(), fresh.end(), [&](long long a, long long c) { return b.broke_at[a] < b.broke_at[c]; });
+  for (long long k : fresh) {
+    append_row(*h5_, "cracks", [&](Row& r) { series::crack(r, b, k); });
+    crack_written_[k] = 1;
+  }
 }
 
 void RunOutput::close(const std::string& status, double wall_seconds) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/io/h5_writer.hpp"
 #include "core/scene.hpp"
@@ -19,6 +20,8 @@ class RunOutput {
   io::H5Writer& h5() { return *h5_; }
   // Particles, and the scene's grid fields and contact network, at the engine's present state; flushed.
   void snapshot(IEngine& e, const Scene& scene);
+  // Appends to /series/cracks the bonds that broke since the last call (a run with bonds).
+  void record_cracks(IEngine& e);
   // Closes the file with its status and wall time and writes the XDMF beside it.
   void close(const std::string& status, double wall_seconds);
   const std::string& h5_path() const { return h5_path_; }
@@ -30,6 +33,7 @@ class RunOutput {
   std::unique_ptr<io::H5Writer> h5_;
   std::string h5_path_, xdmf_path_;
   int nwall_ = 0, dim_ = 2;
+  std::vector<char> crack_written_;  // per bond: in /series/cracks already (empty: no bonds)
 };
 
 }  // namespace rd

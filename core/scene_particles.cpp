@@ -307,6 +307,44 @@ void parse_particles(Node& top, Scene& s) {
         }
       }
     }
+    if (b.has("breakable")) {  // seed 000's breakable grains: random convex outlines meshed into bonded triangles
+      Node t = b.table("breakable");
+      if (D != 2) b.fail("breakable", "breakable grains are 2D (rigid triangles)");
+      if (bp.clumps()) b.fail("breakable", "a block's grains are clumps (templates) or breakable, not both");
+      if (bp.dense) b.fail("breakable", "breakable grains are placed on the lattice (placement = \"lattice\") and deposited under gravity");
+      if (bp.gradation) b.fail("breakable", "a gradation of breakable grains is not supported yet: give radius_min/radius_max or size_classes");
+      BlockPrep::Breakable k;
+      // the mesh has 3 N triangles: N in 4-6 keeps it within the seed's 12-20
+      const std::string mesh = "an integer or [lo, hi] in 4-6 (the mesh's 3 N triangles within seed 000's 12-20)";
+      const auto& c = t.get("corners");
+      if (c.is_integer()) {
+        k.corners_lo = k.corners_hi = static_cast<int>(c.as_integer());
+      } else if (c.is_array() && c.as_array().size() == 2 && c.as_array()[0].is_integer() && c.as_array()[1].is_integer()) {
+        k.corners_lo = static_cast<int>(c.as_array()[0].as_integer());
+        k.corners_hi = static_cast<int>(c.as_array()[1].as_integer());
+      } else {
+        t.fail("corners", "must be " + mesh);
+      }
+      if (k.corners_lo < 4 || k.corners_hi > 6 || k.corners_hi < k.corners_lo) t.fail("corners", "must be " + mesh);
+      k.irregularity = t.number_or("irregularity", 0.5, -1.0, 1.0, "-");
+      if (!(std::fabs(k.irregularity) < 1.0)) t.fail("irregularity", "must lie in (-1, 1) (|c| < 1: seed 000 eq. 3)");
+      k.k_normal = t.number("bond_kn", 0.0, kInf, "N/m", true);
+      k.k_shear = t.number("bond_ks", 0.0, kInf, "N/m", true);
+      k.bond.tensile = t.number("tensile_strength", 0.0, kInf, "Pa", true);
+      k.bond.cohesion = t.number("cohesion", 0.0, kInf, "Pa", true);
+      k.bond.tan_phi = std::tan(t.number_or("friction_angle", 0.0, 0.0, 89.0, "degrees") * M_PI / 180.0);
+      k.bond.beta_m = t.number_or("moment_factor", 1.0, 0.0, 1.0, "-");
+      t.finish();
+      // the mean outline's area over its circle's, over 256 outlines of the block's corners (what fill counts with)
+      double ratio = 0;
+      for (int i = 0; i < 256; ++i) {
+        const int n = k.corners_lo + i % (k.corners_hi - k.corners_lo + 1);
+        ratio += polygon_props(random_convex_outline(n, k.irregularity, 1.0, ec.seed, i)).area / M_PI / 256.0;
+      }
+      k.area_ratio = ratio;
+      mean_vol *= ratio;
+      bp.breakable = k;
+    }
     g.gap = b.number_or("gap", 0.05, 0.0, 10.0, "-");
     g.random_velocity = b.number_or("random_velocity", 0.0, 0.0, kInf, "m/s");
     if (bp.gradation) {
@@ -371,6 +409,14 @@ void parse_particles(Node& top, Scene& s) {
       ec.blocks.push_back(mixed->first);
       s.prep.push_back(mixed->second);
     }
+  }
+  for (std::size_t k = 0; k < s.prep.size(); ++k) {
+    if (!s.prep[k].breakable) continue;
+    for (std::size_t j = 0; j < s.prep.size(); ++j)
+      if (s.prep[j].stage != 0 || s.prep[j].dense || s.prep[j].clumps())
+        throw SceneError(fmt::format("{}: [[particles]] '{}': a scene with breakable grains places every block on the lattice in stage 0, without "
+                                     "clumps; '{}' is not",
+                                     path, s.prep[k].name, s.prep[j].name));
   }
   for (std::size_t k = 0; k < s.prep.size(); ++k) {
     if (!s.prep[k].clumps()) continue;

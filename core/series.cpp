@@ -26,6 +26,28 @@ void energy(Row& r, double t, long long step, bool deposition, const EnergyRepor
   r.add("balance_error", "J", "energy held or dissipated minus energy put in since generation, bed and machine (core/energy_ledger.hpp)", l.error());
 }
 
+void crack(Row& r, const BondSnapshot& b, long long k) {
+  r.add("time", "s", "simulated time the bond broke", b.broke_at[k]);
+  r.add("x", "m", "the bond's centre when it broke, x", b.point[b.dim * k]);
+  r.add("y", "m", "the bond's centre when it broke, y", b.point[b.dim * k + 1]);
+  r.add("id_i", "1", "the bond's first particle (id)", static_cast<double>(b.id_i[k]));
+  r.add("id_j", "1", "the bond's second particle (id)", static_cast<double>(b.id_j[k]));
+  r.add("mode", "1", "0: tension, 1: shear", b.state[k] == kBondTension ? 0.0 : 1.0);
+  r.add("normal_x", "1", "the bond's unit normal (first -> second particle) when recorded, x", b.normal[b.dim * k]);
+  r.add("normal_y", "1", "the bond's unit normal when recorded, y", b.normal[b.dim * k + 1]);
+  r.add("half_width", "m", "the bond's half-width R_b (half the shared edge): the crack runs R_b either side of x, y across the normal",
+        b.half_width[k]);
+}
+
+void fragment(Row& r, int stage, const FragmentSize& f) {
+  r.add("stage", "1", "0: the grains as meshed (every bond intact), 1: the fragments at the end", stage);
+  r.add("root", "1", "its smallest particle id", static_cast<double>(f.root));
+  r.add("triangles", "1", "its polygon particles", f.triangles);
+  r.add("mass", "kg", "area x density x thickness", f.mass);
+  r.add("feret_min", "m", "smallest width (least caliper width of its convex hull): the square sieve it passes", f.feret_min);
+  r.add("d_area", "m", "equal-area diameter sqrt(4 A / pi)", f.d_area);
+}
+
 void walls(Row& r, double t, int dim, const std::vector<double>& wf) {
   const char* ax = "xyz";
   r.add("time", "s", "simulated time", t);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/energy_ledger.hpp"
+#include "core/grain_mesh.hpp"
 #include "core/measurements.hpp"
 #include "core/recorder.hpp"
 #include "core/roller.hpp"
@@ -45,5 +46,9 @@ void psd(Row& r, int block, const PsdRow& p);
 void placement(Row& r, int block, const PlacementReport& p);
 // /series/tamping: one row per tamped stage ([tamping], core/specimen.hpp).
 void tamping(Row& r, const TampingReport& t);
+// /series/cracks: one row per bond when it broke (bond k of the snapshot): time, place, the particles' ids and the mode
+void crack(Row& r, const BondSnapshot& b, long long k);
+// /series/fragments: one row per fragment, the grains as meshed (stage 0) then the fragments at the end (stage 1)
+void fragment(Row& r, int stage, const FragmentSize& f);
 
 }  // namespace rd::series

@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <tuple>
 
+#include "core/grain_mesh.hpp"
 #include "core/io/state_file.hpp"
 #include "core/scene_checks.hpp"
 #include "core/measurements.hpp"
@@ -52,9 +54,15 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
   ec.dt = tc.dt;
   if (!opt_.quiet) fmt::print("{}", describe(scene_, tc));
   engine_ = make_engine(ec, needs_of(ec));
-  series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / ec.dt));
-  snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / ec.dt)) : 0;
-  check_every_ = std::max<long long>(1, std::llround(scene_.check_interval / ec.dt));
+  count_intervals();
+}
+
+// The series, snapshot and check intervals in steps of the scene's dt.
+void Simulation::count_intervals() {
+  const double dt = scene_.engine.dt;
+  series_every_ = std::max<long long>(1, std::llround(scene_.series_interval / dt));
+  snapshot_every_ = scene_.snapshot_interval > 0 ? std::max<long long>(1, std::llround(scene_.snapshot_interval / dt)) : 0;
+  check_every_ = std::max<long long>(1, std::llround(scene_.check_interval / dt));
 }
 
 Simulation::~Simulation() = default;
@@ -141,6 +149,7 @@ void Simulation::record(const char* phase) {
     const std::vector<double> wf = engine_->wall_forces();
     append_row(h5, "walls", [&](Row& r) { series::walls(r, t, dim, wf); });
   }
+  out_->record_cracks(*engine_);
 }
 
 void Simulation::snapshot() {
@@ -357,6 +366,32 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
 }
 
 // The roller on the prepared bed, its settlement layers and its series.
+// Polygon grains (breakable, issue 16): their hard step limit is known once they exist. An automatic step takes the
+// scene's safety factor times kPolygonStepFactor of it where that is below the step chosen from the discs'
+// estimate, and the engine is made again with it (nothing has run yet); a fixed step above the limit is refused by
+// set_particles.
+void Simulation::fit_polygon_step(const ParticleInput& in) {
+  EngineConfig probe = scene_.engine;
+  probe.dt = std::numeric_limits<double>::min();
+  auto e = make_engine(probe, needs_of(probe));
+  e->set_particles(in);
+  const double limit = e->polygon_step_limit();
+  if (limit < ts_.hard_limit) {
+    ts_.hard_limit = limit;
+    ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
+  }
+  EngineConfig& ec = scene_.engine;
+  const double factor = scene_.dt_safety * kPolygonStepFactor;
+  if (!scene_.dt_auto || ec.dt <= factor * limit) return;
+  if (!opt_.quiet)
+    fmt::print("time step: {:.4g} s, {:g} of the polygon grains' hard limit {:.4g} s (safety {:g} x {:g}; the discs' estimate gave {:.4g} s)\n",
+               factor * limit, factor, limit, scene_.dt_safety, kPolygonStepFactor, ec.dt);
+  ec.dt = factor * limit;
+  ts_.recommended = ec.dt;
+  engine_ = make_engine(ec, needs_of(ec));
+  count_intervals();
+}
+
 void Simulation::place_roller() {
   const EngineConfig& ec = engine_->config();
   roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
@@ -428,6 +463,7 @@ RunSummary Simulation::run() {
       engine_->set_particles(*scene_.packing);
     } else if (needs_preparation(scene_)) {
       PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet);
+      if (!ps.particles.nvert.empty()) fit_polygon_step(ps.particles);
       engine_->set_particles(ps.particles);
       sum.preparation_wall_seconds = ps.wall_seconds;
       sum.placements = ps.placements;
@@ -617,6 +653,32 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
     sum.work_drive = r.work_drive;
     sum.sinkage = r.sinkage;
     sum.power = r.t > roller_t0_ ? (r.work_excitation + r.work_drive) / (r.t - roller_t0_) : 0.0;
+  }
+  if (const BondSnapshot bonds = engine_->bond_snapshot(); bonds.n > 0) {  // issue 16: the fragments and Marsal's B_g
+    const HostSnapshot hs = engine_->snapshot();
+    const std::vector<FragmentSize> before = fragment_sizes(hs, bonds, true), after = fragment_sizes(hs, bonds);
+    sum.grains = static_cast<long long>(before.size());
+    sum.fragments = static_cast<long long>(after.size());
+    sum.bonds = bonds.n;
+    for (int st : bonds.state) sum.bonds_broken += st != kBondIntact;
+    auto bg = [&](bool feret) {
+      std::vector<double> sb, mb, sa, ma;
+      for (const auto& f : before) sb.push_back(feret ? f.feret_min : f.d_area), mb.push_back(f.mass);
+      for (const auto& f : after) sa.push_back(feret ? f.feret_min : f.d_area), ma.push_back(f.mass);
+      return marsal_breakage(kRockfillSieves, sb, mb, sa, ma);
+    };
+    sum.breakage_ratio = bg(true);
+    sum.breakage_ratio_area = bg(false);
+    if (out_) {
+      auto& h5 = out_->h5();
+      declare_series(h5, "fragments", [&](Row& r) { series::fragment(r, 0, before[0]); });
+      for (const auto& f : before) append_row(h5, "fragments", [&](Row& r) { series::fragment(r, 0, f); });
+      for (const auto& f : after) append_row(h5, "fragments", [&](Row& r) { series::fragment(r, 1, f); });
+      h5.set_attr("/series/fragments", "breakage_ratio", sum.breakage_ratio);
+      h5.set_attr("/series/fragments", "breakage_ratio_area", sum.breakage_ratio_area);
+      h5.set_attr("/series/fragments", "breakage_ratio_units", "%");
+      h5.set_attr("/series/fragments", "sieves", "800, 400, 200, 100, 60, 40, 20, 10, 5 mm and the pan (kRockfillSieves)");
+    }
   }
   if (out_) {
     if (snapshot_every_ == 0 || engine_->steps_done() % snapshot_every_ != 0) snapshot();

@@ -76,6 +76,11 @@ struct PhaseSeconds {
 
 struct RunSummary {
   long long steps = 0, particles = 0, contacts = 0;
+  // bonded polygon grains (issue 16): the grains as meshed and the fragments at the end (core/grain_mesh.hpp),
+  // the bonds broken, and Marsal's B_g (%) on kRockfillSieves with each fragment sized by its smallest width and
+  // by its equal-area diameter (-1 without bonds)
+  long long grains = 0, fragments = 0, bonds = 0, bonds_broken = 0;
+  double breakage_ratio = -1, breakage_ratio_area = -1;
   double sim_time = 0, wall_seconds = 0, deposition_time = 0;
   double deposition_wall_seconds = 0;  // wall time until the roller was placed
   // a prepared specimen (core/specimen.hpp): wall time of the placement and the earlier stages' depositions, the
@@ -144,6 +149,8 @@ class Simulation {
   int total_passes() const;
   void pass_summary();
   void place_roller();
+  void fit_polygon_step(const ParticleInput& in);
+  void count_intervals();
   void declare_machine_series();
   void declare_settlement_series();
   void append_settlement_row();

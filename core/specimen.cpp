@@ -11,6 +11,7 @@
 
 #include "core/measurements.hpp"
 #include "core/scene.hpp"
+#include "core/grain_mesh.hpp"
 #include "core/simulation.hpp"
 #include "kernels/particles.hpp"  // hash_uniform
 #include "kernels/shape.hpp"
@@ -33,6 +34,15 @@ double region_volume(const GenerationSpec& g, int dim, double thickness) {
   double v = dim == 2 ? thickness : 1.0;
   for (int d = 0; d < dim; ++d) v *= g.hi[d] - g.lo[d];
   return v;
+}
+
+// Discs appended beside polygon grains get the polygon arrays' empty entries (ParticleInput: nvert 0 for a disc).
+void pad_shapes(ParticleInput& in) {
+  if (in.nvert.empty()) return;
+  const std::size_t n = in.radius.size();
+  in.nvert.resize(n, 0);
+  in.angle.resize(n, 0.0);
+  in.vertices.resize(n * 2 * kMaxPolygonVertices, 0.0);
 }
 
 // The planes closing a block's region.
@@ -238,7 +248,7 @@ void count_gradations(Scene& s) {
 bool needs_preparation(const Scene& s) {
   if (s.tamping) return true;
   for (const auto& b : s.prep)
-    if (b.stage > 0 || b.dense || b.gradation) return true;
+    if (b.stage > 0 || b.dense || b.gradation || b.breakable) return true;
   return false;
 }
 
@@ -283,13 +293,22 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         const long long count = gen.blocks[m].count;
         for (long long i = first; i < first + count; ++i) {
           const std::vector<int>* t = bp.templates_at(2.0 * fresh.radius[i]);
-          if (!t) append(placed, fresh, D, 0u, i, i + 1);
+          if (bp.breakable) {  // the outline on the disc's circle, about its centre
+            const BlockPrep::Breakable& k = *bp.breakable;
+            const int n = k.corners_lo + static_cast<int>(hash_uniform(seed, static_cast<std::uint64_t>(i), 198) * (k.corners_hi - k.corners_lo + 1)) %
+                                             (k.corners_hi - k.corners_lo + 1);
+            pad_shapes(placed);
+            append_bonded_grain(placed, mesh_grain(random_convex_outline(n, k.irregularity, fresh.radius[i], seed, i)), {fresh.x[i * D], fresh.x[i * D + 1]},
+                                gen.blocks[m].material, k.k_normal, k.k_shear, k.bond);
+          } else if (!t)
+            append(placed, fresh, D, 0u, i, i + 1);
           else
             append_clump(placed, s.templates[(*t)[(i - first) % static_cast<long long>(t->size())]], &fresh.x[i * D], 2.0 * fresh.radius[i],
                          gen.blocks[m].material, ec, seed, i);
         }
         first += count;
       }
+      pad_shapes(placed);
     }
     bool any_dense = false;
     {

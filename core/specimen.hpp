@@ -86,6 +86,17 @@ struct BlockPrep {
     return nullptr;
   }
   bool clumps() const { return !shapes.empty(); }
+  // [particles.breakable] (seed 000, issue 16): each grain a random convex outline (seed 000 eq. 1-3, core/clump.hpp)
+  // of `corners` vertices on the circle its radius gives, centred where the generator put the disc, meshed into
+  // 3 corners bonded triangles (core/grain_mesh.hpp: one linear parallel bond per shared edge)
+  struct Breakable {
+    int corners_lo = 5, corners_hi = 6;  // drawn per grain, uniform
+    double irregularity = 0.5;           // c, |c| < 1
+    double k_normal = 0, k_shear = 0;    // N/m: the bonds' stiffness per area k / (2 R_b) (Table 6)
+    BondSpec bond;                       // strengths (Pa), tan phi_b, beta_m
+    double area_ratio = 0;               // the mean outline's area over its circle's (what fill counts with)
+  };
+  std::optional<Breakable> breakable;
 };
 
 // [placement]: the radius expansion of dense blocks (PFC's way): centres at random in the block's region, radii

@@ -241,6 +241,7 @@ struct BondSnapshot {
   std::vector<double> moment;         // n*R: on i (N m)
   std::vector<int> state;             // n: BondState (0 intact, 1 broke in tension, 2 in shear)
   std::vector<double> broke_at;       // n: time it broke (s), -1 while intact
+  std::vector<double> half_width;     // n: R_b (m)
 };
 
 // The particle-particle contacts in force at the last force evaluation (force chains), row-major.
@@ -343,6 +344,9 @@ class IEngine {
   virtual HostSnapshot snapshot() = 0;
   virtual BodySnapshot bodies() = 0;  // empty without clumps
   virtual BondSnapshot bond_snapshot() = 0;  // empty without bonds
+  // The polygon particles' hard step limit (s; +inf without them): set_particles refuses a dt above it, and a scene
+  // with an automatic step takes its safety factor of it (core/simulation.cpp)
+  virtual double polygon_step_limit() = 0;
   virtual long long num_bodies() const = 0;
   virtual EngineState save_state() = 0;
   // Throws std::runtime_error if the state is from another kernel or dimension or lacks a block.

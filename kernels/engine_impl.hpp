@@ -58,13 +58,14 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     generate_particles(e_);
     finish_setup();
   }
+  double polygon_step_limit() override { return rd::polygon_step_limit(e_); }
   void set_particles(const ParticleInput& in) override {
     allocate(static_cast<long long>(in.radius.size()));
     copy_particles(e_, in);
     finish_setup();
     setup_bodies(e_, in);  // after set_masses: pebbles then take their body's mass
     setup_bonds(e_, in);
-    const double limit = polygon_step_limit(e_);
+    const double limit = rd::polygon_step_limit(e_);
     if (e_.cfg.dt > limit) {
       char msg[256];
       std::snprintf(msg, sizeof msg, "engine: the time step %.4g s is above the hard stability limit %.4g s of the polygon particles", e_.cfg.dt, limit);

@@ -130,6 +130,7 @@ template <int D, class Space, class F> BondSnapshot bond_snapshot(EngineData<D, 
   auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.force);
   auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.state);
   auto hc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.crack);
+  auto hsp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.bonds.spec);
   for (long long b = 0; b < nb; ++b) {  // (bonds, not particles: a host copy of what the device gave)
     h.id_i.push_back(hi(b, 0));
     h.id_j.push_back(hi(b, 1));
@@ -142,6 +143,7 @@ template <int D, class Space, class F> BondSnapshot bond_snapshot(EngineData<D, 
     for (int d = 0; d < R; ++d) h.moment.push_back(hf(b, 1 + D + d));
     h.state.push_back(hs(b));
     h.broke_at.push_back(hs(b) != kBondIntact ? hc(b, 0) : -1.0);
+    h.half_width.push_back(hsp(b).half_width);
   }
   return h;
 }

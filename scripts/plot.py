@@ -14,6 +14,11 @@ Draws what the file holds, each figure only when its series exist:
                   its contacts (line width by normal force); 3D: a slab across the lane, seen along y
   psd.png         % passing by mass against sieve size (log axis) of every gradation block: the table's
                   (over the kept sizes) and the generated grains'
+  cracks.png      (bonds) the polygons at the end in grey and every broken bond as a short line along the edge it
+                  held (red: tension, blue: shear), seed 000 Fig. 15's form
+  fragments_psd.png  (bonds) % passing by mass against size (log axis) of the grains as meshed and of the fragments
+                  at the end, sized by the smallest width (solid) and the equal-area diameter (dashed), with B_g
+                  (seed 000 Figs. 16 and 20); one triangle is the smallest fragment
   sweep.png       (--sweep) final porosity per layer vs the swept parameter (seed 001 Fig. 11)
 Needs Debian's python3-h5py and python3-matplotlib. Prints the files it wrote.
 """
@@ -197,6 +202,59 @@ def plot_psd(f, out):
     return save(fig, out, "psd.png")
 
 
+def plot_cracks(f, out):
+    c = series(f, "cracks")
+    if c is None or "/polygons" not in f:
+        return None
+    groups = sorted(f["/polygons"].keys())
+    if not groups:
+        return None
+    g = f["/polygons/" + groups[-1]]
+    verts, cells = g["vertices"][:], g["cells"][:]
+    fig, ax = plt.subplots(figsize=(9, 5))
+    polys, k = [], 0
+    while k < len(cells):  # XDMF Mixed: 3, vertex count, indices
+        nv = int(cells[k + 1])
+        polys.append(verts[cells[k + 2:k + 2 + nv]])
+        k += 2 + nv
+    from matplotlib.collections import PolyCollection
+    ax.add_collection(PolyCollection(polys, facecolor="0.85", edgecolor="0.6", linewidth=0.2))
+    if len(c["time"]) > 0:
+        tx, ty = -c["normal_y"] * c["half_width"], c["normal_x"] * c["half_width"]
+        segs = np.stack([np.stack([c["x"] - tx, c["y"] - ty], axis=1), np.stack([c["x"] + tx, c["y"] + ty], axis=1)], axis=1)
+        colours = np.where(c["mode"] == 0, "red", "blue")
+        ax.add_collection(LineCollection(segs, colors=colours, linewidths=1.2))
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    nt, ns = int(np.sum(c["mode"] == 0)), int(np.sum(c["mode"] == 1))
+    ax.set_title(f"cracks: {nt} in tension (red), {ns} in shear (blue), at t = {g.attrs['time']:.3g} s")
+    return save(fig, out, "cracks.png")
+
+
+def plot_fragments(f, out):
+    s = series(f, "fragments")
+    if s is None or len(s["stage"]) == 0:
+        return None
+    attrs = f["/series/fragments"].attrs
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for stage, colour, name in ((0, "k", "grains as meshed"), (1, "r", "fragments at the end")):
+        m = s["stage"] == stage
+        for key, ls, what in (("feret_min", "-", "smallest width"), ("d_area", "--", "equal-area diameter")):
+            order = np.argsort(s[key][m])
+            size, mass = s[key][m][order] * 1e3, s["mass"][m][order]
+            ax.semilogx(size, 100.0 * np.cumsum(mass) / np.sum(mass), colour + ls, lw=1.2, label=f"{name}, {what}")
+    ax.set_xlabel("fragment size, mm")
+    ax.set_ylabel("passing by mass, %")
+    ax.set_ylim(0, 100)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    bg, bga = float(attrs.get("breakage_ratio", -1)), float(attrs.get("breakage_ratio_area", -1))
+    ax.set_title(f"PSD before and after: B_g = {bg:.2f} % (smallest width), {bga:.2f} % (equal area)", fontsize=9)
+    return save(fig, out, "fragments_psd.png")
+
+
 def plot_plan(csv_path, out):
     """The planner's settings (rollerdem plan): run time against error, |difference| + 2 SE, with the tolerance and
     the Pareto front of the accepted settings."""
@@ -253,7 +311,7 @@ def main(argv=None):
     if a.h5:
         out = a.out or os.path.dirname(os.path.abspath(a.h5))
         with h5py.File(a.h5, "r") as f:
-            for fn in (plot_porosity, plot_settlement, plot_machine, plot_snapshot, plot_psd):
+            for fn in (plot_porosity, plot_settlement, plot_machine, plot_snapshot, plot_psd, plot_cracks, plot_fragments):
                 written.append(fn(f, out))
     for w in written:
         if w:

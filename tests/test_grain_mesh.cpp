@@ -64,6 +64,37 @@ TEST_CASE("grains: fragments are the groups still bonded (a hand-built specimen)
   CHECK(fragment_of(7, b) == std::vector<long long>{0, 0, 2, 2, 2, 2, 6});
 }
 
+TEST_CASE("grains: a fragment's smallest width and equal-area diameter (a square of two bonded triangles)", "[grain]") {
+  const double a = 0.1;
+  HostSnapshot s;
+  s.n = 2;
+  s.nvert = {3, 3};
+  s.mass = {2.0, 3.0};
+  s.vertices.assign(2 * 2 * kMaxPolygonVertices, 0.0);
+  const double tri[2][6] = {{0, 0, a, 0, a, a}, {0, 0, a, a, 0, a}};
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 6; ++k) s.vertices[2 * i * kMaxPolygonVertices + k] = tri[i][k];
+  BondSnapshot b;
+  b.n = 1;
+  b.id_i = {0};
+  b.id_j = {1};
+  b.state = {kBondIntact};
+  std::vector<FragmentSize> f = fragment_sizes(s, b);
+  REQUIRE(f.size() == 1);  // the square
+  CHECK(f[0].triangles == 2);
+  CHECK(f[0].mass == 5.0);
+  CHECK(f[0].feret_min == Approx(a).epsilon(1e-12));
+  CHECK(f[0].d_area == Approx(std::sqrt(4 * a * a / M_PI)).epsilon(1e-12));
+  b.state = {kBondShear};
+  f = fragment_sizes(s, b);
+  REQUIRE(f.size() == 2);  // two right triangles: the least width is the height over the hypotenuse
+  for (const auto& t : f) {
+    CHECK(t.feret_min == Approx(a / std::sqrt(2.0)).epsilon(1e-12));
+    CHECK(t.area == Approx(a * a / 2).epsilon(1e-12));
+  }
+  CHECK(fragment_sizes(s, b, true).size() == 1);  // as meshed: the square again
+}
+
 TEST_CASE("grains: Marsal's breakage ratio on samples whose answer is known", "[grain]") {
   const std::vector<double> sieves = {0.8, 0.4, 0.2, 0.1, 0.06, 0.04, 0.02, 0.01, 0.005};
   // all of it between 0.06 and 0.1 m before; after, half of it moved down one interval and a tenth into the pan

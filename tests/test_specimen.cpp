@@ -1,6 +1,7 @@
 // Specimens (core/specimen.hpp): a sieve table becomes counts by seed 002 eq. 1-4 and is generated interval by
 // interval until each volume is reached; the dense placement reaches its solid fraction with overlaps below 1 %
-// of the smallest radius; a later stage fills only the space the settled earlier one leaves; bad input is named.
+// of the smallest radius; a later stage fills only the space the settled earlier one leaves; breakable grains
+// (seed 000) deposit as bonded triangles; bad input is named.
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -10,11 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <string>
 
+#include "core/grain_mesh.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
 #include "core/specimen.hpp"
+#include "h5_read.hpp"
 #include "helpers.hpp"
 
 using namespace rd;
@@ -644,4 +648,86 @@ TEST_CASE("tamping in 2D by displacement alone: the plate's strokes between the 
   CHECK(r.porosity < r.porosity_before);
   CHECK(r.time > 0.4);
   CHECK(std::abs(r.bed_height - r.top_before) < 1e-12);  // the floor of box_scene is at 0
+}
+
+TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, deposited; weak bonds break on landing", "[specimen][grain]") {
+  const double w = 0.3, h = 0.2;
+  const std::string grains = "count = 8\nradius_min = 0.02\nradius_max = 0.03\n[particles.breakable]\ncorners = [4, 6]\nirregularity = 0.5\n"
+                             "bond_kn = 1e5\nbond_ks = 1e5\ncohesion = 2e6\n";
+  {  // bad input: the key and the allowed range
+    struct Case {
+      std::string from, to, key, also;
+    };
+    const std::vector<Case> cases = {
+        {"corners = [4, 6]", "corners = 3", "particles[0].breakable.corners", "4-6"},
+        {"corners = [4, 6]", "corners = [5, 8]", "particles[0].breakable.corners", "12-20"},
+        {"irregularity = 0.5", "irregularity = 1.0", "particles[0].breakable.irregularity", "(-1, 1)"},
+        {"cohesion = 2e6", "cohesion = 0.0", "particles[0].breakable.cohesion", "Pa"},
+        {"bond_kn = 1e5", "bond_kn = -1.0", "particles[0].breakable.bond_kn", "N/m"},
+        {"count = 8", "count = 8\nplacement = \"dense\"", "particles[0].breakable", "lattice"},
+    };
+    for (const auto& c : cases) {
+      const std::string body = rd::test::replaced(grains + "tensile_strength = 2e6\n", c.from, c.to);
+      const std::string msg = error_of(box_scene(2, w, h, block(2, "rock", w, h, body)));
+      INFO(c.to << " -> " << msg);
+      CHECK(msg.find("bad.toml") != std::string::npos);
+      CHECK(msg.find(c.key) != std::string::npos);
+      CHECK(msg.find(c.also) != std::string::npos);
+    }
+    CHECK(error_of(box_scene(2, w, h, block(2, "rock", w, h, grains))).find("particles[0].breakable.tensile_strength") != std::string::npos);
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / fmt::format("rd_breakable_{}", getpid());
+  for (double tensile : {2e6, 3e2}) {
+    RunOptions opt;
+    opt.quiet = true;
+    opt.write_output = tensile < 1e6;  // the weak grains' output: the polygons and the crack map
+    opt.out_dir = dir.string();
+    opt.prepare_only = true;
+    const std::string body = grains + fmt::format("tensile_strength = {:g}\n", tensile);
+    // (fragments rocking on their corners settle slowly: 1e-7 J per particle, a triangle of 0.2 kg at 1 mm/s)
+    const std::string text = rd::test::replaced(box_scene(2, w, h, block(2, "rock", w, h, body)), "ke_per_particle = 1e-8", "ke_per_particle = 1e-7");
+    Simulation sim(parse_scene(text, "breakable.toml"), opt);
+    sim.run();
+    IEngine& e = sim.engine();
+    const HostSnapshot sn = e.snapshot();
+    const BondSnapshot b = e.bond_snapshot();
+    int broken = 0;
+    for (int st : b.state) broken += st != kBondIntact;
+    const std::vector<long long> f = fragment_of(sn.n, b);
+    const std::set<long long> pieces(f.begin(), f.end());
+    double lowest = 1.0;
+    for (int i = 0; i < sn.n; ++i)
+      for (int k = 0; k < sn.nvert[i]; ++k) lowest = std::min(lowest, sn.vertices[(2 * i) * kMaxPolygonVertices + 2 * k + 1]);
+    INFO("tensile strength " << tensile << " Pa: " << sn.n << " triangles, " << b.n << " bonds, " << broken << " broken, " << pieces.size()
+                             << " fragments; step " << e.config().dt << " s against the triangles' limit " << e.polygon_step_limit() << " s");
+    // 8 grains of 4-6 corners: 3 N triangles and 4 N bonds each
+    CHECK(sn.n >= 8 * 12);
+    CHECK(sn.n <= 8 * 18);
+    CHECK(b.n * 3 == 4 * sn.n);
+    CHECK(e.config().dt <= 0.05 * e.polygon_step_limit() * (1 + 1e-12));  // the automatic step: 0.5 x 0.1 of the triangles' limit
+    CHECK(lowest > -0.005);                                               // on the floor, not through it
+    if (tensile > 1e6) {  // strong bonds survive a 10 cm fall: 8 whole grains
+      CHECK(broken == 0);
+      CHECK(pieces.size() == 8);
+    } else {  // 300 Pa bonds break on landing
+      CHECK(broken > 0);
+      CHECK(pieces.size() > 8);
+      // the output: every triangle in /polygons (XDMF Mixed cells: 3, 3, three indices), every crack once in /series/cracks
+      const std::string h5 = (dir / "rollerdem.h5").string();
+      CHECK(rd::test::read_series(h5, "/polygons/000000/cells").size() == 5u * sn.n);
+      CHECK(rd::test::read_series(h5, "/polygons/000000/vertices").size() == 6u * sn.n);
+      const std::vector<double> when = rd::test::read_series(h5, "/series/cracks/time"), mode = rd::test::read_series(h5, "/series/cracks/mode");
+      CHECK(when.size() == static_cast<std::size_t>(broken));
+      CHECK(std::is_sorted(when.begin(), when.end()));
+      for (double m : mode) CHECK((m == 0.0 || m == 1.0));
+      // the grains as meshed (stage 0) and the fragments (stage 1), and Marsal's B_g by smallest width
+      const std::vector<double> stage = rd::test::read_series(h5, "/series/fragments/stage");
+      CHECK(std::count(stage.begin(), stage.end(), 0.0) == 8);
+      CHECK(std::count(stage.begin(), stage.end(), 1.0) == static_cast<long>(pieces.size()));
+      std::ifstream x(dir / "rollerdem.xdmf");
+      const std::string xdmf((std::istreambuf_iterator<char>(x)), std::istreambuf_iterator<char>());
+      CHECK(xdmf.find("TopologyType=\"Mixed\"") != std::string::npos);
+    }
+  }
+  std::filesystem::remove_all(dir);
 }

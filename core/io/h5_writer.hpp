@@ -94,6 +94,9 @@ class H5Writer {
   /// Writes group /bodies/NNNNNN (clumps: each body's pose, velocities and mass properties, with the particle
   /// snapshot of the same time) like a snapshot, with attribute n_bodies.
   void write_bodies(double time_s, long long step, long long n_bodies, const std::vector<Field>& fields);
+  /// Writes group /polygons/NNNNNN (polygon particles: the world `vertices`, the XDMF Mixed `cells` and
+  /// per-polygon data, with the particle snapshot of the same time) like a snapshot, with attribute n_polygons.
+  void write_polygons(double time_s, long long step, long long n_polygons, const std::vector<Field>& fields);
 
   /// Sets (creates or overwrites) attribute `key` on the group or dataset at
   /// `object_path` (absolute, e.g. "/", "/series/energy", "/snapshots/000003").

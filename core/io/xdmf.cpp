@@ -274,7 +274,7 @@ void write_points(std::ostream& os, const char* name, const std::vector<Snapshot
 
 void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   ErrorSilencer quiet;
-  std::vector<SnapshotInfo> snaps, contacts, fields, bodies;
+  std::vector<SnapshotInfo> snaps, contacts, fields, bodies, polygons;
   {
     Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, h5_path, "cannot create file access property list");
 #if RD_IO_HAVE_FILE_LOCKING_PROP
@@ -299,6 +299,11 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
       Handle gb = own(H5Gopen2(f.get(), "bodies", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/bodies'");
       const long long nb = read_ll_attr(gb.get(), "count", h5_path, "/bodies");
       for (long long i = 0; i < nb; ++i) bodies.push_back(read_snapshot(gb.get(), i, h5_path, "bodies"));
+    }
+    if (H5Lexists(f.get(), "polygons", H5P_DEFAULT) > 0) {
+      Handle gp = own(H5Gopen2(f.get(), "polygons", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/polygons'");
+      const long long np = read_ll_attr(gp.get(), "count", h5_path, "/polygons");
+      for (long long i = 0; i < np; ++i) polygons.push_back(read_snapshot(gp.get(), i, h5_path, "polygons"));
     }
   }
 
@@ -334,6 +339,35 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
       os << "        </Geometry>\n";
       for (const auto& d : s.datasets)
         if (&d != ends && &d != conn && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");  // per-contact data only
+      os << "      </Grid>\n";
+    }
+    os << "    </Grid>\n";
+  }
+  // Polygon particles: a Mixed topology of polygons (cells: 3, vertex count, vertex indices) on their world
+  // vertices, per-polygon data on the cells.
+  if (!polygons.empty()) {
+    os << "    <Grid Name=\"polygons\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& s : polygons) {
+      const DatasetInfo *verts = nullptr, *cells = nullptr, *ids = nullptr;
+      for (const auto& d : s.datasets) {
+        if (d.name == "vertices") verts = &d;
+        if (d.name == "cells") cells = &d;
+        if (d.name == "id") ids = &d;
+      }
+      if (verts == nullptr || cells == nullptr || ids == nullptr || verts->dims.size() != 2 || verts->dims[1] != 2 || cells->dims.size() != 1)
+        fail(h5_path, "polygon group '/" + s.group + "' needs datasets vertices (nv, 2), cells (m) and id (n)", false);
+      const hsize_t m = ids->dims[0];
+      if (m == 0) continue;
+      os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
+         << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
+         << "        <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << m << "\">\n";
+      write_data_item(os, h5ref, s.group, *cells, "          ");
+      os << "        </Topology>\n"
+         << "        <Geometry GeometryType=\"XY\">\n";
+      write_data_item(os, h5ref, s.group, *verts, "          ");
+      os << "        </Geometry>\n";
+      for (const auto& d : s.datasets)
+        if (&d != verts && &d != cells && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");
       os << "      </Grid>\n";
     }
     os << "    </Grid>\n";
