@@ -549,6 +549,9 @@ int main(int argc, char** argv) {
     if (!opt.quiet) {
       fmt::print("done: {} particles, {} steps, t = {:.4f} s in {:.1f} s wall ({:.3g} particle-steps/s), {} contacts at the end\n", s.particles,
                  s.steps, s.sim_time, s.wall_seconds, s.steps * double(s.particles) / std::max(s.wall_seconds, 1e-9), s.contacts);
+      if (s.run_steps > 0)
+        fmt::print("run phase: {} steps in {:.1f} s wall ({:.3g} particle-steps/s)\n", s.run_steps, s.run_wall_seconds,
+                   s.run_steps * double(s.particles) / std::max(s.run_wall_seconds, 1e-9));
       const rd::NeighborStats ns = sim.engine().neighbor_stats();
       fmt::print("pair list: {} builds, {} displacement checks ({:.3g} per step), {} dangerous builds\n", ns.rebuilds, ns.checks,
                  ns.checks / std::max(1.0, double(s.steps)), ns.dangerous);

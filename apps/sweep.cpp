@@ -192,6 +192,12 @@ std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s
   num("sinkage", s.sinkage);
   num("drum_amplitude", s.drum_amplitude);
   num("bed_dissipated", s.energy.dissipated());
+  if (s.bonds > 0) {  // breakable grains (issue 16)
+    num("bonds_broken", static_cast<double>(s.bonds_broken));
+    num("fragments", static_cast<double>(s.fragments));
+    num("breakage_ratio", s.breakage_ratio);
+    num("breakage_ratio_area", s.breakage_ratio_area);
+  }
   r.emplace_back("state_hash", fmt::format("{:016x}", s.state_hash));
   return r;
 }

@@ -311,8 +311,6 @@ void parse_particles(Node& top, Scene& s) {
       Node t = b.table("breakable");
       if (D != 2) b.fail("breakable", "breakable grains are 2D (rigid triangles)");
       if (bp.clumps()) b.fail("breakable", "a block's grains are clumps (templates) or breakable, not both");
-      if (bp.dense) b.fail("breakable", "breakable grains are placed on the lattice (placement = \"lattice\") and deposited under gravity");
-      if (bp.gradation) b.fail("breakable", "a gradation of breakable grains is not supported yet: give radius_min/radius_max or size_classes");
       BlockPrep::Breakable k;
       // the mesh has 3 N triangles: N in 4-6 keeps it within the seed's 12-20
       const std::string mesh = "an integer or [lo, hi] in 4-6 (the mesh's 3 N triangles within seed 000's 12-20)";
@@ -342,7 +340,7 @@ void parse_particles(Node& top, Scene& s) {
         ratio += polygon_props(random_convex_outline(n, k.irregularity, 1.0, ec.seed, i)).area / M_PI / 256.0;
       }
       k.area_ratio = ratio;
-      mean_vol *= ratio;
+      if (!bp.gradation) mean_vol *= ratio;  // (a gradation counts with it interval by interval: count_gradation)
       bp.breakable = k;
     }
     g.gap = b.number_or("gap", 0.05, 0.0, 10.0, "-");
@@ -413,10 +411,9 @@ void parse_particles(Node& top, Scene& s) {
   for (std::size_t k = 0; k < s.prep.size(); ++k) {
     if (!s.prep[k].breakable) continue;
     for (std::size_t j = 0; j < s.prep.size(); ++j)
-      if (s.prep[j].stage != 0 || s.prep[j].dense || s.prep[j].clumps())
-        throw SceneError(fmt::format("{}: [[particles]] '{}': a scene with breakable grains places every block on the lattice in stage 0, without "
-                                     "clumps; '{}' is not",
-                                     path, s.prep[k].name, s.prep[j].name));
+      if (s.prep[j].clumps())
+        throw SceneError(fmt::format("{}: [[particles]] '{}': breakable grains and clumps ('{}') do not mix in one scene", path, s.prep[k].name,
+                                     s.prep[j].name));
   }
   for (std::size_t k = 0; k < s.prep.size(); ++k) {
     if (!s.prep[k].clumps()) continue;

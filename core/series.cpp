@@ -36,7 +36,7 @@ void crack(Row& r, const BondSnapshot& b, long long k) {
   r.add("normal_x", "1", "the bond's unit normal (first -> second particle) when recorded, x", b.normal[b.dim * k]);
   r.add("normal_y", "1", "the bond's unit normal when recorded, y", b.normal[b.dim * k + 1]);
   r.add("half_width", "m", "the bond's half-width R_b (half the shared edge): the crack runs R_b either side of x, y across the normal",
-        b.half_width[k]);
+        b.spec[k].half_width);
 }
 
 void fragment(Row& r, int stage, const FragmentSize& f) {

@@ -366,32 +366,6 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
 }
 
 // The roller on the prepared bed, its settlement layers and its series.
-// Polygon grains (breakable, issue 16): their hard step limit is known once they exist. An automatic step takes the
-// scene's safety factor times kPolygonStepFactor of it where that is below the step chosen from the discs'
-// estimate, and the engine is made again with it (nothing has run yet); a fixed step above the limit is refused by
-// set_particles.
-void Simulation::fit_polygon_step(const ParticleInput& in) {
-  EngineConfig probe = scene_.engine;
-  probe.dt = std::numeric_limits<double>::min();
-  auto e = make_engine(probe, needs_of(probe));
-  e->set_particles(in);
-  const double limit = e->polygon_step_limit();
-  if (limit < ts_.hard_limit) {
-    ts_.hard_limit = limit;
-    ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
-  }
-  EngineConfig& ec = scene_.engine;
-  const double factor = scene_.dt_safety * kPolygonStepFactor;
-  if (!scene_.dt_auto || ec.dt <= factor * limit) return;
-  if (!opt_.quiet)
-    fmt::print("time step: {:.4g} s, {:g} of the polygon grains' hard limit {:.4g} s (safety {:g} x {:g}; the discs' estimate gave {:.4g} s)\n",
-               factor * limit, factor, limit, scene_.dt_safety, kPolygonStepFactor, ec.dt);
-  ec.dt = factor * limit;
-  ts_.recommended = ec.dt;
-  engine_ = make_engine(ec, needs_of(ec));
-  count_intervals();
-}
-
 void Simulation::place_roller() {
   const EngineConfig& ec = engine_->config();
   roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
@@ -463,7 +437,15 @@ RunSummary Simulation::run() {
       engine_->set_particles(*scene_.packing);
     } else if (needs_preparation(scene_)) {
       PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet);
-      if (!ps.particles.nvert.empty()) fit_polygon_step(ps.particles);
+      if (ps.polygon_step_limit < ts_.hard_limit) {
+        ts_.hard_limit = ps.polygon_step_limit;
+        ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
+      }
+      if (ps.step_changed) {  // the polygon grains' step (fit_polygon_step): the engine is made again with it (nothing has run)
+        ts_.recommended = scene_.engine.dt;
+        engine_ = make_engine(scene_.engine, needs_of(scene_.engine));
+        count_intervals();
+      }
       engine_->set_particles(ps.particles);
       sum.preparation_wall_seconds = ps.wall_seconds;
       sum.placements = ps.placements;

@@ -149,7 +149,6 @@ class Simulation {
   int total_passes() const;
   void pass_summary();
   void place_roller();
-  void fit_polygon_step(const ParticleInput& in);
   void count_intervals();
   void declare_machine_series();
   void declare_settlement_series();

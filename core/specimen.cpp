@@ -36,15 +36,6 @@ double region_volume(const GenerationSpec& g, int dim, double thickness) {
   return v;
 }
 
-// Discs appended beside polygon grains get the polygon arrays' empty entries (ParticleInput: nvert 0 for a disc).
-void pad_shapes(ParticleInput& in) {
-  if (in.nvert.empty()) return;
-  const std::size_t n = in.radius.size();
-  in.nvert.resize(n, 0);
-  in.angle.resize(n, 0.0);
-  in.vertices.resize(n * 2 * kMaxPolygonVertices, 0.0);
-}
-
 // The planes closing a block's region.
 void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
   for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
@@ -219,6 +210,7 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
     std::vector<double> factors;  // the interval's grains' templates (none: discs)
     if (const std::vector<int>* t = bp.templates_at(0.5 * (plan.intervals[c].d_lo + plan.intervals[c].d_hi)))
       for (int j : *t) factors.push_back(s.templates[j].ball_ratio());
+    if (bp.breakable) factors.push_back(bp.breakable->area_ratio);  // the mean outline's area over its circle's
     auto& iv = plan.intervals[c];
     // clumps: grain i of the block is template i % n, its solid factors[i % n] times the disc's (sphere's) of its size
     iv.count = count_to_volume(g, c, first_id, seed, ec.dim, ec.thickness, iv.volume, iv.generated_volume, factors, first_id - block_first);
@@ -243,6 +235,29 @@ void count_gradations(Scene& s) {
       offset += s.engine.blocks[k].count;
     }
   }
+}
+
+bool fit_polygon_step(Scene& s, const ParticleInput& in, double& limit, bool quiet) {
+  EngineConfig probe = s.engine;
+  probe.dt = std::numeric_limits<double>::min();
+  auto e = make_engine(probe, needs_of(probe));
+  e->set_particles(in);
+  limit = e->polygon_step_limit();
+  double& dt = s.engine.dt;
+  if (!s.dt_auto) {
+    if (dt > limit)
+      throw SceneError(fmt::format("{}: key 'run.dt' = {:g} s is above the hard stability limit {:.4g} s of the polygon grains' triangles (their mass "
+                                   "and inertia against the contact and bond stiffness): lower it, or give dt = \"auto\"",
+                                   s.path, dt, limit));
+    return false;
+  }
+  const double factor = s.dt_safety * kPolygonStepFactor;
+  if (dt <= factor * limit) return false;
+  if (!quiet)
+    fmt::print("time step: {:.4g} s, {:g} of the polygon grains' hard limit {:.4g} s (safety {:g} x {:g}; it was {:.4g} s)\n", factor * limit, factor,
+               limit, s.dt_safety, kPolygonStepFactor, dt);
+  dt = factor * limit;
+  return true;
 }
 
 bool needs_preparation(const Scene& s) {
@@ -286,20 +301,37 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
 
     const long long n_old = static_cast<long long>(settled.radius.size());
     ParticleInput placed = settled;
+    // breakable grains of a dense block are placed as the discs they are inscribed in, and meshed after the placement:
+    // (index in placed, index in fresh, block)
+    struct Pending {
+      long long at, i;
+      std::size_t m;
+    };
+    std::vector<Pending> pending;
+    // grain i of the stage's generation: the outline on the disc's circle, about its centre (x, y)
+    auto add_grain = [&](ParticleInput& to, std::size_t m, long long i, double x, double y) {
+      const BlockPrep::Breakable& k = *s.prep[members[m]].breakable;
+      const int span = k.corners_hi - k.corners_lo + 1;
+      const int n = k.corners_lo + static_cast<int>(hash_uniform(seed, static_cast<std::uint64_t>(i), 198) * span) % span;
+      pad_shapes(to);
+      append_bonded_grain(to, mesh_grain(random_convex_outline(n, k.irregularity, fresh.radius[i], seed, i)), {x, y}, gen.blocks[m].material, k.k_normal,
+                          k.k_shear, k.bond);
+    };
+    // where each block's particles begin in placed (pebbles of clumps, triangles of breakable grains), and end
+    std::vector<long long> block_begin;
     {  // the stage's grains: discs (spheres) as generated, or clumps of the block's templates at the generated centres
       long long first = 0;
       for (std::size_t m = 0; m < members.size(); ++m) {
+        block_begin.push_back(static_cast<long long>(placed.radius.size()));
         const BlockPrep& bp = s.prep[members[m]];
         const long long count = gen.blocks[m].count;
         for (long long i = first; i < first + count; ++i) {
           const std::vector<int>* t = bp.templates_at(2.0 * fresh.radius[i]);
-          if (bp.breakable) {  // the outline on the disc's circle, about its centre
-            const BlockPrep::Breakable& k = *bp.breakable;
-            const int n = k.corners_lo + static_cast<int>(hash_uniform(seed, static_cast<std::uint64_t>(i), 198) * (k.corners_hi - k.corners_lo + 1)) %
-                                             (k.corners_hi - k.corners_lo + 1);
-            pad_shapes(placed);
-            append_bonded_grain(placed, mesh_grain(random_convex_outline(n, k.irregularity, fresh.radius[i], seed, i)), {fresh.x[i * D], fresh.x[i * D + 1]},
-                                gen.blocks[m].material, k.k_normal, k.k_shear, k.bond);
+          if (bp.breakable && bp.dense) {
+            pending.push_back({static_cast<long long>(placed.radius.size()), i, m});
+            append(placed, fresh, D, 0u, i, i + 1);
+          } else if (bp.breakable) {
+            add_grain(placed, m, i, fresh.x[i * D], fresh.x[i * D + 1]);
           } else if (!t)
             append(placed, fresh, D, 0u, i, i + 1);
           else
@@ -308,17 +340,22 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         }
         first += count;
       }
+      block_begin.push_back(static_cast<long long>(placed.radius.size()));
       pad_shapes(placed);
+    }
+    if (!placed.nvert.empty()) {  // settled polygon grains (or lattice ones) are in the placement: its step must suit them
+      double limit = 0;
+      out.step_changed = fit_polygon_step(s, placed, limit, quiet) || out.step_changed;
+      out.polygon_step_limit = std::min(out.polygon_step_limit, limit);
     }
     bool any_dense = false;
     {
-      auto first = placed.flags.begin() + n_old;  // lattice blocks of the stage stay where they are while it is placed
+      // lattice blocks of the stage stay where they are while it is placed (a breakable block's grains are their
+      // triangles)
       for (std::size_t m = 0; m < members.size(); ++m) {
         const bool dense = s.prep[members[m]].dense;
         any_dense = any_dense || dense;
-        if (!dense) std::fill(first, first + gen.blocks[m].count, kFlagFixed);
-        if (s.prep[members[m]].clumps()) break;  // the parser allows clumps only with every block dense
-        first += gen.blocks[m].count;
+        if (!dense) std::fill(placed.flags.begin() + block_begin[m], placed.flags.begin() + block_begin[m + 1], kFlagFixed);
       }
     }
     if (any_dense) {
@@ -422,6 +459,18 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       const HostSnapshot done = eng->snapshot();
       for (long long i = n_old; i < done.n; ++i)
         for (int d = 0; d < D; ++d) placed.x[i * D + d] = done.x[i * D + d];
+      if (!pending.empty()) {  // the placed discs of breakable blocks become their grains, after every other particle
+        std::vector<char> is_pending(placed.radius.size(), 0);
+        for (const Pending& p : pending) is_pending[p.at] = 1;
+        ParticleInput meshed;
+        keep_particles(meshed, placed, is_pending, D);
+        for (const Pending& p : pending) add_grain(meshed, p.m, p.i, placed.x[p.at * D], placed.x[p.at * D + 1]);
+        pad_shapes(meshed);
+        placed = std::move(meshed);
+        double limit = 0;
+        out.step_changed = fit_polygon_step(s, placed, limit, quiet) || out.step_changed;
+        out.polygon_step_limit = std::min(out.polygon_step_limit, limit);
+      }
       if (placed.bodies.count() > 0) {  // and the clumps' poses (the pebbles' positions follow from them)
         const BodySnapshot bs = eng->bodies();
         placed.bodies.x = bs.x;

@@ -159,7 +159,16 @@ struct PreparedSpecimen {
   std::vector<double> stage_settle_time;  // s, simulated deposition of each stage but the last (with [tamping]: every stage)
   std::vector<TampingReport> tampings;    // [tamping]: one per stage
   double wall_seconds = 0;
+  // polygon grains (breakable): their hard step limit (s; +inf without them), and whether s.engine.dt was lowered to
+  // it (fit_polygon_step): the run's engine is then made again
+  double polygon_step_limit = std::numeric_limits<double>::infinity();
+  bool step_changed = false;
 };
+
+// Polygon grains' step (issue 16): their hard limit in `in`. With an automatic step, s.engine.dt becomes
+// s.dt_safety x kPolygonStepFactor (core/timestep.hpp) of it where it is larger (returns true); a fixed step above
+// the limit is refused naming run.dt.
+bool fit_polygon_step(Scene& s, const ParticleInput& in, double& limit, bool quiet);
 
 // The contact table while depositing (and tamping): the scene's with [deposition] friction and dashpot_mode.
 std::vector<ContactParams> deposition_table(const Scene& s);

@@ -20,11 +20,80 @@ void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, l
   if (!in.body.empty()) in.body.resize(in.radius.size(), -1);
 }
 
+void pad_shapes(ParticleInput& in) {
+  if (in.nvert.empty()) return;
+  const std::size_t n = in.radius.size();
+  in.nvert.resize(n, 0);
+  in.angle.resize(n, 0.0);
+  in.vertices.resize(n * 2 * kMaxPolygonVertices, 0.0);
+}
+
+void keep_particles(ParticleInput& to, const ParticleInput& from, const std::vector<char>& drop, int dim) {
+  if (!from.body.empty()) throw std::logic_error("specimen: keep_particles takes no clumps");
+  const int R = dim == 2 ? 1 : 3, K = 2 * kMaxPolygonVertices;
+  const long long n = static_cast<long long>(from.radius.size());
+  const bool shapes = !from.nvert.empty();
+  if (shapes) pad_shapes(to);
+  std::vector<long long> now(static_cast<std::size_t>(n), -1);  // the kept particles' new indices
+  for (long long i = 0; i < n; ++i) {
+    if (drop[i]) continue;
+    now[i] = static_cast<long long>(to.radius.size());
+    to.x.insert(to.x.end(), from.x.begin() + i * dim, from.x.begin() + (i + 1) * dim);
+    to.v.insert(to.v.end(), from.v.begin() + i * dim, from.v.begin() + (i + 1) * dim);
+    to.w.insert(to.w.end(), from.w.begin() + i * R, from.w.begin() + (i + 1) * R);
+    to.radius.push_back(from.radius[i]);
+    to.material.push_back(from.material[i]);
+    to.flags.push_back(from.flags[i]);
+    if (shapes) {
+      to.nvert.push_back(from.nvert[i]);
+      to.angle.push_back(from.angle.empty() ? 0.0 : from.angle[i]);
+      to.vertices.insert(to.vertices.end(), from.vertices.begin() + i * K, from.vertices.begin() + (i + 1) * K);
+    }
+  }
+  for (BondSpec b : from.bonds) {
+    if (now[b.id_i] < 0 || now[b.id_j] < 0) continue;
+    b.id_i = now[b.id_i];
+    b.id_j = now[b.id_j];
+    to.bonds.push_back(b);
+  }
+}
+
 void append(ParticleInput& in, IEngine& e, int dim, unsigned flags) {
   const HostSnapshot s = e.snapshot();
   const std::size_t n0 = in.radius.size();
   const long long b0 = in.bodies.count();
   append(in, s, dim, flags);
+  if (!s.nvert.empty()) {  // polygons in their present poses (body-frame vertices about the centroid, the angle)
+    const int K = 2 * kMaxPolygonVertices;
+    in.nvert.resize(n0, 0);
+    in.angle.resize(n0, 0.0);
+    in.vertices.resize(n0 * K, 0.0);
+    for (int i = 0; i < s.n; ++i) {
+      const double a = s.angle[i], c = std::cos(a), sn = std::sin(a), cx = s.x[2 * i], cy = s.x[2 * i + 1];
+      in.nvert.push_back(s.nvert[i]);
+      in.angle.push_back(a);
+      for (int k = 0; k < kMaxPolygonVertices; ++k) {
+        const bool used = k < s.nvert[i];
+        const double dx = used ? s.vertices[i * K + 2 * k] - cx : 0.0, dy = used ? s.vertices[i * K + 2 * k + 1] - cy : 0.0;
+        in.vertices.push_back(c * dx + sn * dy);  // R(-a) (world - centre)
+        in.vertices.push_back(-sn * dx + c * dy);
+      }
+    }
+    const BondSnapshot b = e.bond_snapshot();
+    for (long long k = 0; k < b.n; ++k) {
+      if (b.state[k] != kBondIntact) continue;
+      BondSpec bs = b.spec[k];
+      bs.id_i = static_cast<long long>(n0) + b.id_i[k];
+      bs.id_j = static_cast<long long>(n0) + b.id_j[k];
+      for (int d = 0; d < 2; ++d) {
+        bs.point[d] = b.point[2 * k + d];
+        bs.normal[d] = b.normal[2 * k + d];
+      }
+      in.bonds.push_back(bs);
+    }
+  } else {
+    pad_shapes(in);
+  }
   if (s.body.empty()) return;
   if (flags & kFlagFixed) throw std::logic_error("specimen: clumps cannot be held fixed");
   in.body.resize(n0, -1);

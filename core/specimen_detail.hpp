@@ -2,6 +2,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/clump.hpp"
 #include "core/scene.hpp"
@@ -14,8 +15,14 @@ namespace rd::specimen_detail {
 // free particles.
 void append(ParticleInput& in, const HostSnapshot& s, int dim, unsigned flags, long long begin = 0, long long end = -1);
 // Appends the engine's particles (id order) at rest with the given flags, and its clumps as bodies at rest in their
-// present poses.
+// present poses; polygon particles in their present poses, with their intact bonds made again at zero force in the
+// present geometry (a settled stage's bonds carry its weight: that strain is not kept), broken ones left out.
 void append(ParticleInput& in, IEngine& e, int dim, unsigned flags);
+// Appends the particles of `from` whose `drop` is 0, in order, with their polygon arrays and the bonds between kept
+// particles (renumbered); no clumps.
+void keep_particles(ParticleInput& to, const ParticleInput& from, const std::vector<char>& drop, int dim);
+// Discs appended beside polygon grains get the polygon arrays' empty entries (ParticleInput: nvert 0 for a disc).
+void pad_shapes(ParticleInput& in);
 // Appends a clump of template t at size d centred (centre of mass) at X, at rest, turned at random by (seed, id): 2D
 // by an angle uniform in [0, 2 pi), 3D by a uniform random unit quaternion (Shoemake 1992).
 void append_clump(ParticleInput& in, const ClumpTemplate& t, const double* X, double d, int material, const EngineConfig& ec, std::uint64_t seed,

@@ -241,7 +241,7 @@ struct BondSnapshot {
   std::vector<double> moment;         // n*R: on i (N m)
   std::vector<int> state;             // n: BondState (0 intact, 1 broke in tension, 2 in shear)
   std::vector<double> broke_at;       // n: time it broke (s), -1 while intact
-  std::vector<double> half_width;     // n: R_b (m)
+  std::vector<BondSpec> spec;         // n: as set up (ids, the initial centre and normal, R_b, stiffness, strengths)
 };
 
 // The particle-particle contacts in force at the last force evaluation (force chains), row-major.

@@ -8,6 +8,7 @@
 
 #include "kernels/geometry.hpp"
 #include "kernels/bodies.hpp"
+#include "kernels/polygon.hpp"
 #include "kernels/state.hpp"
 #include "kernels/wall_contacts.hpp"
 
@@ -339,21 +340,45 @@ template <int D, class Space, class F> long long count_contacts(EngineData<D, Sp
 // Largest overlap of a particle that is not fixed, with another particle (r_i + r_j - |x_i - x_j| over the listed
 // pairs: every pair within the skin when the list is current) or with a wall (m; -inf with none). Fixed particles
 // overlapping each other or a wall are left out: they do not move (a dense placement's settled earlier stages).
+// With polygons (2D) a pair with one is measured by its shapes (kernels/polygon.hpp: a disc's depth, two polygons'
+// equivalent depth), a free polygon against a wall by its bounding disc (conservative).
 template <int D, class Space, class F> double max_free_overlap(EngineData<D, Space, F>& e) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto x = e.p.x;
   auto rad = e.p.radius;
   auto flags = e.p.flags;
   auto own = e.pairs.owner, par = e.pairs.partner;
+  const bool poly = e.p.has_polygons();
+  auto nv = e.p.nvert;
+  auto vt = e.p.vert;
+  auto ang = e.p.angle;
   double m = -std::numeric_limits<double>::infinity(), mw = m;
   Kokkos::parallel_reduce(
       "rd::max_free_overlap", Policy(0, e.pairs.npairs),
       KOKKOS_LAMBDA(const long long k, double& acc) {
+        (void)nv;  // nvcc: an extended lambda may not first-capture a variable inside if constexpr
+        (void)vt;
+        (void)ang;
+        (void)poly;
         const int i = own(k), j = par(k);
         if ((flags(i) & kFlagFixed) && (flags(j) & kFlagFixed)) return;
         double d2 = 0.0;
         for (int d = 0; d < D; ++d) d2 += (x(j, d) - x(i, d)) * (x(j, d) - x(i, d));
-        const double o = rad(i) + rad(j) - compat::sqrt(d2);
+        double o = rad(i) + rad(j) - compat::sqrt(d2);
+        if constexpr (D == 2) {
+          if (poly && o > 0.0 && (nv(i) > 0 || nv(j) > 0)) {
+            double pi_[2 * kMaxPolygonVertices], pj_[2 * kMaxPolygonVertices];
+            const double dx = x(j, 0) - x(i, 0), dy = x(j, 1) - x(i, 1);
+            if (nv(i) > 0) poly::world_vertices(&vt(i, 0), nv(i), 0.0, 0.0, compat::cos(ang(i)), compat::sin(ang(i)), pi_);
+            if (nv(j) > 0) poly::world_vertices(&vt(j, 0), nv(j), dx, dy, compat::cos(ang(j)), compat::sin(ang(j)), pj_);
+            poly::Geom g{};
+            bool touch;
+            if (nv(i) > 0 && nv(j) > 0) touch = poly::pair(pi_, nv(i), pj_, nv(j), g);
+            else if (nv(i) > 0) touch = poly::round(pi_, nv(i), dx, dy, rad(j), g);
+            else touch = poly::round(pj_, nv(j), 0.0, 0.0, rad(i), g);
+            o = touch ? g.overlap : 0.0;
+          }
+        }
         if (o > acc) acc = o;
       },
       Kokkos::Max<double>(m));

@@ -143,7 +143,7 @@ template <int D, class Space, class F> BondSnapshot bond_snapshot(EngineData<D, 
     for (int d = 0; d < R; ++d) h.moment.push_back(hf(b, 1 + D + d));
     h.state.push_back(hs(b));
     h.broke_at.push_back(hs(b) != kBondIntact ? hc(b, 0) : -1.0);
-    h.half_width.push_back(hsp(b).half_width);
+    h.spec.push_back(hsp(b));
   }
   return h;
 }

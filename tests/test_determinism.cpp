@@ -1,6 +1,6 @@
 // Determinism: bitwise identical trajectories for 1, 2 and 4 OpenMP threads (separate processes: the
-// thread count is fixed at Kokkos start-up), with extra list rebuilds and re-sorts, between Serial and every
-// other backend of the build, and between a specialised kernel and the general one.
+// thread count is fixed at Kokkos start-up), with extra list rebuilds and re-sorts, for discs, clumps and breakable
+// grains, between Serial and every other backend of the build, and between a specialised kernel and the general one.
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <fstream>
@@ -53,6 +53,16 @@ TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forc
 TEST_CASE("clumps: bitwise identical for 1, 2 and 4 threads, with forced rebuilds and on Serial", "[determinism]") {
   // a dense placement of two-disc and bubble-packed clumps, deposited and pressed by a lid (tests/scenes/clump_determinism.toml)
   const std::string scene = "clump_determinism.toml";
+  const std::string h1 = run_hash("--threads 1", scene);
+  CHECK(run_hash("--threads 2", scene) == h1);
+  CHECK(run_hash("--threads 4", scene) == h1);
+  CHECK(run_hash("--threads 2 --rebuild-every 7", scene) == h1);
+  CHECK(run_hash("--threads 1 --space serial", scene) == h1);
+}
+
+TEST_CASE("breakable grains: bitwise identical for 1, 2 and 4 threads with bonds breaking, forced rebuilds and on Serial", "[determinism][bond]") {
+  // bonded triangles of seed 000's outlines, weak bonds breaking on landing (tests/scenes/breakable_determinism.toml)
+  const std::string scene = "breakable_determinism.toml";
   const std::string h1 = run_hash("--threads 1", scene);
   CHECK(run_hash("--threads 2", scene) == h1);
   CHECK(run_hash("--threads 4", scene) == h1);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <string>
 
@@ -71,6 +72,22 @@ Scene with_dt(Scene s) {
 }
 
 using rd::test::error_of;
+
+// The mass-median of size(i) over the particles of s (2D) whose centre lies below (lower) or above half of `top`.
+template <class Size> double mass_median(const HostSnapshot& s, double top, bool lower, const Size& size) {
+  std::vector<std::pair<double, double>> dm;
+  double total = 0;
+  for (int i = 0; i < s.n; ++i)
+    if ((s.x[2 * i + 1] < 0.5 * top) == lower) {
+      dm.push_back({size(i), s.mass[i]});
+      total += s.mass[i];
+    }
+  std::sort(dm.begin(), dm.end());
+  double cum = 0;
+  for (const auto& p : dm)
+    if ((cum += p.second) >= 0.5 * total) return p.first;
+  return 0.0;
+}
 
 }  // namespace
 
@@ -382,21 +399,8 @@ TEST_CASE("segregated class-by-class deposition (seed 000 sec. 2.2): the lower h
   double top = 0;
   for (int i = 0; i < b.n; ++i) top = std::max(top, b.x[2 * i + 1] + b.radius[i]);
   // mass-median diameter of the particles whose centre lies in each half
-  auto d50 = [&](bool lower) {
-    std::vector<std::pair<double, double>> dm;
-    double total = 0;
-    for (int i = 0; i < b.n; ++i)
-      if ((b.x[2 * i + 1] < 0.5 * top) == lower) {
-        dm.push_back({2 * b.radius[i], b.mass[i]});
-        total += b.mass[i];
-      }
-    std::sort(dm.begin(), dm.end());
-    double cum = 0;
-    for (const auto& p : dm)
-      if ((cum += p.second) >= 0.5 * total) return p.first;
-    return 0.0;
-  };
-  const double lo = d50(true), up = d50(false);
+  auto diameter = [&](int i) { return 2 * b.radius[i]; };
+  const double lo = mass_median(b, top, true, diameter), up = mass_median(b, top, false, diameter);
   INFO("mass-median diameter: lower half " << lo << " m, upper half " << up << " m");
   CHECK(lo >= 2.0 * up);
 }
@@ -664,7 +668,6 @@ TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, dep
         {"irregularity = 0.5", "irregularity = 1.0", "particles[0].breakable.irregularity", "(-1, 1)"},
         {"cohesion = 2e6", "cohesion = 0.0", "particles[0].breakable.cohesion", "Pa"},
         {"bond_kn = 1e5", "bond_kn = -1.0", "particles[0].breakable.bond_kn", "N/m"},
-        {"count = 8", "count = 8\nplacement = \"dense\"", "particles[0].breakable", "lattice"},
     };
     for (const auto& c : cases) {
       const std::string body = rd::test::replaced(grains + "tensile_strength = 2e6\n", c.from, c.to);
@@ -675,6 +678,23 @@ TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, dep
       CHECK(msg.find(c.also) != std::string::npos);
     }
     CHECK(error_of(box_scene(2, w, h, block(2, "rock", w, h, grains))).find("particles[0].breakable.tensile_strength") != std::string::npos);
+    CHECK(error_of(box_scene(3, w, h, block(3, "rock", w, h, grains + "tensile_strength = 2e6\n"))).find("breakable grains are 2D") != std::string::npos);
+    // a fixed step above the triangles' hard limit is refused when they exist, before anything runs, naming run.dt
+    RunOptions opt;
+    opt.quiet = true;
+    opt.write_output = false;
+    const std::string fixed = rd::test::replaced(box_scene(2, w, h, block(2, "rock", w, h, grains + "tensile_strength = 2e6\n")), "dt = \"auto\"", "dt = 1e-3");
+    Simulation sim(parse_scene(fixed, "fixed.toml"), opt);
+    std::string msg;
+    try {
+      sim.run();
+    } catch (const SceneError& e) {
+      msg = e.what();
+    }
+    INFO(msg);
+    CHECK(msg.find("fixed.toml") != std::string::npos);
+    CHECK(msg.find("run.dt") != std::string::npos);
+    CHECK(msg.find("hard stability limit") != std::string::npos);
   }
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / fmt::format("rd_breakable_{}", getpid());
   for (double tensile : {2e6, 3e2}) {
@@ -730,4 +750,44 @@ TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, dep
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("breakable grains deposited class by class (seed 000 sec. 2.2): placed dense as their discs, meshed, the lower half coarser",
+          "[specimen][grain]") {
+  const double w = 0.6, h = 0.3;
+  auto cls = [&](const std::string& name, int stage, const std::string& sieves) {
+    return block(2, name, w, h,
+                 "stage = " + std::to_string(stage) + "\nplacement = \"dense\"\nfill = 0.12\n[particles.gradation]\nsieves = " + sieves +
+                     "\npassing = [100.0, 0.0]\n[particles.breakable]\ncorners = [4, 6]\nbond_kn = 1e5\nbond_ks = 1e5\ntensile_strength = 2e6\n"
+                     "cohesion = 2e6\n");
+  };
+  const std::string blocks = cls("coarse", 0, "[0.16, 0.10]") + cls("fine", 1, "[0.08, 0.05]");
+  RunOptions opt;
+  opt.quiet = true;
+  opt.write_output = false;
+  opt.prepare_only = true;
+  const std::string text = rd::test::replaced(box_scene(2, w, h, blocks), "ke_per_particle = 1e-8", "ke_per_particle = 1e-6");
+  Simulation sim(parse_scene(text, "segregated_breakable.toml"), opt);
+  sim.run();
+  IEngine& e = sim.engine();
+  const HostSnapshot sn = e.snapshot();
+  BondSnapshot b = e.bond_snapshot();
+  // every grain whole (strong bonds), each triangle's grain by its intact bonds, sized by its equal-area diameter
+  int broken = 0;
+  for (int st : b.state) broken += st != kBondIntact;
+  const std::vector<FragmentSize> grains = fragment_sizes(sn, b, true);
+  const std::vector<long long> root = fragment_of(sn.n, b);
+  std::map<long long, double> size;
+  for (const auto& g : grains) size[g.root] = g.d_area;
+  double top = 0;
+  for (int i = 0; i < sn.n; ++i)
+    for (int k = 0; k < sn.nvert[i]; ++k) top = std::max(top, sn.vertices[2 * i * kMaxPolygonVertices + 2 * k + 1]);
+  // mass-median grain size of the triangles whose centre lies in each half
+  auto grain_size = [&](int i) { return size[root[i]]; };
+  const double lo = mass_median(sn, top, true, grain_size), up = mass_median(sn, top, false, grain_size);
+  INFO(grains.size() << " grains, " << sn.n << " triangles, " << broken << " of " << b.n << " bonds broken; mass-median grain size: lower half " << lo
+                     << " m, upper half " << up << " m; step " << e.config().dt << " s");
+  CHECK(broken == 0);
+  CHECK(grains.size() == std::set<long long>(root.begin(), root.end()).size());  // the grains are whole
+  CHECK(lo >= 1.5 * up);
 }
