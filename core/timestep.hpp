@@ -32,9 +32,10 @@ double stability_limit(double omega, double beta);
 inline constexpr double kDenseBedFactor = 0.55;
 // Polygon grains' automatic step: the scene's safety factor times this times their hard limit (0.05 of it at the
 // default safety 0.5). Their contacts' force has kinks where a corner lifts off a face, and the energy error grows
-// fast with the step: a meshed grain crushed between plates closes to 0.5 % at 0.05 of the limit and 1.4 % at 0.1
-// (tests/test_grain_mesh.cpp); 8 bonded grains deposited without dashpots at 0.5 of it gained 13 J on gravity's 6 J,
-// and with them did not settle in 3 s; at 0.05 they settle in 0.6 s with 0.3 % of gravity's work unaccounted.
+// fast with the step: a meshed grain crushed between plates (tests/test_grain_mesh.cpp, hard limit 8.1e-6 s) closes
+// to 0.22 %, 0.54 % and 1.4 % at 0.06, 0.12 and 0.25 of the limit; 8 bonded grains deposited without dashpots at 0.5
+// of it gained 13 J on gravity's 6 J, and with them did not settle in 3 s; at 0.05 they settle in 0.6 s with 0.3 % of
+// gravity's work unaccounted.
 inline constexpr double kPolygonStepFactor = 0.1;
 
 // Clump grains of a block for the estimate: its templates (at their least and largest grain size d = 2 r) and

@@ -112,7 +112,7 @@ TEST_CASE("grains: a bonded grain crushed between two plates breaks into fragmen
   // between its triangles: Table 6's contact, or a soft one (1 N/m; the bonds alone hold the grain together)
   for (bool soft : {false, true}) {
     EngineConfig c = test::config(2, test::linear(kn, kn, 0.2, 0.5), 2720);
-    c.dt = 1e-6;  // (the residual is the integration's: 1.4 % at 2 us, 0.5 % at 1 us with Table 6's contact)
+    c.dt = 1e-6;  // 0.12 of the hard limit (the residual is the integration's: 1.4 % at 2 us, 0.5 % at 1 us with Table 6's contact)
     c.skin = 2e-3;
     c.walls = {test::plane({0, -r - 1e-3, 0}, {0, 1, 0}), test::plane({0, r + 1e-3, 0}, {0, -1, 0})};  // (clear of it)
     if (soft) {
