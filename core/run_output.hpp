@@ -20,7 +20,8 @@ class RunOutput {
   io::H5Writer& h5() { return *h5_; }
   // Particles, and the scene's grid fields and contact network, at the engine's present state; flushed.
   void snapshot(IEngine& e, const Scene& scene);
-  // Appends to /series/cracks the bonds that broke since the last call (a run with bonds).
+  // Appends to /series/cracks the bonds that broke since the last call (a run with bonds; snapshot() calls it: it
+  // copies every bond to the host).
   void record_cracks(IEngine& e);
   // Closes the file with its status and wall time and writes the XDMF beside it.
   void close(const std::string& status, double wall_seconds);

@@ -149,7 +149,6 @@ void Simulation::record(const char* phase) {
     const std::vector<double> wf = engine_->wall_forces();
     append_row(h5, "walls", [&](Row& r) { series::walls(r, t, dim, wf); });
   }
-  out_->record_cracks(*engine_);
 }
 
 void Simulation::snapshot() {
