@@ -3,6 +3,7 @@
 //   rollerdem check SCENE      validate a scene and print its time step estimates
 //   rollerdem info             kernel menu and execution spaces of this build
 //   rollerdem verify energy    a scene's energy balance at dt, dt/2, dt/4 over an ensemble of beds
+//   rollerdem verify chung-ooi Chung & Ooi (2011)'s eight impact benchmarks, linear and Hertz-Mindlin, against analytic values
 //   rollerdem verify two-dof   the roller (drum + frame) on a spring-dashpot soil against the Yoo-Selig 2-DOF solution
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
 //   rollerdem calibrate SCENE [--out DIR] [--set KEY=VALUE]   biaxial / triaxial test of the scene's [calibration]
@@ -22,6 +23,7 @@
 #include <unistd.h>
 
 #include "core/calibration.hpp"
+#include "core/chung_ooi.hpp"
 #include "core/energy_study.hpp"
 #include "core/stability_study.hpp"
 #include "core/machine.hpp"
@@ -154,6 +156,35 @@ int verify_stability(const std::string& out_dir, const std::string& only, int it
   return accepts_unstable ? 1 : 0;
 }
 
+// Chung & Ooi's tests: chung_ooi.csv, chung_ooi.md and the plots; exit 1 if an asserted row is out of tolerance.
+int verify_chung_ooi(const std::string& out_dir, const std::string& only, bool quick, bool plot) {
+  if (!only.empty() && (only.size() != 1 || only[0] < '1' || only[0] > '8')) {
+    fmt::print(stderr, "error: verify chung-ooi: --only {}: allowed a test number 1 to 8\n", only);
+    return 2;
+  }
+  rd::ChungOoiOptions o;
+  o.only = only;
+  o.quick = quick;
+  o.progress = true;
+  const std::vector<rd::ChungOoiRow> rows = rd::run_chung_ooi(o);
+  std::filesystem::create_directories(out_dir);
+  const std::string md = out_dir + "/chung_ooi.md", csv = out_dir + "/chung_ooi.csv";
+  std::ofstream(md) << rd::chung_ooi_markdown(rows);
+  std::ofstream(csv) << rd::chung_ooi_csv(rows);
+  int asserted = 0, failed = 0;
+  for (const auto& r : rows) {
+    if (!r.asserted()) continue;
+    ++asserted;
+    if (r.ok()) continue;
+    ++failed;
+    fmt::print("FAILED: test {} {} {}D {} {} {:g}: {} {:.6g} against {:.6g}\n", r.test, r.law, r.dim, r.setting, r.x_name, r.x, r.quantity, r.measured,
+               r.reference);
+  }
+  fmt::print("{} of {} asserted rows within tolerance; table {} and {}\n", asserted - failed, asserted, md, csv);
+  const int plot_rc = plot ? run_plot_script(csv, out_dir, "", "plot_chung_ooi.py") : 0;
+  return failed > 0 ? 1 : plot_rc;
+}
+
 int verify_energy(const std::string& path, const std::vector<double>& scales, const std::vector<std::uint64_t>& seeds, int per_seed,
                   const std::string& kernel, const std::string& out_dir) {
   if (scales.empty() || seeds.empty()) {
@@ -254,6 +285,14 @@ int main(int argc, char** argv) {
                      "to amplify it")->check(CLI::Range(1, 64))->capture_default_str();
   energy->add_option("--kernel", energy_kernel, "kernel menu entry (default: chosen from the scene)");
   std::string energy_out;
+  auto* chung_ooi = verify->add_subcommand("chung-ooi", "Chung & Ooi (2011)'s eight impact benchmarks for the linear and Hertz-Mindlin laws against "
+                                           "Hertz's solution and the rigid-body gross-sliding one (CSV, Markdown, PNG)");
+  std::string co_out = "out/chung_ooi", co_only;
+  bool co_quick = false, co_no_plot = false;
+  chung_ooi->add_option("--out", co_out, "folder of chung_ooi.csv, chung_ooi.md and the PNGs")->capture_default_str();
+  chung_ooi->add_option("--only", co_only, "one test, 1 to 8");
+  chung_ooi->add_flag("--quick", co_quick, "fewer points on each curve (every analytic check stays)");
+  chung_ooi->add_flag("--no-plot", co_no_plot, "no PNGs");
   auto* stability = verify->add_subcommand("stability", "the real critical time step of each contact law, damping, rotation setting and dimension "
                                            "(pair, bed at rest, drum on a bed) by bisection, beside the estimate's hard limit");
   std::string stability_out = "out/stability", stability_only;
@@ -493,6 +532,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
+    if (chung_ooi->parsed()) return verify_chung_ooi(co_out, co_only, co_quick, !co_no_plot);
     if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_iterations, stability_growth);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
     if (calibrate->parsed()) {
