@@ -8,6 +8,7 @@
 //   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
 //   rollerdem calibrate SCENE [--out DIR] [--set KEY=VALUE]   biaxial / triaxial test of the scene's [calibration]
 //   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
+//   rollerdem export RUN.h5 [--series a,b] [--snapshot N|last] [--out DIR]   series and a snapshot as CSV
 //   rollerdem sweep SCENE --axis KEY=V1,V2 [--axis ...] | --preset NAME [--out DIR] [--jobs N]   sweeps (apps/sweep.hpp)
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -24,6 +25,7 @@
 
 #include "core/calibration.hpp"
 #include "core/chung_ooi.hpp"
+#include "core/io/h5_export.hpp"
 #include "core/energy_study.hpp"
 #include "core/stability_study.hpp"
 #include "core/machine.hpp"
@@ -402,6 +404,14 @@ int main(int argc, char** argv) {
   plot->add_option("h5", plot_h5, "run output (.h5)")->check(CLI::ExistingFile);
   plot->add_option("--out", plot_out, "folder for the PNGs (default: beside the input)");
   plot->add_option("--sweep", plot_sweep, "sweep summary table (.csv)")->check(CLI::ExistingFile);
+  auto* exporter = app.add_subcommand("export", "a run's series (and a particle snapshot) as CSV files (core/io/h5_export.hpp)");
+  std::string ex_h5, ex_out, ex_snapshot;
+  std::vector<std::string> ex_series;
+  exporter->add_option("h5", ex_h5, "run output (.h5)")->required()->check(CLI::ExistingFile);
+  exporter->add_option("--out", ex_out, "folder for the CSV files (default: beside the input)");
+  exporter->add_option("--series", ex_series, "series to write (default: all), e.g. energy,machine")->delimiter(',');
+  exporter->add_option("--snapshot", ex_snapshot, "also a particle snapshot: its index (0, 1, ...) or 'last'");
+  exporter->add_flag("--list", "print the file's series, write nothing");
   bool run_plot = false;
   run->add_flag("--plot", run_plot, "draw the PNG plots into the output folder after the run");
 
@@ -457,6 +467,30 @@ int main(int argc, char** argv) {
     return exit_code_of([&] {
       rd::app::parse_tolerance(plan_tol, pl);
       return rd::app::run_plan(pl);
+    });
+  }
+  if (exporter->parsed()) {
+    return exit_code_of([&] {
+      if (exporter->count("--list")) {
+        for (const std::string& n : rd::io::series_names(ex_h5)) fmt::print("{}\n", n);
+        return 0;
+      }
+      const std::string dir = !ex_out.empty() ? ex_out : std::filesystem::path(ex_h5).parent_path().string();
+      for (const std::string& p : rd::io::export_series_csv(ex_h5, ex_series, dir.empty() ? "." : dir)) fmt::print("{}\n", p);
+      if (!ex_snapshot.empty()) {
+        long long index = -1;
+        if (ex_snapshot != "last") {
+          std::size_t used = 0;
+          try {
+            index = std::stoll(ex_snapshot, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (used != ex_snapshot.size() || index < 0) throw rd::SceneError(fmt::format("export: --snapshot {}: give an index >= 0 or 'last'", ex_snapshot));
+        }
+        fmt::print("{}\n", rd::io::export_snapshot_csv(ex_h5, index, dir.empty() ? "." : dir));
+      }
+      return 0;
     });
   }
   if (plot->parsed()) {

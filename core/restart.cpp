@@ -92,27 +92,46 @@ void Simulation::write_checkpoint(long long target, const std::string& path) {
 // step the interrupted run was heading for.
 long long Simulation::resume_from(const io::SavedState& saved) {
   const auto& v = saved.values;
-  visit_run_values([&](const char* name, auto& x) { x = static_cast<std::remove_reference_t<decltype(x)>>(v.at(name)); });
+  // a checkpoint with a valid checksum may still hold values no run wrote: every one used here is finite and in
+  // range before it is converted (an int from NaN or 1e300 is undefined)
+  auto value = [&](const std::string& name, double lo, double hi) {
+    const auto it = v.find(name);
+    if (it == v.end()) throw std::runtime_error(fmt::format("checkpoint: the run value '{}' is missing", name));
+    if (!(it->second >= lo && it->second <= hi))
+      throw std::runtime_error(fmt::format("checkpoint: the run value '{}' is {}, outside [{:g}, {:g}]", name, it->second, lo, hi));
+    return it->second;
+  };
+  visit_run_values([&](const char* name, auto& x) { x = static_cast<std::remove_reference_t<decltype(x)>>(value(name, -1e15, 1e15)); });
+  auto array = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = saved.arrays.find(name);
+    if (it == saved.arrays.end()) throw std::runtime_error(fmt::format("checkpoint: the array '{}' is missing", name));
+    return it->second;
+  };
   const EngineConfig& ec = engine_->config();
   if (scene_.roller) {
     roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
-    roller_->set_state(saved.arrays.at("roller"));
+    roller_->set_state(array("roller"));
     declare_machine_series();
   }
-  if (!scene_.wall_motions.empty()) motions_.restore(saved.arrays.at("wall_motions"));
-  const std::vector<double>& boxes = saved.arrays.at("settlement_layers");
+  if (!scene_.wall_motions.empty()) {
+    const std::vector<double>& m = array("wall_motions");  // 4 numbers per moving wall (WallMotions::saved)
+    if (m.size() != 4 * scene_.wall_motions.size())
+      throw std::runtime_error(fmt::format("checkpoint: {} numbers of wall motion state for the scene's {} moving walls", m.size(), scene_.wall_motions.size()));
+    motions_.restore(m);
+  }
+  const std::vector<double>& boxes = array("settlement_layers");
   for (std::size_t k = 0; k + 6 <= boxes.size(); k += 6) {
     Box b;
     std::copy(boxes.begin() + k, boxes.begin() + k + 3, b.lo.begin());
     std::copy(boxes.begin() + k + 3, boxes.begin() + k + 6, b.hi.begin());
     settlement_.layers.push_back(b);
   }
-  const auto len = static_cast<std::size_t>(v.at("settlement_row_length"));
-  const std::vector<double>& rows = saved.arrays.at("settlement_rows");
+  const auto len = static_cast<std::size_t>(value("settlement_row_length", 0.0, 1e6));
+  const std::vector<double>& rows = array("settlement_rows");
   for (std::size_t k = 0; len > 0 && k + len <= rows.size(); k += len) settlement_rows_.emplace_back(rows.begin() + k, rows.begin() + k + len);
   if (scene_.settlement) declare_settlement_series();
   checkpointed_ = true;  // not again
-  return static_cast<long long>(v.at("target_step"));
+  return static_cast<long long>(value("target_step", static_cast<double>(engine_->steps_done()), 1e15));
 }
 
 }  // namespace rd

@@ -9,10 +9,15 @@
 
 namespace rd {
 
-RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts) {
+RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts, bool keep_existing) {
+  namespace fs = std::filesystem;
   const EngineConfig& ec = e.config();
-  std::filesystem::create_directories(out_dir);
-  h5_path_ = (std::filesystem::path(out_dir) / scene.output_file).string();
+  fs::create_directories(out_dir);
+  const fs::path first = fs::path(out_dir) / scene.output_file;
+  fs::path chosen = first;
+  for (int k = 1; keep_existing && fs::exists(chosen); ++k)
+    chosen = first.parent_path() / (first.stem().string() + ".resumed-" + std::to_string(k) + first.extension().string());
+  h5_path_ = chosen.string();
   xdmf_path_ = std::filesystem::path(h5_path_).replace_extension(".xdmf").string();
   nwall_ = static_cast<int>(ec.walls.size());
   dim_ = ec.dim;

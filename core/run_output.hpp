@@ -15,8 +15,10 @@ namespace rd {
 class RunOutput {
  public:
   // Creates out_dir/<scene output file> with /meta and declares the series every run has (energy, walls,
-  // layers, regions as the scene asks).
-  RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts);
+  // layers, regions as the scene asks). keep_existing (a resumed run): if that file exists it is left alone and
+  // the output goes to <stem>.resumed-N.h5 (N = 1, 2, ...: the first free), so that the records before the
+  // checkpoint are not lost.
+  RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts, bool keep_existing = false);
   io::H5Writer& h5() { return *h5_; }
   // Particles, and the scene's grid fields and contact network, at the engine's present state; flushed.
   void snapshot(IEngine& e, const Scene& scene);

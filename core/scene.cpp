@@ -79,14 +79,26 @@ namespace {
 // not an error). Arrays in scenes nest two deep (rows of numbers); refuse more than kMaxNesting before parsing.
 constexpr int kMaxNesting = 32;
 constexpr std::size_t kMaxSceneBytes = std::size_t(256) << 20;
+// toml11 looks for each value's comments along its whole line: a line of L characters costs L per value on it, so
+// checking grew as L^2 (an array of 80,000 numbers on one 400 kB line: 13 s; 32 kB lines keep a 1 MB file under 3 s).
+constexpr std::size_t kMaxLineLength = 32768;
 
-void check_nesting(const std::string& text, const std::string& path) {
+// Nesting depth and line length, before toml11 parses.
+void check_structure(const std::string& text, const std::string& path) {
   enum class In { code, comment, basic, literal };
   In in = In::code;
   bool multi = false;  // inside a """...""" or '''...''' string
   int depth = 0, line = 1;
+  std::size_t line_start = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
+    if (c == '\n' || i + 1 == text.size()) {
+      if (i + 1 - line_start > kMaxLineLength)
+        throw SceneError(fmt::format("{}:{}: a line of {} characters: at most {} (break a long array over several lines, or give the list in a "
+                                     "file: positions and packings take `file = ...`)",
+                                     path, line, i + 1 - line_start, kMaxLineLength));
+      line_start = i + 1;
+    }
     if (c == '\n') {
       ++line;
       if (in == In::comment || !multi) in = In::code;  // a comment ends; a one-line string left open: the parser names it
@@ -141,7 +153,7 @@ toml::value parse_toml(const std::string& text, const std::string& path) {
   if (text.size() > kMaxSceneBytes)
     throw SceneError(fmt::format("{}: {} bytes: a scene file may hold at most {} MiB (particles in bulk go in a packing file)", path, text.size(),
                                  kMaxSceneBytes >> 20));
-  check_nesting(text, path);
+  check_structure(text, path);
   toml::value root;
   try {
     std::istringstream in(text);

@@ -79,7 +79,8 @@ std::vector<ClumpTemplate> parse_template(Node& t, const Scene& s) {
   } else {
     if (D != 2) t.fail("type", "outlines and the bubble pack are 2D: a 3D template lists its pebbles (type = \"pebbles\") or is a two_disc");
     std::vector<std::vector<Point2>> outlines;
-    const double unit_area = t.number_or("unit_area", 0.0, 0.0, kInf, "- (area at unit least width)");
+    // at most 1000: an outline a thousand times longer than wide (2^31 asked for 1e9 pebbles: a length_error, unnamed)
+    const double unit_area = t.number_or("unit_area", 0.0, 0.0, 1000.0, "- (area at unit least width)");
     if (type == "outline") {
       // the vertices listed, or read from a file (a digitised outline): one `x y` per line, # comments
       if (t.has("vertices") == t.has("vertices_file")) t.fail("vertices", "give the outline as vertices = [[x, y], ...] or vertices_file = \"FILE\" (one of them)");

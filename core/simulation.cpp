@@ -457,12 +457,24 @@ RunSummary Simulation::run() {
   engine_->set_profiling(opt_.profile);
   engine_->set_record_wall_forces(true);
   const EngineConfig& ec = engine_->config();
-  if (opt_.write_output) out_ = std::make_unique<RunOutput>(scene_, opt_.out_dir, *engine_, ts_);
+  if (opt_.write_output) {
+    out_ = std::make_unique<RunOutput>(scene_, opt_.out_dir, *engine_, ts_, resumed);
+    const std::string original = (std::filesystem::path(opt_.out_dir) / scene_.output_file).string();
+    if (resumed && out_->h5_path() != original && !opt_.quiet)
+      fmt::print("note: {} is kept as it is (the run up to the checkpoint and beyond); the resumed run writes {}\n", original, out_->h5_path());
+  }
   if (loaded) {
     // the ledger's start: from generation, carried by the file (a checkpoint also holds its run-phase starts,
     // restored with its run values)
-    visit_ledger_fields(energy_start_, [&](const char* name, double& v) { v = saved.values.at(std::string("energy_start.") + name); });
-    if (!resumed) sum.deposition_time = saved.values.at("deposition_time");
+    const std::string file = resumed ? opt_.resume : opt_.load_prepared;
+    auto saved_value = [&](const std::string& name) {
+      const auto it = saved.values.find(name);
+      if (it == saved.values.end() || !std::isfinite(it->second))
+        throw SceneError(fmt::format("{}: the saved state's value '{}' is {}", file, name, it == saved.values.end() ? "missing" : "not finite"));
+      return it->second;
+    };
+    visit_ledger_fields(energy_start_, [&](const char* name, double& v) { v = saved_value(std::string("energy_start.") + name); });
+    if (!resumed) sum.deposition_time = saved_value("deposition_time");
     settled_ = true;
   } else {
     // a packing may start with overlaps: its stored elastic energy counts as energy put in (a generated bed has
@@ -557,7 +569,12 @@ RunSummary Simulation::run() {
   sum.run_contacts_start = engine_->count_contacts();
   if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
   if (resumed) {
-    const long long target = resume_from(saved);
+    long long target = 0;
+    try {
+      target = resume_from(saved);
+    } catch (const std::exception& e) {  // runtime_error, or out_of_range for a missing array
+      throw SceneError(fmt::format("{}: {}", opt_.resume, e.what()));
+    }
     advance_to(target, engine_->time() + (target - engine_->steps_done()) * ec.dt, "run", false);
   } else {
     engine_->set_reference();  // snapshots' displacement counts from the prepared bed

@@ -45,7 +45,8 @@ struct RunOptions {
   bool prepare_only = false;
   // Restarts during the run phase: write a checkpoint (engine, machine and run state) at the first series row at
   // or after simulated time checkpoint_at; resume from one. A resumed run ends bitwise identical to the
-  // uninterrupted one; its output file starts at the checkpoint.
+  // uninterrupted one; its output file starts at the checkpoint (and is <stem>.resumed-N.h5 when the original
+  // output file is there: that one is kept).
   double checkpoint_at = -1.0;
   std::string checkpoint_file, resume;
   // Periodic checkpoints (long runs): during the run phase, at the first series row after every checkpoint_every

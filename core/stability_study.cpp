@@ -30,10 +30,12 @@ std::string header(int dim, bool rotation, bool gravity, std::array<double, 3> l
 }
 
 // law "linear": stiffness k (N/m); "hertz": Young's modulus k (Pa), Poisson 0.25
-std::string contact(const std::string& a, const std::string& b, const std::string& law, double k, double beta) {
+// dashpot_mode: PFC's 0-3 (bit 1 no tension, bit 2 no shear dashpot while sliding)
+std::string contact(const std::string& a, const std::string& b, const std::string& law, double k, double beta, int dashpot_mode = 0) {
   const std::string elastic = law == "hertz" ? fmt::format("model = \"hertz_mindlin\"\nyoung = {}\npoisson = 0.25", k)
                                              : fmt::format("model = \"linear\"\nkn = {}\nks = {}", k, k);
-  return fmt::format("[[contact]]\npair = [\"{}\", \"{}\"]\n{}\nmu = 0.5\nbeta_n = {}\nbeta_s = {}\n\n", a, b, elastic, beta, beta);
+  return fmt::format("[[contact]]\npair = [\"{}\", \"{}\"]\n{}\nmu = 0.5\nbeta_n = {}\nbeta_s = {}\ndashpot_mode = {}\n\n", a, b, elastic, beta, beta,
+                     dashpot_mode);
 }
 
 std::string plane(int dim, double px, double py, double pz, double nx, double ny, double nz) {
@@ -58,8 +60,8 @@ std::string deposition(double ke) {
 
 std::string run(double hertz_velocity) { return fmt::format("[run]\ntime = 1e-3\ndt = \"auto\"\nhertz_velocity = {}\n", hertz_velocity); }
 
-std::string law_name(const std::string& law, bool rotation, double beta) {
-  return fmt::format("{} {} beta {:g}", law, rotation ? "rot" : "locked", beta);
+std::string law_name(const std::string& law, bool rotation, double beta, int dashpot_mode = 0) {
+  return fmt::format("{} {} beta {:g}{}", law, rotation ? "rot" : "locked", beta, dashpot_mode ? fmt::format(" mode {}", dashpot_mode) : std::string());
 }
 
 // Two equal grains (r = 5 mm) approaching head-on at +-v0 between two walls 1e-4 r away: repeated impacts, each
@@ -86,8 +88,8 @@ StabilityRow impact(int dim, const std::string& law, bool rotation, double beta,
 // (rotation free: it slips, then rolls, its tangential spring loaded): one contact that never opens, its normal
 // and tangential-rotational modes. The estimate, which cannot know that the grains of a block never meet, takes
 // the pair of two free grains, a mode sqrt(2) faster than the grain on the plane.
-StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, double k) {
-  StabilityRow r{fmt::format("pair {}D {}", dim, law_name(law, rotation, beta)), "pair", dim, law, rotation, beta,
+StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, double k, int dashpot_mode = 0) {
+  StabilityRow r{fmt::format("pair {}D {}", dim, law_name(law, rotation, beta, dashpot_mode)), "pair", dim, law, rotation, beta,
                  "a grain on a plane; the estimate takes two free grains (sqrt(2) faster)", "", 0.0};
   const double rad = 0.005, w0 = rotation ? 4.0 : 0.0, g = 9.81;
   double m, I;
@@ -98,7 +100,7 @@ StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, d
     delta = std::pow(m * g / (4.0 / 3.0 * e_star * std::sqrt(rad)), 2.0 / 3.0);
   }
   std::string t = header(dim, rotation, true, {-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05});
-  t += contact("grain", "grain", law, k, beta) + plane(dim, 0, 0, 0, 0, 0, 1);
+  t += contact("grain", "grain", law, k, beta, dashpot_mode) + plane(dim, 0, 0, 0, 0, 0, 1);
   const std::string w = dim == 2 ? fmt::format("[{}]", w0) : fmt::format("[0.0, {}, 0.0]", w0);
   t += fmt::format("[[particles]]\nmaterial = \"grain\"\nradius = {}\npositions = [{}]\nangular_velocities = [{}]\n\n", rad,
                    vec(dim, 0, 0, rad - 1.5 * delta), w);
@@ -176,6 +178,10 @@ std::vector<StabilityRow> stability_rows() {
       for (const bool rot : {true, false})
         for (const double beta : {0.0, 0.3})
           rows.push_back(std::string(scenario) == "pair" ? pair(l.dim, l.law, rot, beta, l.k) : bed(l.dim, l.law, rot, beta, l.k, ""));
+  // PFC's dashpot modes 1 (no tension) and 3 (and no shear dashpot while sliding), damped pairs
+  for (const int mode : {1, 3})
+    for (const int dim : {2, 3}) rows.push_back(pair(dim, "linear", true, 0.3, 1e6, mode));
+  rows.push_back(pair(3, "hertz", true, 0.3, 1e9, 1));
   rows.push_back(impact(3, "linear", true, 0.0, 1e6, 0.05, ""));
   rows.push_back(impact(3, "hertz", true, 0.0, 1e9, 0.05, ""));
   rows.push_back(impact(3, "hertz", true, 0.0, 1e8, 5.0, "E = 0.1 GPa: peak overlap about 17 % of the radius"));

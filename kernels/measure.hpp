@@ -367,15 +367,8 @@ template <int D, class Space, class F> double max_free_overlap(EngineData<D, Spa
         double o = rad(i) + rad(j) - compat::sqrt(d2);
         if constexpr (D == 2) {
           if (poly && o > 0.0 && (nv(i) > 0 || nv(j) > 0)) {
-            double pi_[2 * kMaxPolygonVertices], pj_[2 * kMaxPolygonVertices];
-            const double dx = x(j, 0) - x(i, 0), dy = x(j, 1) - x(i, 1);
-            if (nv(i) > 0) poly::world_vertices(&vt(i, 0), nv(i), 0.0, 0.0, compat::cos(ang(i)), compat::sin(ang(i)), pi_);
-            if (nv(j) > 0) poly::world_vertices(&vt(j, 0), nv(j), dx, dy, compat::cos(ang(j)), compat::sin(ang(j)), pj_);
             poly::Geom g{};
-            bool touch;
-            if (nv(i) > 0 && nv(j) > 0) touch = poly::pair(pi_, nv(i), pj_, nv(j), g);
-            else if (nv(i) > 0) touch = poly::round(pi_, nv(i), dx, dy, rad(j), g);
-            else touch = poly::round(pj_, nv(j), 0.0, 0.0, rad(i), g);
+            const bool touch = poly::shapes(&vt(i, 0), nv(i), ang(i), rad(i), &vt(j, 0), nv(j), ang(j), rad(j), x(j, 0) - x(i, 0), x(j, 1) - x(i, 1), g);
             o = touch ? g.overlap : 0.0;
           }
         }

@@ -157,18 +157,7 @@ template <bool Shapes, int D, class Space, class F> void pair_forces_launch(Engi
         if constexpr (Shapes && D == 2) {
           if (touch && poly && (nv(i) > 0 || nv(j) > 0)) {
             polygon = true;
-            double pi_[2 * kMaxPolygonVertices], pj_[2 * kMaxPolygonVertices];
-            if (nv(i) > 0) poly::world_vertices(&vt(i, 0), nv(i), 0.0, 0.0, compat::cos(ang(i)), compat::sin(ang(i)), pi_);
-            if (nv(j) > 0) poly::world_vertices(&vt(j, 0), nv(j), dx[0], dx[1], compat::cos(ang(j)), compat::sin(ang(j)), pj_);
-            if (nv(i) > 0 && nv(j) > 0) {
-              touch = poly::pair(pi_, nv(i), pj_, nv(j), pg);
-            } else if (nv(i) > 0) {
-              touch = poly::round(pi_, nv(i), dx[0], dx[1], rad(j), pg);
-            } else {
-              touch = poly::round(pj_, nv(j), 0.0, 0.0, rad(i), pg);
-              pg.n[0] = -pg.n[0];  // (from j to i)
-              pg.n[1] = -pg.n[1];
-            }
+            touch = poly::shapes(&vt(i, 0), nv(i), ang(i), rad(i), &vt(j, 0), nv(j), ang(j), rad(j), dx[0], dx[1], pg);
             cp[0] = pg.c[0];
             cp[1] = pg.c[1];
           }

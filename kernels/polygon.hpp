@@ -152,6 +152,7 @@ KOKKOS_INLINE_FUNCTION double area_centroid(const double* v, int nv, double& cx,
 // along their shared side: S ~ 1e-16 R^2 with a chord of the same noise) and no contact: their depth, below
 // 1e-12 R^2 / L, would carry nothing, but the chord's noise would turn the force at random.
 constexpr double kMinOverlapArea = 1e-12;
+// (pair() is given it: Particles::radius; plane() computes it)
 KOKKOS_INLINE_FUNCTION double circumradius2(const double* p, int np) {
   double r2 = 0.0;
   for (int k = 0; k < np; ++k) {
@@ -163,14 +164,16 @@ KOKKOS_INLINE_FUNCTION double circumradius2(const double* p, int np) {
 
 // How the point X where a fixed line (direction u) crosses a line of the first shape (normal m) slides along u per
 // unit of the shape's motion, x, y and a turn about the origin: dX = u (V(X) . m) / (u . m), V the shape's velocity
-// at X. Adds sign times it, dotted with the chord's direction (cx, cy), to dl.
-KOKKOS_INLINE_FUNCTION void slide(double ux, double uy, double mx, double my, double X, double Y, double sign, double cx, double cy, double* dl) {
+// at X. Its part along the chord c, sign dX . c, is linear in c: adds the coefficients of c_x to cx_part and of c_y
+// to cy_part (so that the chord need not be known yet: dl = c_x cx_part + c_y cy_part).
+KOKKOS_INLINE_FUNCTION void slide(double ux, double uy, double mx, double my, double X, double Y, double sign, double* cx_part, double* cy_part) {
   const double um = ux * mx + uy * my;
   if (!(compat::fabs(um) > 1e-9 * compat::sqrt((ux * ux + uy * uy) * (mx * mx + my * my)))) return;  // parallel (as clip_segment's)
-  const double f = sign * (ux * cx + uy * cy) / um;
-  dl[0] += f * mx;
-  dl[1] += f * my;
-  dl[2] += f * (X * my - Y * mx);
+  const double w[3] = {mx, my, X * my - Y * mx};
+  for (int k = 0; k < 3; ++k) {
+    cx_part[k] += sign * ux / um * w[k];
+    cy_part[k] += sign * uy / um * w[k];
+  }
 }
 
 // A flat contact's chord v (the first shape's boundary inside the second, exit less entry), its area S, centroid c,
@@ -194,9 +197,9 @@ KOKKOS_INLINE_FUNCTION bool flat_contact(double vx, double vy, double s, double 
 }
 
 // Polygon p (np vertices) against polygon q (nq): false when they do not overlap. Coordinates are best given
-// relative to p's centre: Geom::dl's turn is about the origin. When p's boundary enters q more than once (deep
-// overlaps only) the chords' vectors are summed.
-KOKKOS_INLINE_FUNCTION bool pair(const double* p, int np, const double* q, int nq, Geom& g) {
+// relative to p's centre: Geom::dl's turn is about the origin. p_r2: p's squared circumradius (the scale of
+// kMinOverlapArea). When p's boundary enters q more than once (deep overlaps only) the chords' vectors are summed.
+KOKKOS_INLINE_FUNCTION bool pair(const double* p, int np, const double* q, int nq, double p_r2, Geom& g) {
   // the overlap: p clipped by each edge of q
   double buf[2][4 * kMaxPolygonVertices];
   int m = np;
@@ -213,13 +216,16 @@ KOKKOS_INLINE_FUNCTION bool pair(const double* p, int np, const double* q, int n
   }
   if (m < 3) return false;
   const double s = area_centroid(buf[cur], m, g.c[0], g.c[1]);
-  if (!(s > kMinOverlapArea * circumradius2(p, np))) return false;
+  if (!(s > kMinOverlapArea * p_r2)) return false;
   for (int k = 0; k < 3; ++k) g.dl[k] = 0.0;
   // The chord AB: p's boundary inside q runs from A to B, q's inside p from B to A, so the sums of their pieces'
   // vectors are B - A and A - B (each run telescopes). Their half difference treats both alike: a piece of a side
   // that lies along a side of the other counts in both sums and cancels, where one sum alone would tilt the
   // chord by depth / length. dS/dtheta likewise: -1/2 (|B|^2 - |A|^2) from p's pieces, +1/2 from q's.
+  // dL, from p's pieces alone (the crossings are the same points seen from q's): the crossings on p's sides slide
+  // along q's (which stay), an exit adding and an entry subtracting, along the chord (slide()).
   double vx = 0.0, vy = 0.0, ds_dtheta = 0.0;
+  double dl_cx[3] = {0.0, 0.0, 0.0}, dl_cy[3] = {0.0, 0.0, 0.0};
   for (int side = 0; side < 2; ++side) {
     const double* a = side == 0 ? p : q;
     const double* b = side == 0 ? q : p;
@@ -235,26 +241,19 @@ KOKKOS_INLINE_FUNCTION bool pair(const double* p, int np, const double* q, int n
       vy += sign * (t1 - t0) * dy;
       const double x0 = a[2 * k] + t0 * dx, y0 = a[2 * k + 1] + t0 * dy, x1 = a[2 * k] + t1 * dx, y1 = a[2 * k + 1] + t1 * dy;
       ds_dtheta -= 0.5 * sign * (x1 * x1 + y1 * y1 - x0 * x0 - y0 * y0);
+      if (side != 0) continue;
+      if (e1 >= 0) {  // the exit, through q's side e1
+        const int f1 = (e1 + 1) % nq;
+        slide(q[2 * f1] - q[2 * e1], q[2 * f1 + 1] - q[2 * e1 + 1], dy, -dx, x1, y1, 1.0, dl_cx, dl_cy);
+      }
+      if (e0 >= 0) {  // the entry
+        const int f0 = (e0 + 1) % nq;
+        slide(q[2 * f0] - q[2 * e0], q[2 * f0 + 1] - q[2 * e0 + 1], dy, -dx, x0, y0, -1.0, dl_cx, dl_cy);
+      }
     }
   }
-  // dL: the crossings on p's sides slide along q's (which stay), from p's pieces alone (the crossings are the same
-  // points seen from q's), scaled by the chord's direction later
-  double dl[3] = {0.0, 0.0, 0.0};
-  for (int k = 0; k < np; ++k) {
-    const int k1 = (k + 1) % np;
-    double t0, t1;
-    int e0, e1;
-    if (!clip_segment(q, nq, p[2 * k], p[2 * k + 1], p[2 * k1], p[2 * k1 + 1], t0, t1, e0, e1)) continue;
-    const double dx = p[2 * k1] - p[2 * k], dy = p[2 * k1 + 1] - p[2 * k + 1];
-    if (e1 >= 0) {  // the exit: +
-      const int f1 = (e1 + 1) % nq;
-      slide(q[2 * f1] - q[2 * e1], q[2 * f1 + 1] - q[2 * e1 + 1], dy, -dx, p[2 * k] + t1 * dx, p[2 * k + 1] + t1 * dy, 1.0, vx, vy, dl);
-    }
-    if (e0 >= 0) {  // the entry: -
-      const int f0 = (e0 + 1) % nq;
-      slide(q[2 * f0] - q[2 * e0], q[2 * f0 + 1] - q[2 * e0 + 1], dy, -dx, p[2 * k] + t0 * dx, p[2 * k + 1] + t0 * dy, -1.0, vx, vy, dl);
-    }
-  }
+  double dl[3];
+  for (int k = 0; k < 3; ++k) dl[k] = vx * dl_cx[k] + vy * dl_cy[k];
   if (flat_contact(vx, vy, s, ds_dtheta, dl, g)) return true;
   // one holds the other whole (no chord; deep overlaps only): along the line of the centroids, depth sqrt(S)
   double px, py, qx, qy;
@@ -283,10 +282,11 @@ KOKKOS_INLINE_FUNCTION bool plane(const double* p, int np, double ox, double oy,
   if (entered) {
     // the chord from a to b along the plane; a and b slide along it as p's sides move
     const double vx = b[0] - a[0], vy = b[1] - a[1];
-    double dl[3] = {0.0, 0.0, 0.0};
+    double dl_cx[3] = {0.0, 0.0, 0.0}, dl_cy[3] = {0.0, 0.0, 0.0}, dl[3];
     const int fa = (ea + 1) % np, fb = (eb + 1) % np;
-    slide(my, -mx, p[2 * fb + 1] - p[2 * eb + 1], -(p[2 * fb] - p[2 * eb]), b[0], b[1], 1.0, vx, vy, dl);
-    slide(my, -mx, p[2 * fa + 1] - p[2 * ea + 1], -(p[2 * fa] - p[2 * ea]), a[0], a[1], -1.0, vx, vy, dl);
+    slide(my, -mx, p[2 * fb + 1] - p[2 * eb + 1], -(p[2 * fb] - p[2 * eb]), b[0], b[1], 1.0, dl_cx, dl_cy);
+    slide(my, -mx, p[2 * fa + 1] - p[2 * ea + 1], -(p[2 * fa] - p[2 * ea]), a[0], a[1], -1.0, dl_cx, dl_cy);
+    for (int k = 0; k < 3; ++k) dl[k] = vx * dl_cx[k] + vy * dl_cy[k];
     const double ds_dtheta = -0.5 * (b[0] * b[0] + b[1] * b[1] - a[0] * a[0] - a[1] * a[1]);
     if (!flat_contact(vx, vy, s, ds_dtheta, dl, g)) return false;
     g.n[0] = -mx;  // (the chord's normal to rounding)
@@ -324,6 +324,23 @@ KOKKOS_INLINE_FUNCTION bool round(const double* p, int np, double cx, double cy,
 }
 
 // The elastic force's normal part over the law's W': 1 - dl . n (1 face to face, 1/2 for a corner in a face). The
+
+// Particle i's shape against particle j's, each a polygon (n > 0 vertices v in its body frame, turned by angle a)
+// or a disc, r their circumradius or radius, j's centre at (dx, dy) from i's: the contact geometry about i's
+// centre, its normal from i to j; false when they do not touch. (pair_forces.hpp and measure.hpp's one reading.)
+KOKKOS_INLINE_FUNCTION bool shapes(const double* vi, int ni, double ai, double ri, const double* vj, int nj, double aj, double rj, double dx, double dy,
+                                   Geom& g) {
+  double pi_[2 * kMaxPolygonVertices], pj_[2 * kMaxPolygonVertices];
+  if (ni > 0) world_vertices(vi, ni, 0.0, 0.0, compat::cos(ai), compat::sin(ai), pi_);
+  if (nj > 0) world_vertices(vj, nj, dx, dy, compat::cos(aj), compat::sin(aj), pj_);
+  if (ni > 0 && nj > 0) return pair(pi_, ni, pj_, nj, ri * ri, g);
+  if (ni > 0) return round(pi_, ni, dx, dy, rj, g);
+  const bool touch = round(pj_, nj, 0.0, 0.0, ri, g);
+  g.n[0] = -g.n[0];  // (round's is from j to i)
+  g.n[1] = -g.n[1];
+  return touch;
+}
+
 // Coulomb limit is mu times the normal force, and the law takes W' for it: the callers scale mu by this.
 KOKKOS_INLINE_FUNCTION double normal_share(const Geom& g) {
   const double s = 1.0 - (g.dl[0] * g.n[0] + g.dl[1] * g.n[1]);

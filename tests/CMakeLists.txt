@@ -10,8 +10,13 @@ target_link_libraries(rollerdem_tests PRIVATE rollerdem_apps Catch2::Catch2 Eige
 target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>"
                                                    ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>")
-add_dependencies(rollerdem_tests rollerdem rollerdem_bench)
+add_dependencies(rollerdem_tests rollerdem rollerdem_bench rollerdem_fuzz)
 rollerdem_warnings(rollerdem_tests)
+# the mutation fuzzer of the scene checker and the saved-state reader (scripts/fuzz.sh; tests/test_fuzz.cpp runs it briefly)
+add_executable(rollerdem_fuzz fuzz.cpp)
+target_link_libraries(rollerdem_fuzz PRIVATE rollerdem_core CLI11::CLI11)
+rollerdem_warnings(rollerdem_fuzz)
+target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_FUZZ="$<TARGET_FILE:rollerdem_fuzz>")
 if(NOT ROLLERDEM_DISCOVER_TESTS)  # a device build without its device: compiled, not registered (tests/main.cpp)
   return()
 endif()

@@ -525,6 +525,44 @@ TEST_CASE("H5Writer writes meta, series and snapshots that read back exactly", "
   }
 }
 
+TEST_CASE("H5Writer: a second writer of a file being written is refused and leaves it intact, in another process too", "[io][h5]") {
+  TempDir dir;
+  const std::string path = dir.file("run.h5");
+  {
+    H5Writer w(path, test_meta());
+    w.declare_series("energy", {{"time", "s", ""}});
+    for (int i = 0; i < 10; ++i) w.append("energy", {0.1 * i});
+    w.flush();
+    const auto size = fs::file_size(path);
+    // in this process (another open file description)
+    REQUIRE_THROWS_WITH(H5Writer(path, test_meta()), Catch::Matchers::Contains("another run is writing this file") && Catch::Matchers::Contains(path));
+    // and from a second run: a child process, as `rollerdem run` given the same --out
+    const pid_t pid = fork();
+    if (pid == 0) {
+      int code = 1;
+      try {
+        H5Writer other(path, test_meta());
+      } catch (const std::runtime_error& e) {
+        code = std::string(e.what()).find("another run is writing this file") != std::string::npos ? 0 : 2;
+      }
+      _exit(code);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+    CHECK(fs::file_size(path) == size);  // not truncated (HDF5's own lock refused only after truncating)
+    for (int i = 10; i < 20; ++i) w.append("energy", {0.1 * i});
+  }
+  {
+    Reader r(path);
+    REQUIRE(r.ok());
+    CHECK(r.dims("/series/energy/time") == std::vector<hsize_t>{20});
+  }
+  // the writer gone, the file can be written again
+  CHECK_NOTHROW(H5Writer(path, test_meta()));
+}
+
 TEST_CASE("H5Writer errors are exceptions naming the file and the object", "[io][h5]") {
   using Catch::Matchers::Contains;
   TempDir dir;

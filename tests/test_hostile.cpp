@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <cstdlib>
+#include <cstring>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -51,6 +53,13 @@ TEST_CASE("hostile scenes: deep nesting, overflowing numbers, devices as files, 
        "bad.toml:", "nested more than 32 deep"},
       // brackets inside strings and comments do not count
       {with("name = \"sand\"\ndensity", "name = \"sand\" # [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\ndensity"), "", ""},
+      // an array of 80,000 numbers on one line took 13 s to check (toml11 scans a value's line for its comments)
+      {with("mu = 0.5", "mu = [" + [] {
+         std::string v = "1e6";
+         for (int i = 1; i < 80000; ++i) v += ", 1e6";
+         return v;
+       }() + "]"),
+       "bad.toml:", "a line of 400"},
       // toml11 turns these into the largest double or integer instead of failing
       {with("kn = 1e6", "kn = 1e999"), "key 'contact[0].kn'", "beyond the range of a double"},
       {with("seed = 3", "seed = 99999999999999999999"), "key 'scene.seed'", "beyond the range of a 64-bit integer"},
@@ -88,6 +97,14 @@ TEST_CASE("hostile scenes: deep nesting, overflowing numbers, devices as files, 
     CHECK(msg.find(c.also) != std::string::npos);
   }
 
+  {  // found by tests/fuzz.cpp: an outline stretched to an area of 2^31 at unit width asked for 1e9 pebbles (an
+     // unnamed "cannot create std::vector larger than max_size()")
+    std::ifstream in(std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/seed002_single_point_ci.toml");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string msg = refusal(test::replaced(text, "unit_area = 1.6685", "unit_area = 2147483648"));
+    INFO(msg);
+    CHECK(msg.find("key 'template[1].unit_area'") != std::string::npos);
+  }
   // a wall normal of [1e200, 1e200] squared to inf and normalised to zero: particles froze in mid-air
   const Scene s = parse_scene(with("normal = [0.0, 1.0]", "normal = [1e200, 1e200]"), "bad.toml");
   CHECK(s.engine.walls[0].normal[0] == Approx(std::sqrt(0.5)).epsilon(1e-15));
@@ -227,6 +244,107 @@ dt = "auto"
     const auto [rc, text] = run("run " + (dir / "big.toml").string() + " --no-output --quiet");
     INFO(text);
     CHECK(rc == 0);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("hostile saved states: extents beyond their bytes, counts beyond their arrays, indices out of range are refused", "[restart][io]") {
+  // a settled bed with contacts, saved; then copies with one thing wrong, each loaded into a fresh engine
+  ContactParams p = test::linear(1e5, 1e5, 0.1, 0.5);
+  EngineConfig c = test::config(2, p);
+  c.gravity = {0, -9.81, 0};
+  c.walls = {test::plane({0, -0.5, 0}, {0, 1, 0})};
+  c.dt = 1e-5;
+  GenerationSpec g;
+  g.lo = {-0.2, -0.5, 0};
+  g.hi = {0.2, -0.3, 0};
+  g.class_lo = {0.008};
+  g.class_hi = {0.012};
+  g.cum = {1.0};
+  g.count = 60;
+  c.blocks = {g};
+  auto eng = test::engine(c);
+  eng->generate();
+  eng->run(3000);
+  REQUIRE(eng->count_contacts() > 0);
+  const EngineState good = eng->save_state();
+  auto block = [&](EngineState& s, const std::string& name) -> StateBlock& {
+    for (auto& [n, b] : s.blocks)
+      if (n == name) return b;
+    FAIL("no block " << name);
+    return s.blocks[0].second;
+  };
+  auto refusal = [&](const EngineState& s) {
+    auto fresh = test::engine(c);
+    try {
+      fresh->load_state(s);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(refusal(good).empty());
+  auto set_int = [](StateBlock& b, std::size_t k, int v) { std::memcpy(b.bytes.data() + 4 * k, &v, 4); };
+  auto set_i64 = [](StateBlock& b, long long v) { std::memcpy(b.bytes.data(), &v, 8); };
+  struct Case {
+    std::string what, want;
+    std::function<void(EngineState&)> edit;
+  };
+  const std::vector<Case> cases = {
+      // the audit's 15 GB: extents that the block's bytes do not hold were allocated before the size check
+      {"extents of 2e9 rows", "block x has extents that do not match its size", [&](EngineState& s) { block(s, "x").extents[0] = 2000000000; }},
+      {"negative extents", "block partner has extents that do not match its size", [&](EngineState& s) { block(s, "partner").extents[0] = -4; }},
+      {"a particle count beyond the arrays", "array id has", [&](EngineState& s) { set_i64(block(s, "n"), 61); }},
+      {"a pair count beyond the rows", "pair", [&](EngineState& s) { set_i64(block(s, "npairs"), 1ll << 20); }},
+      {"a partner index out of range", "a pair names a particle outside", [&](EngineState& s) { set_int(block(s, "partner"), 0, 1 << 30); }},
+      {"pair rows out of order", "the pair rows are not ordered", [&](EngineState& s) { set_int(block(s, "row_ptr"), 1, -7); }},
+      {"an incidence entry beyond the pairs", "an incidence entry outside the pairs", [&](EngineState& s) { set_int(block(s, "inc"), 0, 1 << 29); }},
+      {"a material beyond the table", "material outside", [&](EngineState& s) { set_int(block(s, "material"), 3, 5); }},
+      {"ids that are not a permutation", "index_of_id", [&](EngineState& s) { set_int(block(s, "index_of_id"), 0, 1); }},
+      {"a cell count beyond the grid", "the cell grid does not fit", [&](EngineState& s) { set_int(block(s, "ncells"), 0, 1 << 30); }},
+  };
+  for (const Case& k : cases) {
+    EngineState s = good;
+    k.edit(s);
+    const std::string msg = refusal(s);
+    INFO(k.what << ": " << msg);
+    CHECK(msg.find(k.want) != std::string::npos);
+  }
+}
+
+TEST_CASE("fuzzing: mutated shipped scenes and mutated saved states give named errors, no crash or hang (short run)", "[scene][fuzz]") {
+  const fs::path dir = fs::temp_directory_path() / "rollerdem_test_fuzz";
+  fs::remove_all(dir);
+  std::string corpus;
+  for (const char* sub : {"apps/scenes", "tests/scenes", "perf/scenes"})
+    for (const auto& f : fs::directory_iterator(fs::path(ROLLERDEM_SOURCE_DIR) / sub))
+      if (f.path().extension() == ".toml") corpus += " " + f.path().string();
+  auto run = [&](const std::string& args) {
+    const std::string log = (dir / "log.txt").string();
+    fs::create_directories(dir);
+    const int rc = std::system((std::string(ROLLERDEM_FUZZ) + " " + args + " --out " + dir.string() + " > " + log + " 2>&1").c_str());
+    std::ifstream in(log);
+    return std::make_pair(WEXITSTATUS(rc), std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
+  };
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string timeout = " --timeout 120";  // (a hang is 10 s of a release build; ASan runs some 7 times slower)
+#else
+  const std::string timeout = "";
+#endif
+  {
+    const auto [rc, text] = run("scenes --executions 1500 --seed 7" + timeout + " --corpus" + corpus);
+    INFO(text);
+    CHECK(rc == 0);
+    CHECK(text.find("1500 executions") != std::string::npos);
+    CHECK(text.find("crashes                  0") != std::string::npos);
+    CHECK(text.find("hangs                    0") != std::string::npos);
+  }
+  {
+    const auto [rc, text] = run("states --executions 150 --seed 7" + timeout + " --scene " + (fs::path(ROLLERDEM_SOURCE_DIR) / "tests/scenes/restart.toml").string());
+    INFO(text);
+    CHECK(rc == 0);
+    CHECK(text.find("150 executions") != std::string::npos);
+    CHECK(text.find("crashes                  0") != std::string::npos);
   }
   fs::remove_all(dir);
 }

@@ -141,7 +141,8 @@ TEST_CASE("polygons: the flat contact's force is the gradient of its depth (fini
         ql[i + 1] -= y;
       }
       const bool touch = wall ? poly::plane(pl.data(), static_cast<int>(a.size()), off * std::cos(phi) - x, off * std::sin(phi) - y, mx, my, g)
-                              : poly::pair(pl.data(), static_cast<int>(a.size()), ql.data(), static_cast<int>(b.size()), g);
+                              : poly::pair(pl.data(), static_cast<int>(a.size()), ql.data(), static_cast<int>(b.size()),
+                                           poly::circumradius2(pl.data(), static_cast<int>(a.size())), g);
       (void)pw;
       return touch && g.length > 0.0 ? g.overlap : -1.0;
     };

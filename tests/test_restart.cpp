@@ -6,17 +6,22 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/io/h5_export.hpp"
 #include "core/io/state_file.hpp"
 #include "core/scene.hpp"
 #include "core/simulation.hpp"
 #include "kernels/engine.hpp"
+#include "tests/h5_read.hpp"
+#include "tests/helpers.hpp"
 
 using namespace rd;
 namespace fs = std::filesystem;
@@ -159,6 +164,22 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   CHECK(b.sinkage == a.sinkage);
   CHECK(b.settlement == a.settlement);
   CHECK(b.settlement_by_pass == a.settlement_by_pass);
+  // resumed into the folder of the run it resumes: that run's file is kept as it was, the resumed one written beside it
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const fs::path original = fs::path(o.out_dir) / s.output_file;
+  REQUIRE(fs::exists(original));
+  const std::string before = bytes(original);
+  RunOptions same = r;
+  same.out_dir = o.out_dir;
+  const RunSummary b2 = Simulation(s, same).run();
+  CHECK(b2.state_hash == a.state_hash);
+  CHECK(bytes(original) == before);
+  const fs::path resumed = fs::path(o.out_dir) / (original.stem().string() + ".resumed-1.h5");
+  CHECK(b2.h5_path == resumed.string());
+  CHECK(fs::exists(resumed));
   // a checkpoint is not a prepared specimen, and resumes only its own scene
   RunOptions l;
   l.quiet = true;
@@ -294,5 +315,36 @@ TEST_CASE("ParaView loads the XDMF and renders a snapshot (run only where pvpyth
   INFO(slurp(dir / "log.txt"));
   CHECK(rc == 0);
   if (std::getenv("DISPLAY")) CHECK(fs::exists(png));  // headless: the data is checked, the picture skipped
+  fs::remove_all(dir);
+}
+
+TEST_CASE("export: a run's series and a snapshot as CSV, every value as in the HDF5 file", "[restart][io]") {
+  const fs::path dir = fresh_dir("export");
+  const Scene s = parse_scene(test::kSmallScene, (dir / "small.toml").string());
+  const RunSummary r = run(s, dir / "run");
+  REQUIRE(!r.h5_path.empty());
+  const std::vector<std::string> names = io::series_names(r.h5_path);
+  REQUIRE(std::find(names.begin(), names.end(), "energy") != names.end());
+  const std::vector<std::string> files = io::export_series_csv(r.h5_path, {}, (dir / "csv").string());
+  CHECK(files.size() == names.size());
+  // energy.csv: the header names each column with its unit, each row the file's values to the last bit
+  const std::vector<std::string> csv = lines(dir / "csv" / "energy.csv");
+  REQUIRE(csv.size() >= 3);
+  CHECK(csv[0].rfind("time [s],step [1],phase [1],kinetic_translation [J]", 0) == 0);
+  const std::vector<double> kin = test::read_series(r.h5_path, "/series/energy/kinetic_translation");
+  REQUIRE(csv.size() == kin.size() + 1);
+  for (std::size_t k = 0; k < kin.size(); ++k) {
+    std::stringstream row(csv[k + 1]);
+    std::string cell;
+    for (int c = 0; c < 4; ++c) std::getline(row, cell, ',');
+    CHECK(std::stod(cell) == kin[k]);
+  }
+  // the last snapshot: one row per particle, id then position
+  const std::string snap = io::export_snapshot_csv(r.h5_path, -1, (dir / "csv").string());
+  const std::vector<std::string> rows = lines(snap);
+  REQUIRE(rows.size() == 2 + 100);  // the comment line, the header, 100 discs
+  CHECK(rows[1].rfind("id [1],position_x [m],position_y [m],", 0) == 0);
+  CHECK_THROWS_WITH(io::export_series_csv(r.h5_path, {"nosuch"}, (dir / "csv").string()), Catch::Contains("no series 'nosuch' (there: "));
+  CHECK_THROWS_WITH(io::export_snapshot_csv(r.h5_path, 1000, (dir / "csv").string()), Catch::Contains("snapshot 1000 of"));
   fs::remove_all(dir);
 }

@@ -3,12 +3,17 @@
 
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <utility>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 // H5Pset_file_locking exists in 1.10.7+ and 1.12.1+ (not in 1.12.0).
 #if (H5_VERS_MAJOR == 1 && H5_VERS_MINOR == 10 && H5_VERS_RELEASE >= 7) || \
@@ -242,7 +247,36 @@ std::string hdf5_version_string() {
 
 // ------------------------------------------------------------------- Impl --
 
+// An open-file-description lock on the output (Linux OFD locks: neither HDF5's own flock nor a close of another
+// descriptor of the file in this process releases it), taken before the file is truncated: a second run given
+// the same --out is refused with the first run's file intact. Released when the writer goes, or the process dies.
+struct OutputLock {
+  int fd = -1;
+  OutputLock() = default;
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+  ~OutputLock() {
+    if (fd >= 0) ::close(fd);
+  }
+  void take(const std::string& path) {
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) fail(path, std::string("cannot create file: ") + std::strerror(errno), false);
+    struct flock fl {};
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (::fcntl(fd, F_OFD_SETLK, &fl) != 0) {
+      const int err = errno;
+      ::close(fd);
+      fd = -1;
+      if (err == EAGAIN || err == EACCES)
+        fail(path, "another run is writing this file (its lock is held): give this run another --out, or wait for that one", false);
+      // a file system without OFD locks: go on unprotected, as HDF5 does without its own locks
+    }
+  }
+};
+
 struct H5Writer::Impl {
+  OutputLock lock;  // first: released after the file is closed
   struct Series {
     std::vector<Handle> dsets;                  // one per column
     std::vector<std::string> cols;              // column names, declaration order
@@ -372,6 +406,7 @@ H5Writer::H5Writer(const std::string& path, const RunMeta& meta) : impl_(std::ma
   // Keep HDF5's file locking, but do not fail on file systems without lock support.
   check(H5Pset_file_locking(fapl.get(), 1, 1), path, "cannot set file locking property");
 #endif
+  m.lock.take(path);
   m.file = own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, path,
                "cannot create file");
 

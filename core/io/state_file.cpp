@@ -39,6 +39,7 @@ struct In {
   std::size_t pos = 0;
   void raw(void* p, std::size_t n) {
     if (n > buf.size() - pos) throw std::runtime_error("state file '" + path + "': truncated");
+    if (n == 0) return;  // (an empty block's data() may be null: memcpy from or to null is undefined even for 0 bytes)
     std::memcpy(p, buf.data() + pos, n);
     pos += n;
   }
