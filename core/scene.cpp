@@ -76,8 +76,9 @@ double restitution_from_damping_ratio(double beta) { return std::exp(-M_PI * bet
 namespace {
 
 // toml11 parses nested arrays and inline tables by recursion: thousands of '[' overflow the stack (a segfault,
-// not an error). Arrays in scenes nest two deep (rows of numbers); refuse more than kMaxNesting before parsing.
-constexpr int kMaxNesting = 32;
+// not an error). Arrays in scenes nest two deep (rows of numbers); refuse more than kMaxNesting before parsing. Not
+// 32: toml11's formatting of a value for an error message doubles its time with each level (27 levels: 16 s).
+constexpr int kMaxNesting = 8;
 constexpr std::size_t kMaxSceneBytes = std::size_t(256) << 20;
 // toml11 looks for each value's comments along its whole line: a line of L characters costs L per value on it, so
 // checking grew as L^2 (an array of 80,000 numbers on one 400 kB line: 13 s; 32 kB lines keep a 1 MB file under 3 s).

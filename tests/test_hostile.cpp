@@ -44,13 +44,15 @@ TEST_CASE("hostile scenes: deep nesting, overflowing numbers, devices as files, 
   };
   const std::vector<Case> cases = {
       // 6,000 nested '[' (and 4,000 inline tables) overflowed toml11's recursion: a segfault
-      {kBase + "x = " + std::string(6000, '[') + std::string(6000, ']') + "\n", "bad.toml:", "nested more than 32 deep"},
+      {kBase + "x = " + std::string(6000, '[') + std::string(6000, ']') + "\n", "bad.toml:", "nested more than 8 deep"},
       {kBase + "y = " + [] {
          std::string s;
          for (int i = 0; i < 4000; ++i) s += "{a = ";
          return s + "1" + std::string(4000, '}');
        }() + "\n",
-       "bad.toml:", "nested more than 32 deep"},
+       "bad.toml:", "nested more than 8 deep"},
+      // found by tests/fuzz.cpp: 27 levels around an inline table took 16 s to refuse (the message's formatting)
+      {with("mu = 0.5", "mu = " + std::string(27, '[') + "{ a = 1 }" + std::string(27, ']')), "bad.toml:", "nested more than 8 deep"},
       // brackets inside strings and comments do not count
       {with("name = \"sand\"\ndensity", "name = \"sand\" # [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\ndensity"), "", ""},
       // an array of 80,000 numbers on one line took 13 s to check (toml11 scans a value's line for its comments)
