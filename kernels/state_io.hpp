@@ -154,6 +154,21 @@ template <int D, class Space, class F> std::string loaded_state_problem(EngineDa
   need(nb >= 0 && nb <= n && nbond >= 0 && nbond <= 8 * n, "body or bond count out of range");
   if (!why.empty()) return why;
   if (e.p.body.extent(0) == un) need(count_outside<Space>(e.p.body, n, -1, nb) == 0, "a pebble's body outside 0 .. bodies-1");
+  {  // flags: the known bits; a pebble (moved by its body) needs one (found by rollerdem_fuzz: a segfault in the kick)
+    long long bad = 0;
+    auto fl = e.p.flags;
+    auto body = e.p.body;
+    const bool has_body = e.p.body.extent(0) == un;
+    Kokkos::parallel_reduce(
+        "rd::state_check_flags", Kokkos::RangePolicy<Space>(0, n),
+        KOKKOS_LAMBDA(const long long i, long long& b) {
+          const unsigned f = fl(i);
+          b += (f & ~(kFlagFixed | kFlagNoRotation | kFlagPebble)) ? 1 : 0;
+          if (f & kFlagPebble) b += (!has_body || body(i) < 0) ? 1 : 0;
+        },
+        bad);
+    need(bad == 0, "a particle's flags are unknown, or name it a pebble without a body");
+  }
   if (e.p.nvert.extent(0) == un) {
     long long bad = 0;
     auto nv = e.p.nvert;

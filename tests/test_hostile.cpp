@@ -304,6 +304,8 @@ TEST_CASE("hostile saved states: extents beyond their bytes, counts beyond their
       {"a material beyond the table", "material outside", [&](EngineState& s) { set_int(block(s, "material"), 3, 5); }},
       {"ids that are not a permutation", "index_of_id", [&](EngineState& s) { set_int(block(s, "index_of_id"), 0, 1); }},
       {"a cell count beyond the grid", "the cell grid does not fit", [&](EngineState& s) { set_int(block(s, "ncells"), 0, 1 << 30); }},
+      // found by rollerdem_fuzz: a particle flagged as a clump's pebble in a bed without clumps (a segfault in the kick)
+      {"a pebble without a body", "name it a pebble without a body", [&](EngineState& s) { set_int(block(s, "flags"), 2, static_cast<int>(kFlagPebble)); }},
   };
   for (const Case& k : cases) {
     EngineState s = good;
