@@ -226,19 +226,8 @@ struct Suite {
 
   void add(int test, const ImpactCase& c, const std::string& setting, const std::string& x_name, double x, const std::string& quantity,
            double measured, double reference, double tolerance, bool relative = true) {
-    ChungOoiRow r;
-    r.test = test;
-    r.law = c.law.model == NormalModel::hertz_mindlin ? "hertz_mindlin" : "linear";
-    r.dim = c.dim;
-    r.setting = setting;
-    r.x_name = x_name;
-    r.x = x;
-    r.quantity = quantity;
-    r.measured = measured;
-    r.reference = reference;
-    r.tolerance = tolerance;
-    r.relative = relative;
-    rows.push_back(r);
+    rows.push_back({test, c.law.model == NormalModel::hertz_mindlin ? "hertz_mindlin" : "linear", c.dim, setting, x_name, x, quantity, measured,
+                    reference, relative, tolerance});
   }
   bool wanted(int test) const { return opt.only.empty() || opt.only == std::to_string(test); }
   void progress(int test) const {

@@ -38,36 +38,31 @@ double max_difference(const HostSnapshot& a, const HostSnapshot& b) {
   return d;
 }
 
+// A scene of tests/scenes/ ends with the same state hash at 1, 2 and 4 threads, with forced rebuilds and on Serial.
+void same_hash_everywhere(const std::string& scene) {
+  const std::string h1 = run_hash("--threads 1", scene);
+  CHECK(run_hash("--threads 2", scene) == h1);
+  CHECK(run_hash("--threads 4", scene) == h1);
+  CHECK(run_hash("--threads 2 --rebuild-every 7", scene) == h1);
+  CHECK(run_hash("--threads 1 --space serial", scene) == h1);
+}
+
 EngineConfig scene_config() { return load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/determinism.toml").engine; }
 
 }  // namespace
 
 TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forced rebuilds", "[determinism]") {
-  const std::string h1 = run_hash("--threads 1");
-  CHECK(run_hash("--threads 2") == h1);
-  CHECK(run_hash("--threads 4") == h1);
-  CHECK(run_hash("--threads 2 --rebuild-every 7") == h1);
-  CHECK(run_hash("--threads 1 --space serial") == h1);
+  same_hash_everywhere("determinism.toml");
 }
 
 TEST_CASE("clumps: bitwise identical for 1, 2 and 4 threads, with forced rebuilds and on Serial", "[determinism]") {
   // a dense placement of two-disc and bubble-packed clumps, deposited and pressed by a lid (tests/scenes/clump_determinism.toml)
-  const std::string scene = "clump_determinism.toml";
-  const std::string h1 = run_hash("--threads 1", scene);
-  CHECK(run_hash("--threads 2", scene) == h1);
-  CHECK(run_hash("--threads 4", scene) == h1);
-  CHECK(run_hash("--threads 2 --rebuild-every 7", scene) == h1);
-  CHECK(run_hash("--threads 1 --space serial", scene) == h1);
+  same_hash_everywhere("clump_determinism.toml");
 }
 
 TEST_CASE("breakable grains: bitwise identical for 1, 2 and 4 threads with bonds breaking, forced rebuilds and on Serial", "[determinism][bond]") {
   // bonded triangles of seed 000's outlines, weak bonds breaking on landing (tests/scenes/breakable_determinism.toml)
-  const std::string scene = "breakable_determinism.toml";
-  const std::string h1 = run_hash("--threads 1", scene);
-  CHECK(run_hash("--threads 2", scene) == h1);
-  CHECK(run_hash("--threads 4", scene) == h1);
-  CHECK(run_hash("--threads 2 --rebuild-every 7", scene) == h1);
-  CHECK(run_hash("--threads 1 --space serial", scene) == h1);
+  same_hash_everywhere("breakable_determinism.toml");
 }
 
 TEST_CASE("every backend of this build gives the Serial trajectory over 1000 steps", "[determinism]") {

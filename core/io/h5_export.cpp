@@ -1,5 +1,7 @@
 #include "core/io/h5_export.hpp"
 
+#include "core/io/h5_handle.hpp"
+
 #include <hdf5.h>
 
 #include <algorithm>
@@ -12,27 +14,8 @@
 namespace rd::io {
 namespace {
 
-// An HDF5 id closed by its closer when it goes; errors name the file.
-struct Id {
-  hid_t id = -1;
-  herr_t (*close)(hid_t) = nullptr;
-  Id(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  ~Id() {
-    if (id >= 0 && close) close(id);
-  }
-};
-
-struct Quiet {  // HDF5's own error printing off while we probe
-  H5E_auto2_t f = nullptr;
-  void* d = nullptr;
-  Quiet() {
-    H5Eget_auto2(H5E_DEFAULT, &f, &d);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~Quiet() { H5Eset_auto2(H5E_DEFAULT, f, d); }
-};
+using Id = detail::Handle;
+using Quiet = detail::ErrorSilencer;
 
 [[noreturn]] void fail(const std::string& file, const std::string& what) { throw std::runtime_error("export: " + what + " [file '" + file + "']"); }
 
@@ -44,11 +27,11 @@ hid_t need(hid_t id, const std::string& file, const std::string& what) {
 std::string string_attr(hid_t obj, const char* key) {
   if (H5Aexists(obj, key) <= 0) return {};
   Id a(H5Aopen(obj, key, H5P_DEFAULT), H5Aclose);
-  Id t(H5Aget_type(a.id), H5Tclose);
+  Id t(H5Aget_type(a.get()), H5Tclose);
   std::string out;
-  if (H5Tis_variable_str(t.id) > 0) {
+  if (H5Tis_variable_str(t.get()) > 0) {
     char* p = nullptr;
-    if (H5Aread(a.id, t.id, &p) >= 0 && p) out = p;
+    if (H5Aread(a.get(), t.get(), &p) >= 0 && p) out = p;
     if (p) H5free_memory(p);
   }
   return out;
@@ -56,11 +39,11 @@ std::string string_attr(hid_t obj, const char* key) {
 
 std::vector<std::string> strings_attr(hid_t obj, const char* key, const std::string& file) {
   Id a(need(H5Aopen(obj, key, H5P_DEFAULT), file, std::string("no attribute '") + key + "'"), H5Aclose);
-  Id t(H5Aget_type(a.id), H5Tclose);
-  Id s(H5Aget_space(a.id), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(s.id);
+  Id t(H5Aget_type(a.get()), H5Tclose);
+  Id s(H5Aget_space(a.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(s.get());
   std::vector<char*> p(static_cast<std::size_t>(std::max<hssize_t>(n, 0)), nullptr);
-  if (n > 0 && H5Aread(a.id, t.id, p.data()) < 0) fail(file, std::string("cannot read attribute '") + key + "'");
+  if (n > 0 && H5Aread(a.get(), t.get(), p.data()) < 0) fail(file, std::string("cannot read attribute '") + key + "'");
   std::vector<std::string> out;
   for (char* c : p) {
     out.emplace_back(c ? c : "");
@@ -73,7 +56,7 @@ double double_attr(hid_t obj, const char* key) {
   if (H5Aexists(obj, key) <= 0) return 0.0;
   Id a(H5Aopen(obj, key, H5P_DEFAULT), H5Aclose);
   double v = 0.0;
-  H5Aread(a.id, H5T_NATIVE_DOUBLE, &v);
+  H5Aread(a.get(), H5T_NATIVE_DOUBLE, &v);
   return v;
 }
 
@@ -86,19 +69,19 @@ struct Data {
 };
 Data read_data(hid_t loc, const std::string& name, const std::string& file) {
   Id d(need(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), file, "cannot open dataset '" + name + "'"), H5Dclose);
-  Id s(H5Dget_space(d.id), H5Sclose);
-  Id t(H5Dget_type(d.id), H5Tclose);
+  Id s(H5Dget_space(d.get()), H5Sclose);
+  Id t(H5Dget_type(d.get()), H5Tclose);
   Data out;
-  const int rank = H5Sget_simple_extent_ndims(s.id);
+  const int rank = H5Sget_simple_extent_ndims(s.get());
   hsize_t dims[2] = {0, 1};
-  if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(s.id, dims, nullptr) < 0) fail(file, "dataset '" + name + "' is not a table");
+  if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(s.get(), dims, nullptr) < 0) fail(file, "dataset '" + name + "' is not a table");
   out.rows = dims[0];
   out.comps = rank == 2 ? dims[1] : 1;
-  out.integer = H5Tget_class(t.id) == H5T_INTEGER;
+  out.integer = H5Tget_class(t.get()) == H5T_INTEGER;
   out.v.resize(static_cast<std::size_t>(out.rows * out.comps));
-  if (!out.v.empty() && H5Dread(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.v.data()) < 0)
+  if (!out.v.empty() && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.v.data()) < 0)
     fail(file, "cannot read dataset '" + name + "'");
-  out.units = string_attr(d.id, "units");
+  out.units = string_attr(d.get(), "units");
   return out;
 }
 
@@ -152,9 +135,9 @@ std::ofstream open_out(const std::string& path) {
 std::vector<std::string> series_names(const std::string& h5) {
   Id f = open_file(h5);
   Quiet q;
-  if (H5Lexists(f.id, "series", H5P_DEFAULT) <= 0) return {};
-  Id g(need(H5Gopen2(f.id, "series", H5P_DEFAULT), h5, "cannot open /series"), H5Gclose);
-  return link_names(g.id, h5, "/series");
+  if (H5Lexists(f.get(), "series", H5P_DEFAULT) <= 0) return {};
+  Id g(need(H5Gopen2(f.get(), "series", H5P_DEFAULT), h5, "cannot open /series"), H5Gclose);
+  return link_names(g.get(), h5, "/series");
 }
 
 std::vector<std::string> export_series_csv(const std::string& h5, const std::vector<std::string>& wanted, const std::string& dir) {
@@ -171,12 +154,12 @@ std::vector<std::string> export_series_csv(const std::string& h5, const std::vec
   Quiet q;
   std::vector<std::string> written;
   for (const std::string& name : names) {
-    Id g(need(H5Gopen2(f.id, ("series/" + name).c_str(), H5P_DEFAULT), h5, "cannot open /series/" + name), H5Gclose);
-    const std::vector<std::string> cols = strings_attr(g.id, "columns", h5);
+    Id g(need(H5Gopen2(f.get(), ("series/" + name).c_str(), H5P_DEFAULT), h5, "cannot open /series/" + name), H5Gclose);
+    const std::vector<std::string> cols = strings_attr(g.get(), "columns", h5);
     std::vector<Data> data;
     hsize_t rows = 0;
     for (const std::string& c : cols) {
-      data.push_back(read_data(g.id, c, h5));
+      data.push_back(read_data(g.get(), c, h5));
       rows = data.size() == 1 ? data.back().rows : std::min(rows, data.back().rows);
     }
     const std::string path = (std::filesystem::path(dir) / (name + ".csv")).string();
@@ -196,17 +179,17 @@ std::vector<std::string> export_series_csv(const std::string& h5, const std::vec
 std::string export_snapshot_csv(const std::string& h5, long long index, const std::string& dir) {
   Id f = open_file(h5);
   Quiet q;
-  if (H5Lexists(f.id, "snapshots", H5P_DEFAULT) <= 0) fail(h5, "no /snapshots");
-  Id root(need(H5Gopen2(f.id, "snapshots", H5P_DEFAULT), h5, "cannot open /snapshots"), H5Gclose);
-  const auto count = static_cast<long long>(double_attr(root.id, "count"));
+  if (H5Lexists(f.get(), "snapshots", H5P_DEFAULT) <= 0) fail(h5, "no /snapshots");
+  Id root(need(H5Gopen2(f.get(), "snapshots", H5P_DEFAULT), h5, "cannot open /snapshots"), H5Gclose);
+  const auto count = static_cast<long long>(double_attr(root.get(), "count"));
   if (count <= 0) fail(h5, "no snapshot written");
   if (index < 0) index = count - 1;
   if (index >= count) fail(h5, "snapshot " + std::to_string(index) + " of " + std::to_string(count) + " (0 .. " + std::to_string(count - 1) + ")");
   char gname[32];
   std::snprintf(gname, sizeof gname, "%06lld", index);
-  Id g(need(H5Gopen2(root.id, gname, H5P_DEFAULT), h5, std::string("cannot open /snapshots/") + gname), H5Gclose);
+  Id g(need(H5Gopen2(root.get(), gname, H5P_DEFAULT), h5, std::string("cannot open /snapshots/") + gname), H5Gclose);
   std::vector<std::pair<std::string, Data>> fields;
-  for (const std::string& name : link_names(g.id, h5, std::string("/snapshots/") + gname)) fields.emplace_back(name, read_data(g.id, name, h5));
+  for (const std::string& name : link_names(g.get(), h5, std::string("/snapshots/") + gname)) fields.emplace_back(name, read_data(g.get(), name, h5));
   // id first, then position, then the rest by name
   auto rank = [](const std::string& n) { return n == "id" ? 0 : n == "position" ? 1 : 2; };
   std::stable_sort(fields.begin(), fields.end(), [&](const auto& a, const auto& b) { return rank(a.first) < rank(b.first); });
@@ -215,8 +198,8 @@ std::string export_snapshot_csv(const std::string& h5, long long index, const st
   std::filesystem::create_directories(dir);
   const std::string path = (std::filesystem::path(dir) / (std::string("snapshot_") + gname + ".csv")).string();
   std::ofstream out = open_out(path);
-  out << "# " << h5 << " /snapshots/" << gname << ": time " << number(double_attr(g.id, "time"), false) << " s, step "
-      << number(double_attr(g.id, "step"), true) << "\n";
+  out << "# " << h5 << " /snapshots/" << gname << ": time " << number(double_attr(g.get(), "time"), false) << " s, step "
+      << number(double_attr(g.get(), "step"), true) << "\n";
   const char* axes[] = {"_x", "_y", "_z"};
   bool first = true;
   for (const auto& [name, d] : fields)

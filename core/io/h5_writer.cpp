@@ -1,6 +1,8 @@
 // rollerdem — host-side HDF5 output, HDF5 C API. See h5_writer.hpp / README.md.
 #include "core/io/h5_writer.hpp"
 
+#include "core/io/h5_handle.hpp"
+
 #include <hdf5.h>
 
 #include <cerrno>
@@ -27,67 +29,13 @@
 namespace rd::io {
 namespace {
 
+using detail::ErrorSilencer;
+using detail::Handle;
+
 constexpr hsize_t kSeriesChunkRows = 1024;
 constexpr long long kFormatVersion = 1;
 
 // ---------------------------------------------------------------- helpers --
-
-// Owns one HDF5 identifier; closes it with the matching H5?close.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer c) : id_(id), close_(c) {}
-  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
-  Handle& operator=(Handle&& o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = std::exchange(o.id_, H5I_INVALID_HID);
-      close_ = o.close_;
-    }
-    return *this;
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  ~Handle() { reset(); }
-  void reset() noexcept {
-    if (id_ >= 0 && close_ != nullptr) close_(id_);
-    id_ = H5I_INVALID_HID;
-  }
-  /// Closes and reports the result (for the file handle).
-  herr_t close_checked() noexcept {
-    herr_t r = 0;
-    if (id_ >= 0 && close_ != nullptr) r = close_(id_);
-    id_ = H5I_INVALID_HID;
-    return r;
-  }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-
- private:
-  hid_t id_ = H5I_INVALID_HID;
-  Closer close_ = nullptr;
-};
-
-// Turns off HDF5's automatic error printing for the lifetime of the object and
-// restores the previous handler afterwards.
-class ErrorSilencer {
- public:
-  ErrorSilencer() {
-    saved_ok_ = H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0;
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~ErrorSilencer() {
-    if (saved_ok_) H5Eset_auto2(H5E_DEFAULT, func_, data_);
-  }
-  ErrorSilencer(const ErrorSilencer&) = delete;
-  ErrorSilencer& operator=(const ErrorSilencer&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-  bool saved_ok_ = false;
-};
 
 // Most specific description on the current HDF5 error stack (empty if none).
 std::string hdf5_error_detail() {

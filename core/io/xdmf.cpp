@@ -1,6 +1,8 @@
 // rollerdem — XDMF 3 index writer for H5Writer snapshot files. See xdmf.hpp.
 #include "core/io/xdmf.hpp"
 
+#include "core/io/h5_handle.hpp"
+
 #include <hdf5.h>
 
 #include <charconv>
@@ -26,42 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Small local copies of the h5_writer.cpp helpers (kept private to each TU).
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle(hid_t id, Closer c) : id_(id), close_(c) {}
-  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle& operator=(Handle&&) = delete;
-  ~Handle() {
-    if (id_ >= 0 && close_ != nullptr) close_(id_);
-  }
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  Closer close_;
-};
-
-class ErrorSilencer {
- public:
-  ErrorSilencer() {
-    saved_ok_ = H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0;
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~ErrorSilencer() {
-    if (saved_ok_) H5Eset_auto2(H5E_DEFAULT, func_, data_);
-  }
-  ErrorSilencer(const ErrorSilencer&) = delete;
-  ErrorSilencer& operator=(const ErrorSilencer&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-  bool saved_ok_ = false;
-};
+using detail::ErrorSilencer;
+using detail::Handle;
 
 std::string hdf5_error_detail() {
   std::string innermost;
