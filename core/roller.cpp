@@ -29,8 +29,12 @@ double x_after_legs(const RollerSpec& r) {
   const double len = std::fabs(r.x_end - r.x_start);
   if (len == 0.0) return r.x_start;
   const double travelled = (legs_end(r) - r.settle_time) * r.velocity;
-  const int leg = static_cast<int>(std::floor(travelled / len + 1e-12));
-  const double in_leg = travelled - leg * len;
+  int leg = static_cast<int>(std::floor(travelled / len + 1e-12));
+  double in_leg = travelled - leg * len;
+  if (leg > 0 && in_leg <= 1e-12 * len) {  // the end of the last leg, not the start of one more (one-way legs: x_end)
+    --leg;
+    in_leg = len;
+  }
   const bool back = r.roundtrip && (leg % 2 == 1);
   const double from = back ? r.x_end : r.x_start, to = back ? r.x_start : r.x_end;
   return from + (to - from) * (in_leg / len);

@@ -1,6 +1,9 @@
 #include "core/run_output.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
 #include <filesystem>
 
 #include "core/io/xdmf.hpp"
@@ -8,6 +11,157 @@
 #include "rollerdem_version.hpp"
 
 namespace rd {
+
+namespace {
+
+// The walls as ParaView draws them (/geometry): points and XDMF Mixed cells (2: a polyline, 3: a polygon, each
+// "type, node count, nodes"), one or more cells per wall; `wall` (its index) and `kind` (WallSpec::Type) per cell. A plane: its line across the domain
+// (2D) or its polygon in the domain box (3D), both clipped to the domain; a segment: its line; a drum
+// or module: its outline (the module's corners by arcs of pi/32 steps), in 3D extruded along y over +-half_width
+// (side quadrilaterals and the two end faces).
+struct WallDrawing {
+  std::vector<double> points;  // n x dim
+  std::vector<long long> cells, wall, kind;  // kind: WallSpec::Type (0 plane, 1 segment, 2 drum, 3 module)
+};
+
+void draw_wall(const WallSpec& s, int w, int dim, const std::array<double, 3>& lo, const std::array<double, 3>& hi, WallDrawing& out) {
+  const auto base = static_cast<long long>(out.points.size() / dim);
+  auto add_point = [&](double x, double y, double z) {
+    out.points.push_back(x);
+    out.points.push_back(y);
+    if (dim == 3) out.points.push_back(z);
+  };
+  auto add_cell = [&](int type, const std::vector<long long>& nodes) {
+    out.cells.push_back(type);
+    out.cells.push_back(static_cast<long long>(nodes.size()));
+    for (long long k : nodes) out.cells.push_back(k);
+    out.wall.push_back(w);
+    out.kind.push_back(static_cast<long long>(s.type));
+  };
+  const int V = dim - 1;  // the vertical axis
+  double diag = 0.0;
+  for (int c = 0; c < dim; ++c) diag += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+  diag = std::sqrt(diag);
+  if (s.type == WallSpec::Type::segment) {
+    add_point(s.point[0], s.point[1], s.point[2]);
+    add_point(s.point2[0], s.point2[1], s.point2[2]);
+    add_cell(2, {base, base + 1});
+    return;
+  }
+  if (s.type == WallSpec::Type::plane) {
+    std::array<double, 3> n = s.normal, mid{};
+    double proj = 0.0;
+    for (int c = 0; c < dim; ++c) mid[c] = 0.5 * (lo[c] + hi[c]);
+    for (int c = 0; c < dim; ++c) proj += (mid[c] - s.point[c]) * n[c];
+    for (int c = 0; c < dim; ++c) mid[c] -= proj * n[c];  // the domain centre's foot on the plane
+    if (dim == 2) {  // the line clipped to the domain (Liang-Barsky; a line that misses it keeps the diagonal's length)
+      const double tx = -n[1], ty = n[0];
+      double s0 = -diag, s1 = diag;
+      const double dir[2] = {tx, ty};
+      for (int c = 0; c < 2; ++c) {
+        if (std::fabs(dir[c]) < 1e-300) continue;
+        double a = (lo[c] - mid[c]) / dir[c], b = (hi[c] - mid[c]) / dir[c];
+        if (a > b) std::swap(a, b);
+        s0 = std::max(s0, a);
+        s1 = std::min(s1, b);
+      }
+      if (!(s1 > s0)) s0 = -diag, s1 = diag;
+      add_point(mid[0] + s0 * tx, mid[1] + s0 * ty, 0.0);
+      add_point(mid[0] + s1 * tx, mid[1] + s1 * ty, 0.0);
+      add_cell(2, {base, base + 1});
+    } else {
+      // two unit vectors in the plane: n x (the axis least along n), then n x that
+      const int least = std::fabs(n[0]) <= std::fabs(n[1]) && std::fabs(n[0]) <= std::fabs(n[2]) ? 0 : (std::fabs(n[1]) <= std::fabs(n[2]) ? 1 : 2);
+      std::array<double, 3> e{}, a{}, b{};
+      e[least] = 1.0;
+      a = {n[1] * e[2] - n[2] * e[1], n[2] * e[0] - n[0] * e[2], n[0] * e[1] - n[1] * e[0]};
+      const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      for (double& c : a) c /= la;
+      b = {n[1] * a[2] - n[2] * a[1], n[2] * a[0] - n[0] * a[2], n[0] * a[1] - n[1] * a[0]};
+      // a square the diagonal wide, clipped to the domain box (Sutherland-Hodgman against its six faces)
+      const double h = diag;
+      std::vector<std::array<double, 3>> poly;
+      for (const auto& [sa, sb] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}})
+        poly.push_back({mid[0] + h * (sa * a[0] + sb * b[0]), mid[1] + h * (sa * a[1] + sb * b[1]), mid[2] + h * (sa * a[2] + sb * b[2])});
+      for (int c = 0; c < 3 && poly.size() >= 3; ++c)
+        for (int side = 0; side < 2; ++side) {
+          auto inside = [&](const std::array<double, 3>& q) { return side == 0 ? q[c] >= lo[c] - 1e-12 * diag : q[c] <= hi[c] + 1e-12 * diag; };
+          const double bound = side == 0 ? lo[c] : hi[c];
+          std::vector<std::array<double, 3>> next;
+          for (std::size_t k = 0; k < poly.size(); ++k) {
+            const auto& p0 = poly[k];
+            const auto& p1 = poly[(k + 1) % poly.size()];
+            if (inside(p0)) next.push_back(p0);
+            if (inside(p0) != inside(p1)) {
+              const double f = (bound - p0[c]) / (p1[c] - p0[c]);
+              next.push_back({p0[0] + f * (p1[0] - p0[0]), p0[1] + f * (p1[1] - p0[1]), p0[2] + f * (p1[2] - p0[2])});
+            }
+          }
+          poly = next;
+        }
+      if (poly.size() < 3) return;  // the plane misses the domain: nothing to draw
+      std::vector<long long> nodes;
+      for (const auto& q : poly) {
+        nodes.push_back(base + static_cast<long long>(nodes.size()));
+        add_point(q[0], q[1], q[2]);
+      }
+      add_cell(3, nodes);
+    }
+    return;
+  }
+  // a drum or a module: the outline in the body frame (u, w), then turned (walls.hpp's convention) and placed
+  std::vector<double> ring;  // (u, w) pairs, counter-clockwise
+  const double pi = 3.14159265358979323846;
+  if (s.type == WallSpec::Type::drum) {
+    for (int k = 0; k < 96; ++k) ring.insert(ring.end(), {s.radius * std::cos(2 * pi * k / 96), s.radius * std::sin(2 * pi * k / 96)});
+  } else {
+    const int nc = s.nvert;
+    for (int k = 0; k < nc; ++k) {
+      const int kp = (k + nc - 1) % nc, kn = (k + 1) % nc;
+      const double* v = s.vert.data();
+      double ix = v[2 * k + 1] - v[2 * kp + 1], iy = -(v[2 * k] - v[2 * kp]), ox = v[2 * kn + 1] - v[2 * k + 1], oy = -(v[2 * kn] - v[2 * k]);
+      const double li = std::hypot(ix, iy), lo_ = std::hypot(ox, oy);
+      if (nc == 1 || li == 0.0 || lo_ == 0.0) {  // one vertex: a disc about it
+        for (int j = 0; j < 96; ++j) ring.insert(ring.end(), {v[0] + s.radius * std::cos(2 * pi * j / 96), v[1] + s.radius * std::sin(2 * pi * j / 96)});
+        break;
+      }
+      double turn = std::atan2((ix * oy - iy * ox) / (li * lo_), (ix * ox + iy * oy) / (li * lo_));
+      if (turn < 0.0) turn += 2 * pi;
+      const int steps = s.radius > 0.0 ? std::max(1, static_cast<int>(std::ceil(turn / (pi / 32) - 1e-9))) : 0;
+      const double phi0 = std::atan2(iy, ix);
+      for (int j = 0; j <= steps; ++j)
+        ring.insert(ring.end(), {v[2 * k] + s.radius * std::cos(phi0 + turn * j / std::max(steps, 1)), v[2 * k + 1] + s.radius * std::sin(phi0 + turn * j / std::max(steps, 1))});
+    }
+  }
+  const double sg = dim == 2 ? 1.0 : -1.0, ca = std::cos(s.angle), sa = std::sin(s.angle);
+  const auto m = static_cast<long long>(ring.size() / 2);
+  std::vector<double> xa(m), xb(m);
+  for (long long k = 0; k < m; ++k) {
+    const double u = ring[2 * k], wv = ring[2 * k + 1];
+    xa[k] = s.point[0] + ca * u - sg * sa * wv;
+    xb[k] = s.point[V] + sg * sa * u + ca * wv;
+  }
+  std::vector<long long> face(m), other(m);
+  if (dim == 2) {
+    for (long long k = 0; k < m; ++k) {
+      add_point(xa[k], xb[k], 0.0);
+      face[k] = base + k;
+    }
+    add_cell(3, face);
+    return;
+  }
+  for (int end = 0; end < 2; ++end)
+    for (long long k = 0; k < m; ++k) add_point(xa[k], s.point[1] + (end == 0 ? -1 : 1) * s.half_width, xb[k]);
+  for (long long k = 0; k < m; ++k) {
+    face[k] = base + k;
+    other[k] = base + m + k;
+    add_cell(3, {base + k, base + (k + 1) % m, base + m + (k + 1) % m, base + m + k});
+  }
+  add_cell(3, face);
+  add_cell(3, other);
+}
+
+}  // namespace
 
 RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e, const TimestepReport& ts, bool keep_existing) {
   namespace fs = std::filesystem;
@@ -72,7 +226,21 @@ void RunOutput::snapshot(IEngine& e, const Scene& scene) {
                               {"material", "1", nullptr, h.material.data(), nullptr, n, 1},
                               {"id", "1", nullptr, nullptr, h.id.data(), n, 1}};
   if (!h.body.empty()) f.push_back({"body_id", "1", nullptr, nullptr, h.body.data(), n, 1});  // -1: a free particle
+  if (!h.nvert.empty()) f.push_back({"nvert", "1", nullptr, h.nvert.data(), nullptr, n, 1});  // 0: a disc; else drawn from /polygons
+  f.push_back({"contact_force", "N", h.contact_force.data(), nullptr, nullptr, n, d});
+  f.push_back({"coordination", "1", nullptr, h.coordination.data(), nullptr, n, 1});
+  f.push_back({"contact_count", "1", nullptr, h.contact_count.data(), nullptr, n, 1});
   h5_->write_snapshot(e.time(), e.steps_done(), f);
+  if (nwall_ > 0) {  // the walls as drawn, moving with the snapshots
+    WallDrawing wd;
+    for (int w = 0; w < nwall_; ++w) draw_wall(e.wall_now(w), w, dim_, e.config().domain_lo, e.config().domain_hi, wd);
+    const std::size_t np = wd.points.size() / d, nc = wd.wall.size();
+    h5_->write_geometry(e.time(), e.steps_done(), static_cast<long long>(nc),
+                        {{"points", "m", wd.points.data(), nullptr, nullptr, np, d},
+                         {"cells", "1", nullptr, nullptr, wd.cells.data(), wd.cells.size(), 1},
+                         {"wall", "1", nullptr, nullptr, wd.wall.data(), nc, 1},
+                         {"kind", "1", nullptr, nullptr, wd.kind.data(), nc, 1}});
+  }
   if (!h.nvert.empty()) {  // the polygons: /polygons/NNNNNN, their world vertices and XDMF Mixed cells (type 3: polygon)
     std::vector<double> vertices, vel, angle;
     std::vector<long long> cells, ids;

@@ -227,6 +227,11 @@ struct HostSnapshot {  // ordered by particle id
   // (n * 2 * kMaxPolygonVertices, m; the unused slots 0)
   std::vector<double> angle, vertices;
   std::vector<int> nvert;
+  // at the last force evaluation (zero before the first): the resultant of the particle's contact forces from
+  // other particles and from walls (n*D, N: no gravity, no damping), its contacts with particles (coordination;
+  // a bonded pair while its bond or contact carries force) and those plus its wall contacts (contact_count)
+  std::vector<double> contact_force;
+  std::vector<int> coordination, contact_count;
 };
 
 // The bonds by bond index (their input order): centre (m) and normal now, or where and when they broke.
@@ -362,6 +367,9 @@ class IEngine {
   virtual void set_wall_velocity(int wall, const std::array<double, 3>& v) = 0;
   virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // every particle's velocity (m/s)
   virtual std::array<double, 3> wall_position(int wall) const = 0;
+  // Wall `wall` as it is now: its spec with the point (and a segment's second end) moved, the angle turned and
+  // the velocities as last set (drawing: core/run_output.cpp).
+  virtual WallSpec wall_now(int wall) const = 0;
   virtual void force_rebuild(bool resort) = 0;  // a pair-list build now (with a spatial re-sort); results unchanged
   // Dense placement (radius expansion): every particle that is not fixed gets radius *= factor (factor <= 1 after
   // the set-up keeps the grid valid: its cells were sized for the set-up radii); masses, inertias and the time

@@ -169,6 +169,19 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     wall_moved(w);
   }
   std::array<double, 3> wall_position(int w) const override { return rd::wall_position(e_, w); }
+  WallSpec wall_now(int w) const override {
+    WallSpec s = e_.cfg.walls.at(static_cast<std::size_t>(w));
+    const WallDev& d = e_.walls.host(w);
+    const double tau = e_.time - d.t_ref;
+    for (int c = 0; c < 3; ++c) {
+      s.point[c] = d.p[c] + d.vel[c] * tau;
+      s.point2[c] = d.p2[c] + d.vel[c] * tau;
+      s.velocity[c] = d.vel[c];
+      s.omega[c] = d.omega[c];
+    }
+    s.angle = rd::wall_angle(e_, w);
+    return s;
+  }
   double wall_max_overlap(int w) override { return rd::wall_max_overlap(e_, w); }
   double rest_height(int w, double x, double y) override { return rd::rest_height(e_, w, x, y); }
 

@@ -161,12 +161,6 @@ template <int D, class Space, class F> void copy_particles(EngineData<D, Space, 
     throw std::runtime_error("engine: polygon input needs nvert (n), vertices (n x 2 x kMaxPolygonVertices) and angle (n or none)");
   for (int k : in.nvert)
     if (k != 0 && (k < 3 || k > kMaxPolygonVertices)) throw std::runtime_error("engine: a polygon particle has 3 to 8 vertices");
-  for (const WallSpec& w : e.cfg.walls) {
-    const bool drum = w.type == WallSpec::Type::drum ||
-                      (w.type == WallSpec::Type::polygon && w.nvert == 1 && w.vert[0] == 0.0 && w.vert[1] == 0.0);
-    if (w.type != WallSpec::Type::plane && !drum)
-      throw std::runtime_error("engine: polygon particles meet plane and drum walls only (not segments or polygon walls)");
-  }
   e.p.nvert = decltype(e.p.nvert)("rd::nvert", n);
   e.p.vert = decltype(e.p.vert)("rd::vert", n);
   e.p.angle = decltype(e.p.angle)("rd::angle", n);

@@ -3,7 +3,8 @@
 // does.
 //
 // Two formulations, one per kind of partner:
-// - flat against flat (polygon-polygon, polygon-plane): an overlap-area formulation after Feng, Han & Owen (2012,
+// - flat against flat (polygon-polygon, polygon-plane, polygon-segment, polygon-module: segment_box and
+//   rounded_outline give the last two as outlines): an overlap-area formulation after Feng, Han & Owen (2012,
 //   CMAME 205-208: 79-99). The normal n is perpendicular to the chord AB joining the two points where the first
 //   polygon's boundary enters and leaves the second shape; the depth fed to the normal law is the equivalent depth
 //   delta = S / L (S the overlap area, L = |AB|), and the elastic force is the exact gradient of the law's energy
@@ -199,9 +200,11 @@ KOKKOS_INLINE_FUNCTION bool flat_contact(double vx, double vy, double s, double 
 // Polygon p (np vertices) against polygon q (nq): false when they do not overlap. Coordinates are best given
 // relative to p's centre: Geom::dl's turn is about the origin. p_r2: p's squared circumradius (the scale of
 // kMinOverlapArea). When p's boundary enters q more than once (deep overlaps only) the chords' vectors are summed.
+// MaxQ: the most vertices q may have (a wall's outline has more than a particle's).
+template <int MaxQ = kMaxPolygonVertices>
 KOKKOS_INLINE_FUNCTION bool pair(const double* p, int np, const double* q, int nq, double p_r2, Geom& g) {
-  // the overlap: p clipped by each edge of q
-  double buf[2][4 * kMaxPolygonVertices];
+  // the overlap: p clipped by each edge of q (each clip adds at most one vertex)
+  double buf[2][2 * (kMaxPolygonVertices + MaxQ)];
   int m = np;
   for (int k = 0; k < 2 * np; ++k) buf[0][k] = p[k];
   int cur = 0;
@@ -323,7 +326,62 @@ KOKKOS_INLINE_FUNCTION bool round(const double* p, int np, double cx, double cy,
   return true;
 }
 
-// The elastic force's normal part over the law's W': 1 - dl . n (1 face to face, 1/2 for a corner in a face). The
+// The walls a polygon meets with the flat formulation, as convex outlines for pair() (coordinates about the
+// polygon's centre, counter-clockwise):
+// - a segment wall (two-sided for discs) as the rectangle of depth `depth` behind it, on the side away from the
+//   polygon's centre: its ends are the corners a thin plate has, and a polygon that slides off an end loses the
+//   contact continuously. depth: twice the polygon's circumradius, which no overlap of a polygon whose centre is
+//   in front can reach. (A polygon whose centre crosses the segment's line, possible only beyond an end or at an
+//   overlap of half its size, meets the other side's rectangle.)
+KOKKOS_INLINE_FUNCTION void segment_box(double ax, double ay, double bx, double by, double depth, double* out) {
+  const double ux = bx - ax, uy = by - ay, l = compat::sqrt(ux * ux + uy * uy);
+  double mx = -uy / l, my = ux / l;         // a unit normal of the segment
+  if (-ax * mx - ay * my < 0.0) mx = -mx, my = -my;  // towards the polygon's centre (the origin)
+  const double box[8] = {ax, ay, bx, by, bx - depth * mx, by - depth * my, ax - depth * mx, ay - depth * my};
+  // a, b, then behind: counter-clockwise when the centre is on the right of a -> b, which m points to
+  const bool ccw = ux * my - uy * mx < 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const int j = ccw ? k : 3 - k;
+    out[2 * k] = box[2 * j];
+    out[2 * k + 1] = box[2 * j + 1];
+  }
+}
+
+// - a rounded convex body (seed 004's module: a convex core polygon grown by a rounding radius rho) as a polygon:
+//   the core's sides moved out by rho, each corner's arc by points on it at most pi/8 apart (the chord of an arc
+//   step lies within rho (1 - cos(pi/16)) = 0.019 rho of it). A drum (one core vertex) is met by round() instead.
+//   At most kMaxRoundedVertices points: the arcs turn 2 pi in all, pi/8 a step, plus one point per corner.
+constexpr int kMaxRoundedVertices = 16 + 2 * kMaxBodyVertices;
+KOKKOS_INLINE_FUNCTION int rounded_outline(const double* core, int nc, double rho, double* out) {
+  if (!(rho > 0.0)) {
+    for (int k = 0; k < 2 * nc; ++k) out[k] = core[k];
+    return nc;
+  }
+  constexpr double kStep = 3.14159265358979323846 / 8.0;
+  int m = 0;
+  for (int k = 0; k < nc; ++k) {
+    const int kp = (k + nc - 1) % nc, kn = (k + 1) % nc;
+    // outward normals of the sides into and out of corner k (counter-clockwise; two vertices: both sides of a
+    // segment, the corners' arcs half turns)
+    double ix = core[2 * k + 1] - core[2 * kp + 1], iy = -(core[2 * k] - core[2 * kp]);
+    double ox = core[2 * kn + 1] - core[2 * k + 1], oy = -(core[2 * kn] - core[2 * k]);
+    const double li = compat::sqrt(ix * ix + iy * iy), lo = compat::sqrt(ox * ox + oy * oy);
+    ix /= li, iy /= li, ox /= lo, oy /= lo;
+    double turn = compat::atan2(ix * oy - iy * ox, ix * ox + iy * oy);
+    if (turn < 0.0) turn += 2.0 * 3.14159265358979323846;  // a segment's ends: exactly a half turn
+    const double want = turn / kStep - 1e-9;  // steps: its ceiling (turn >= 0)
+    int steps = want > 0.0 ? static_cast<int>(want) : 0;
+    if (steps < want) ++steps;
+    const double phi0 = compat::atan2(iy, ix);
+    for (int j = 0; j <= steps; ++j) {
+      const double phi = steps > 0 ? phi0 + turn * j / steps : phi0;
+      out[2 * m] = core[2 * k] + rho * compat::cos(phi);
+      out[2 * m + 1] = core[2 * k + 1] + rho * compat::sin(phi);
+      ++m;
+    }
+  }
+  return m;
+}
 
 // Particle i's shape against particle j's, each a polygon (n > 0 vertices v in its body frame, turned by angle a)
 // or a disc, r their circumradius or radius, j's centre at (dx, dy) from i's: the contact geometry about i's
@@ -341,6 +399,7 @@ KOKKOS_INLINE_FUNCTION bool shapes(const double* vi, int ni, double ai, double r
   return touch;
 }
 
+// The elastic force's normal part over the law's W': 1 - dl . n (1 face to face, 1/2 for a corner in a face). The
 // Coulomb limit is mu times the normal force, and the law takes W' for it: the callers scale mu by this.
 KOKKOS_INLINE_FUNCTION double normal_share(const Geom& g) {
   const double s = 1.0 - (g.dl[0] * g.n[0] + g.dl[1] * g.n[1]);

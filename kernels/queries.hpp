@@ -72,6 +72,48 @@ template <int D, class Space, class F> HostSnapshot snapshot(EngineData<D, Space
     h.body.resize(n_);
     Kokkos::deep_copy(Kokkos::View<long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.body.data(), n_), bs);
   }
+  {  // per-particle contact data, from the incidence rows as the gather reads them (no atomics: deterministic)
+    typename T::VD cf("rd::snap_cf", n_);
+    typename T::template V1<int> co("rd::snap_coord", n_), cc("rd::snap_count", n_);
+    auto ip = e.pairs.inc_ptr;
+    auto inc = e.pairs.inc;
+    auto own = e.pairs.owner, par = e.pairs.partner;
+    auto pr = e.pairs.result;
+    auto wf = e.p.wall_f;
+    auto mask = e.p.wall_mask;
+    const bool poly = e.p.has_polygons(), walls_kept = e.record_walls || e.cfg.track_energy;
+    const int nw = e.walls.n;
+    const bool listed = static_cast<long long>(ip.extent(0)) == n_ + 1;  // (no list before the first build)
+    Kokkos::parallel_for(
+        "rd::snapshot_contacts", Policy(0, n_), KOKKOS_LAMBDA(const long long p) {
+          const long long t = id(p);
+          double fs[D] = {};
+          int touching = 0;
+          for (int s = listed ? ip(p) : 0; listed && s < ip(p + 1); ++s) {
+            const int c = inc(s);
+            const int k = c >> 1;
+            if (!pair_touching<D>(x, rad, pr, poly, own(k), par(k), k)) continue;
+            ++touching;
+            for (int d = 0; d < D; ++d) fs[d] += (c & 1) ? -pr(k, d) : pr(k, d);
+          }
+          int walls = 0;
+          for (int iw = 0; iw < nw; ++iw) {
+            if (!(mask(p) & (1u << iw))) continue;
+            ++walls;
+            if (walls_kept)
+              for (int d = 0; d < D; ++d) fs[d] -= wf(p, iw, d);  // (wall_f: the particle's force on the wall)
+          }
+          for (int d = 0; d < D; ++d) cf(t, d) = fs[d];
+          co(t) = touching;
+          cc(t) = touching + walls;
+        });
+    h.contact_force.resize(n_ * D);
+    h.coordination.resize(n_);
+    h.contact_count.resize(n_);
+    Kokkos::deep_copy(HD(h.contact_force.data(), n_), cf);
+    Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.coordination.data(), n_), co);
+    Kokkos::deep_copy(Kokkos::View<int*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(h.contact_count.data(), n_), cc);
+  }
   if constexpr (D == 2) {
     if (e.p.has_polygons()) {
       constexpr int K = 2 * kMaxPolygonVertices;

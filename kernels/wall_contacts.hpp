@@ -94,7 +94,7 @@ template <int D, class Space, class F> struct WallContactKernel {
   typename T::template V1<ContactParams> table;
   typename T::template V1<double> mass;
   typename T::template V1<int> material;
-  // polygons (empty without them; kernels/polygon.hpp): they meet planes and drums
+  // polygons (empty without them; kernels/polygon.hpp): they meet every wall type
   typename T::template V1<int> nvert;
   decltype(Particles<D, Space>::vert) vert;
   typename T::template V1<double> angle;
@@ -107,18 +107,36 @@ template <int D, class Space, class F> struct WallContactKernel {
         table(e.table), mass(e.p.mass), material(e.p.material), nvert(e.p.nvert), vert(e.p.vert), angle(e.p.angle), nmat(e.nmat), thick(e.cfg.thickness),
         now(e.time), energy(e.cfg.track_energy), record(e.record_walls), tdash(e.shear_dashpot), poly(e.p.has_polygons()) {}
 
-  // Polygon p (centre xp) against wall W: the contact's geometry into hit (normal, the wall's velocity at the
-  // contact point) and cp (the point, about xp); the overlap, or -1 when the shapes do not touch.
-  KOKKOS_FORCEINLINE_FUNCTION double polygon_hit(long long p, const Vec<D>& xp, const WallDev& W, double tau, WallHit<D>& hit, Vec<D>& cp,
+  // Polygon p (centre xp, circumradius r) against wall W: the contact's geometry into hit (normal, the wall's
+  // velocity at the contact point) and cp (the point, about xp); the overlap, or -1 when the shapes do not touch.
+  // Planes, segments and modules are flat partners, drums round ones (kernels/polygon.hpp).
+  KOKKOS_FORCEINLINE_FUNCTION double polygon_hit(long long p, const Vec<D>& xp, double r, const WallDev& W, double tau, WallHit<D>& hit, Vec<D>& cp,
                                                   poly::Geom& pg) const {
     double pv[2 * kMaxPolygonVertices];
     const int nv = nvert(p);
     poly::world_vertices(&vert(p, 0), nv, 0.0, 0.0, compat::cos(angle(p)), compat::sin(angle(p)), pv);
     bool touch;
-    if (W.type == 0)  // a plane (walls.hpp's: its point moves with its velocity)
+    if (W.type == 0) {  // a plane (walls.hpp's: its point moves with its velocity)
       touch = poly::plane(pv, nv, W.p[0] + W.vel[0] * tau - xp[0], W.p[1] + W.vel[1] * tau - xp[1], W.n[0], W.n[1], pg);
-    else  // a drum (copy_particles refuses the other walls)
+    } else if (W.type == 1) {  // a segment
+      double box[8];
+      poly::segment_box(W.p[0] + W.vel[0] * tau - xp[0], W.p[1] + W.vel[1] * tau - xp[1], W.p2[0] + W.vel[0] * tau - xp[0],
+                        W.p2[1] + W.vel[1] * tau - xp[1], 2.0 * r, box);
+      touch = poly::pair<4>(pv, nv, box, 4, r * r, pg);
+    } else if (W.type == 2) {  // a drum
       touch = poly::round(pv, nv, hit.cen[0] - xp[0], hit.cen[1] - xp[1], W.radius, pg);
+    } else {  // a module: its core turned as wall_hit turns it, then rounded
+      const double th = W.angle + W.omega[2] * tau;
+      double core[2 * kMaxBodyVertices];
+      poly::world_vertices(W.vert, W.nvert, hit.cen[0] - xp[0], hit.cen[1] - xp[1], compat::cos(th), compat::sin(th), core);
+      if (W.nvert == 1) {
+        touch = poly::round(pv, nv, core[0], core[1], W.radius, pg);
+      } else {
+        double outline[2 * poly::kMaxRoundedVertices];
+        const int no = poly::rounded_outline(core, W.nvert, W.radius, outline);
+        touch = poly::pair<poly::kMaxRoundedVertices>(pv, nv, outline, no, r * r, pg);
+      }
+    }
     if (!touch) return -1.0;
     for (int d = 0; d < 2; ++d) {
       hit.n[d] = pg.n[d];
@@ -179,7 +197,7 @@ template <int D, class Space, class F> struct WallContactKernel {
         if constexpr (D == 2) {
           if (poly && nvert(p) > 0) {
             polygon = true;
-            if (overlap > 0.0) overlap = polygon_hit(p, xp, W, tau, hit, cp, pg);
+            if (overlap > 0.0) overlap = polygon_hit(p, xp, r, W, tau, hit, cp, pg);
           }
         }
       }

@@ -48,6 +48,28 @@ std::vector<Point2> square(double cx, double cy, double side, double turn = 0.0)
   return v;
 }
 
+// A segment wall from a to b, and a module (a convex core, counter-clockwise about its centre, grown by rho).
+WallSpec segment_wall(Point2 a, Point2 b) {
+  WallSpec w;
+  w.type = WallSpec::Type::segment;
+  w.point = {a[0], a[1], 0};
+  w.point2 = {b[0], b[1], 0};
+  return w;
+}
+WallSpec module_wall(Point2 centre, const std::vector<Point2>& core, double rho, double turn = 0.0) {
+  WallSpec w;
+  w.type = WallSpec::Type::polygon;
+  w.point = {centre[0], centre[1], 0};
+  w.nvert = static_cast<int>(core.size());
+  for (std::size_t k = 0; k < core.size(); ++k) {
+    w.vert[2 * k] = core[k][0];
+    w.vert[2 * k + 1] = core[k][1];
+  }
+  w.radius = rho;
+  w.angle = turn;
+  return w;
+}
+
 struct Run {
   double ke0 = 0, ke1 = 0, elastic1 = 0, max_w = 0;
   double duration = 0;  // s in contact (any contact)
@@ -63,7 +85,7 @@ Run run(const EngineConfig& c, const ParticleInput& in, double time) {
   const long long steps = static_cast<long long>(std::llround(time / c.dt));
   for (long long s = 0; s < steps; ++s) {
     e->run(1);
-    if (e->count_contacts() > 0) r.duration += c.dt;
+    if (e->count_contacts() > 0 || e->energies().elastic > 0.0) r.duration += c.dt;  // (a wall contact stores energy)
   }
   const EnergyReport er = e->energies();
   r.ke1 = er.kinetic();
@@ -108,8 +130,99 @@ TEST_CASE("polygons: elastic impacts keep their energy within 1 % (face-on, corn
   }
 }
 
+TEST_CASE("polygons: elastic impacts on a segment (middle, end) and on a module's corner keep their energy within 1 %", "[contact][polygon]") {
+  const double kn = 1e6, side = 0.1, v = 0.1, gap = 1e-3;
+  EngineConfig c = test::config(2, test::linear(kn, 0.5 * kn));
+  c.dt = 1e-5;
+  c.skin = 2e-3;
+  struct Case {
+    const char* name;
+    WallSpec wall;
+    std::vector<Point2> grain;
+  };
+  const double lift = side / std::sqrt(2.0);  // a square turned 45 degrees: its lowest corner below its centre
+  const std::vector<Case> cases = {
+      // a turned square's corner onto the segment's middle, off its centre line
+      {"corner onto a segment's middle", segment_wall({-0.5, 0}, {0.5, 0}), square(0.01, std::cos(0.3) * lift + gap, side, 0.3 + M_PI / 4)},
+      // a square's face onto the segment's end, 2 cm right of the square's centre
+      {"face onto a segment's end", segment_wall({0.02, 0}, {1.0, 0}), square(0, side / 2 + gap, side)},
+      // a square's face onto a module's rounded corner (a square core turned 45 degrees), 3 cm off centre
+      {"face onto a module's corner", module_wall({0.03, -(0.1 * std::sqrt(2.0) + 0.02)}, {{-0.1, -0.1}, {0.1, -0.1}, {0.1, 0.1}, {-0.1, 0.1}}, 0.02, M_PI / 4),
+       square(0, side / 2 + gap, side)},
+  };
+  for (const Case& k : cases) {
+    c.walls = {k.wall};
+    ParticleInput in;
+    add_polygon(in, k.grain, 0.0, -v, 0.0);
+    const Run r = run(c, in, 0.08);
+    INFO(k.name << ": kinetic energy " << r.ke0 << " J before, " << r.ke1 << " J after, contact " << r.duration << " s");
+    CHECK(r.duration > 0.002);     // it did hit
+    CHECK(r.elastic1 == 0.0);      // and left
+    CHECK(r.max_w > 1e-3);         // off-centre: it turns
+    CHECK(r.v1[1] > 0.0);          // bounced (off-centre, part of it into spin)
+    CHECK(r.ke1 <= 1.01 * r.ke0);  // gains at most 1 %
+    CHECK(r.ke1 >= 0.99 * r.ke0);  // and loses at most 1 % (no dashpot, no friction)
+  }
+}
+
+// The module's outline (rounded_outline) and the segment's box (segment_box), which the flat formulation meets.
+TEST_CASE("polygons: a module's outline is its rounded core, a segment's box lies behind it", "[contact][polygon]") {
+  const double rho = 0.01, s = 0.3, step = M_PI / 8;
+  // an arc step of angle h cuts rho^2 (h - sin h) / 2 off the rounded shape's area
+  const double cut = 0.5 * rho * rho * (step - std::sin(step));
+  struct Core {
+    const char* name;
+    std::vector<double> v;
+    double exact;  // area of the core grown by rho, exactly
+  };
+  const std::vector<Core> cores = {
+      {"square", {-s / 2, -s / 2, s / 2, -s / 2, s / 2, s / 2, -s / 2, s / 2}, s * s + 4 * s * rho + M_PI * rho * rho},
+      {"segment", {-s / 2, 0.1, s / 2, 0.1}, 2 * s * rho + M_PI * rho * rho},
+      {"triangle", {0, 0, s, 0, 0, s}, 0.5 * s * s + (2 + std::sqrt(2.0)) * s * rho + M_PI * rho * rho},
+  };
+  for (const Core& k : cores) {
+    const int nc = static_cast<int>(k.v.size() / 2);
+    double out[2 * poly::kMaxRoundedVertices];
+    const int no = poly::rounded_outline(k.v.data(), nc, rho, out);
+    INFO(k.name << ": " << no << " points");
+    CHECK(no <= poly::kMaxRoundedVertices);
+    // every point on the rounded shape's boundary: rho from the core
+    for (int j = 0; j < no; ++j) {
+      double d, nu, nw;
+      convex_distance(k.v.data(), nc, out[2 * j], out[2 * j + 1], d, nu, nw);
+      CHECK(d == Approx(rho).epsilon(1e-12));
+    }
+    // convex and counter-clockwise; 16 arc steps in all (2 pi at pi/8)
+    for (int j = 0; j < no; ++j) {
+      const int j1 = (j + 1) % no, j2 = (j + 2) % no;
+      const double cr = (out[2 * j1] - out[2 * j]) * (out[2 * j2 + 1] - out[2 * j1 + 1]) - (out[2 * j1 + 1] - out[2 * j + 1]) * (out[2 * j2] - out[2 * j1]);
+      CHECK(cr > 0.0);
+    }
+    double area, polar;
+    poly::area_moment(out, no, area, polar);
+    CHECK(area == Approx(k.exact - 16 * cut).epsilon(1e-12));
+  }
+  // a segment's box: counter-clockwise, its area length x depth, behind the segment seen from the origin
+  for (double side : {1.0, -1.0}) {
+    double box[8];
+    poly::segment_box(-0.2, side * 0.05, 0.3, side * 0.15, 0.1, box);
+    double area, polar;
+    poly::area_moment(box, 4, area, polar);
+    CHECK(area == Approx(std::hypot(0.5, 0.1) * 0.1).epsilon(1e-12));
+    double d, nu, nw;
+    convex_distance(box, 4, 0.0, 0.0, d, nu, nw);
+    CHECK(d > 0.0);  // the origin outside it
+    // its centroid and the origin on opposite sides of the segment's line
+    double cx, cy;
+    poly::area_centroid(box, 4, cx, cy);
+    const double ux = 0.5, uy = side * 0.1, ax = -0.2, ay = side * 0.05;
+    CHECK((ux * (cy - ay) - uy * (cx - ax)) * (ux * (0.0 - ay) - uy * (0.0 - ax)) < 0.0);
+  }
+}
+
 // The flat contacts' elastic force is -W'(delta) grad(delta) (kernels/polygon.hpp): the gradient it uses (n, Geom::c,
-// Geom::dl) against central differences of delta itself, over random overlapping polygons and planes.
+// Geom::dl) against central differences of delta itself, over random overlapping polygons, planes, segments and
+// rounded modules.
 TEST_CASE("polygons: the flat contact's force is the gradient of its depth (finite differences)", "[contact][polygon]") {
   const double r = 0.05, h = 1e-7 * r;
   // world vertices of outline o turned by a and moved by (x, y), about the origin (the first shape's centre)
@@ -123,27 +236,48 @@ TEST_CASE("polygons: the flat contact's force is the gradient of its depth (fini
     for (Point2& v : o) v = {v[0] - pp.centroid[0], v[1] - pp.centroid[1]};
     return o;
   };
-  int checked = 0, pairs = 0, planes = 0;
+  // the partners, as wall_contacts.hpp builds them: a polygon, a plane, a segment (its box), a module (the outline of
+  // the rounded core b)
+  enum Kind { kPair, kPlane, kSegment, kModule };
+  const char* kind_name[] = {" (pair)", " (plane)", " (segment)", " (module)"};
+  int count[4] = {0, 0, 0, 0};
+  int checked = 0;
   double worst = 0.0;
-  for (long long k = 0; k < 400; ++k) {
+  for (long long k = 0; k < 800; ++k) {
     const std::vector<Point2> a = centred(random_convex_outline(3 + k % 6, 0.5, r, 11, 2 * k)), b = centred(random_convex_outline(3 + (k / 6) % 6, 0.5, r, 11, 2 * k + 1));
-    const double phi = 0.7 * k, dist = r * (1.2 + 0.6 * std::sin(1.3 * k)), turn = 0.37 * k;
-    const bool wall = k % 4 == 3;
+    const Kind kind = k % 4 == 3 ? kPlane : (k % 8 == 1 ? kSegment : (k % 8 == 5 ? kModule : kPair));
+    const double rho = kind == kModule ? 0.2 * r : 0.0;  // the module's rounding: b grown by it
+    const double phi = 0.7 * k, dist = r * (1.2 + 0.6 * std::sin(1.3 * k)) + rho, turn = 0.37 * k;
     const std::vector<double> q = place(b, turn, dist * std::cos(phi), dist * std::sin(phi));
     const double mx = -std::cos(phi), my = -std::sin(phi), off = 0.5 * dist;  // the plane's normal, into the domain
+    // the segment: across the line of centres at off, its middle shifted along it so that its ends often cut p
+    const double shift = r * 1.5 * std::sin(2.1 * k), half = r * (0.4 + 0.5 * std::fabs(std::cos(0.9 * k)));
+    const double sx = off * std::cos(phi) - my * shift, sy = off * std::sin(phi) + mx * shift;
     auto depth = [&](double x, double y, double t, poly::Geom& g) {
-      const std::vector<double> pw = place(a, t, x, y);
       g = poly::Geom{};
       // (p's vertices are about its own centre at (x, y); the plane's point and q are moved the other way)
-      std::vector<double> pl = place(a, t, 0, 0), ql = q;
+      const std::vector<double> pl = place(a, t, 0, 0);
+      std::vector<double> ql = q;
       for (std::size_t i = 0; i < ql.size(); i += 2) {
         ql[i] -= x;
         ql[i + 1] -= y;
       }
-      const bool touch = wall ? poly::plane(pl.data(), static_cast<int>(a.size()), off * std::cos(phi) - x, off * std::sin(phi) - y, mx, my, g)
-                              : poly::pair(pl.data(), static_cast<int>(a.size()), ql.data(), static_cast<int>(b.size()),
-                                           poly::circumradius2(pl.data(), static_cast<int>(a.size())), g);
-      (void)pw;
+      const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
+      const double r2 = poly::circumradius2(pl.data(), na);
+      bool touch = false;
+      if (kind == kPlane) {
+        touch = poly::plane(pl.data(), na, off * std::cos(phi) - x, off * std::sin(phi) - y, mx, my, g);
+      } else if (kind == kPair) {
+        touch = poly::pair(pl.data(), na, ql.data(), nb, r2, g);
+      } else if (kind == kSegment) {
+        double box[8];
+        poly::segment_box(sx + my * half - x, sy - mx * half - y, sx - my * half - x, sy + mx * half - y, 2.0 * std::sqrt(r2), box);
+        touch = poly::pair<4>(pl.data(), na, box, 4, r2, g);
+      } else {
+        double outline[2 * poly::kMaxRoundedVertices];
+        const int no = poly::rounded_outline(ql.data(), nb, rho, outline);
+        touch = poly::pair<poly::kMaxRoundedVertices>(pl.data(), na, outline, no, r2, g);
+      }
       return touch && g.length > 0.0 ? g.overlap : -1.0;
     };
     poly::Geom g0, gp, gm;
@@ -159,18 +293,21 @@ TEST_CASE("polygons: the flat contact's force is the gradient of its depth (fini
     }
     if (!smooth) continue;
     ++checked;
-    (wall ? planes : pairs)++;
+    ++count[kind];
     for (int d = 0; d < 3; ++d) {
       const double scale = d < 2 ? 1.0 : r;
       const double err = std::fabs(fd[d] - grad[d]) / scale;
       worst = std::max(worst, err);
-      INFO("case " << k << (wall ? " (plane)" : " (pair)") << ", coordinate " << d << ": gradient " << grad[d] << ", differences " << fd[d]);
+      INFO("case " << k << kind_name[kind] << ", coordinate " << d << ": gradient " << grad[d] << ", differences " << fd[d]);
       CHECK(err < 1e-5);
     }
   }
-  INFO("checked " << pairs << " pairs and " << planes << " planes, worst relative error " << worst);
-  CHECK(pairs > 100);
-  CHECK(planes > 30);
+  INFO("checked " << count[kPair] << " pairs, " << count[kPlane] << " planes, " << count[kSegment] << " segments and " << count[kModule]
+                  << " modules, worst relative error " << worst);
+  CHECK(count[kPair] > 100);
+  CHECK(count[kPlane] > 30);
+  CHECK(count[kSegment] > 30);
+  CHECK(count[kModule] > 30);
 }
 
 TEST_CASE("polygons: face-on impact has the analytic restitution and duration", "[contact][polygon]") {
@@ -193,14 +330,19 @@ TEST_CASE("polygons: face-on impact has the analytic restitution and duration", 
   }
 }
 
-TEST_CASE("polygons: a square and a triangle resting on a floor carry their weight", "[contact][polygon]") {
+TEST_CASE("polygons: a square and a triangle resting on a floor (plane, segment, module face) carry their weight", "[contact][polygon]") {
   const double kn = 1e7, g = 9.81, rho = 2500;
   EngineConfig c = test::config(2, test::linear(kn, 0.5 * kn, 0.3, 0.5), rho);
   c.gravity = {0, -g, 0};
   c.dt = 2e-5;
   c.skin = 2e-3;
-  c.walls = {test::plane({0, 0, 0}, {0, 1, 0})};
+  // the floor y = 0: a plane, a segment, a module's flat face (a square core grown by 1 cm)
+  const std::vector<WallSpec> floors = {test::plane({0, 0, 0}, {0, 1, 0}), segment_wall({-0.5, 0}, {0.5, 0}),
+                                        module_wall({0, -0.21}, {{-0.2, -0.2}, {0.2, -0.2}, {0.2, 0.2}, {-0.2, 0.2}}, 0.01)};
+  const char* floor_name[] = {"plane", "segment", "module"};
+  for (int floor = 0; floor < 3; ++floor)
   for (int shape = 0; shape < 2; ++shape) {
+    c.walls = {floors[floor]};
     ParticleInput in;
     const std::vector<Point2> tri = {{-0.06, 0.0005}, {0.06, 0.0005}, {0.0, 0.09}};
     add_polygon(in, shape == 0 ? square(0, 0.0505, 0.1) : tri);
@@ -211,7 +353,7 @@ TEST_CASE("polygons: a square and a triangle resting on a floor carry their weig
     const double area = shape == 0 ? 0.01 : polygon_props(tri).area, weight = rho * area * g;
     const std::vector<double> wf = e->wall_forces();
     const HostSnapshot s = e->snapshot();
-    INFO((shape == 0 ? "square" : "triangle") << ": floor force " << wf[1] << " N, weight " << weight << " N");
+    INFO((shape == 0 ? "square" : "triangle") << " on a " << floor_name[floor] << ": floor force " << wf[1] << " N, weight " << weight << " N");
     CHECK(-wf[1] == Approx(weight).epsilon(1e-4));
     CHECK(std::fabs(wf[0]) < 1e-6 * weight);
     CHECK(std::fabs(s.angle[0]) < 1e-6);  // it stays flat on its face
@@ -372,6 +514,38 @@ TEST_CASE("polygons: a saved state continues bitwise", "[polygon][restart]") {
   CHECK(a->wall_contact_counts()[0] >= 3);  // squares on the floor
   CHECK(a->state_hash() == b->state_hash());
   CHECK(a->snapshot().angle == b->snapshot().angle);
+}
+
+// The wall's work on a polygon through a module's flat formulation (force and moment about the module's centre,
+// wall_contacts.hpp) against the energy the polygon gains; a disc beside it as the round formulation's reference.
+TEST_CASE("polygons: a moving, turning module pushing a polygon: the energy balance closes", "[contact][polygon][energy]") {
+  const double kn = 1e6;
+  for (double dt : {1e-5, 2.5e-6}) {
+    for (int grain = 0; grain < 2; ++grain) {
+      EngineConfig c = test::config(2, test::linear(kn, 0.5 * kn));
+      c.dt = dt;
+      c.skin = 2e-3;
+      c.track_energy = true;
+      WallSpec m = module_wall({0.0, 0.2}, {{-0.1, -0.1}, {0.1, -0.1}, {0.1, 0.1}, {-0.1, 0.1}}, 0.02, 0.1);
+      m.velocity = {0.01, -0.2, 0};
+      m.omega = {0, 0, 0.8};
+      c.walls = {m};
+      ParticleInput in;
+      if (grain == 0)
+        add_polygon(in, square(0.02, 0.0, 0.06, 0.2));
+      else
+        add_disc(in, 0.02, 0.0, 0.03);
+      auto e = test::engine(c);
+      e->set_particles(in);
+      e->run(static_cast<long long>(0.3 / dt));
+      const EnergyReport er = e->energies();
+      const double err = er.kinetic() + er.elastic + er.dissipated() - er.wall_work;
+      INFO("dt " << dt << (grain == 0 ? " square" : " disc") << ": kinetic " << er.kinetic() << " J, elastic " << er.elastic << " J, wall work "
+                 << er.wall_work << " J, error " << err << " J");
+      CHECK(er.wall_work > 0.1);                       // it was pushed
+      CHECK(std::fabs(err) < 1e-5 * er.wall_work);     // 3e-7 and 2e-8 of it measured for the square
+    }
+  }
 }
 
 }  // namespace rd

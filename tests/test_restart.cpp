@@ -301,20 +301,115 @@ TEST_CASE("plot draws a run's PNGs (skipped without python3, h5py and matplotlib
   fs::remove_all(dir);
 }
 
-TEST_CASE("ParaView loads the XDMF and renders a snapshot (run only where pvpython is installed)", "[restart][python][paraview]") {
+// What a ParaView user needs from the output, as data (every build): the radius array that scripts/paraview_view.py
+// scales the glyphs by is the particles' radii; the walls are drawn (/geometry) at every snapshot time, the drum's
+// outline about its recorded centre; the per-particle contact data add up: every pair's force cancels in the sum of
+// contact_force, which leaves the walls' forces, and the coordinations count each contact twice.
+TEST_CASE("output for ParaView: radii, walls drawn at every snapshot, per-particle contact data", "[restart][io][xdmf]") {
+  using test::read_series;
+  const fs::path dir = fresh_dir("paraview_data");
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = dir.string();
+  Simulation sim(load_scene(kScene), o);
+  const RunSummary a = sim.run();
+  IEngine& e = sim.engine();
+  const HostSnapshot h = e.snapshot();
+  auto attr = [&](const std::string& obj, const char* key) {
+    const hid_t f = H5Fopen(a.h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t at = H5Aopen_by_name(f, obj.c_str(), key, H5P_DEFAULT, H5P_DEFAULT);
+    double v = -1;
+    H5Aread(at, H5T_NATIVE_DOUBLE, &v);
+    H5Aclose(at);
+    H5Fclose(f);
+    return v;
+  };
+  const int snaps = static_cast<int>(attr("/snapshots", "count"));
+  REQUIRE(snaps >= 3);
+  CHECK(attr("/geometry", "count") == snaps);
+  const std::string xml = slurp(a.xdmf_path);
+  char last[16];
+  std::snprintf(last, sizeof last, "%06d", snaps - 1);
+  for (int k = 0; k < snaps; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d", k);
+    INFO("snapshot " << name);
+    CHECK(attr(std::string("/geometry/") + name, "time") == attr(std::string("/snapshots/") + name, "time"));
+    CHECK(xml.find(":/geometry/" + std::string(name) + "/points") != std::string::npos);  // in the XDMF's geometry block
+    CHECK(xml.find(":/snapshots/" + std::string(name) + "/radius") != std::string::npos);
+  }
+  CHECK(xml.find("<Grid Name=\"geometry\" GridType=\"Collection\" CollectionType=\"Temporal\">") != std::string::npos);
+  // the radius array of the last snapshot: the engine's radii
+  const std::vector<double> radius = read_series(a.h5_path, std::string("/snapshots/") + last + "/radius");
+  CHECK(radius == h.radius);
+  // the drum (wall 3, after the three planes): its 96 points at its radius about the recorded centre
+  const std::vector<double> pts = read_series(a.h5_path, std::string("/geometry/") + last + "/points"),
+                            wall = read_series(a.h5_path, std::string("/geometry/") + last + "/wall");
+  REQUIRE(wall.size() == 4);
+  CHECK(wall[3] == 3.0);
+  REQUIRE(pts.size() == 2 * (3 * 2 + 96));
+  const RollerRecord& m = sim.roller()->record();
+  const double R = load_scene(kScene).roller->radius;
+  double cx = 0, cz = 0;
+  for (int k = 0; k < 96; ++k) {
+    const double px = pts[12 + 2 * k], pz = pts[12 + 2 * k + 1];
+    cx += px / 96;
+    cz += pz / 96;
+    CHECK(std::hypot(px - m.x, pz - m.z) == Approx(R).epsilon(1e-12));
+  }
+  CHECK(cx == Approx(m.x).margin(1e-12));
+  CHECK(cz == Approx(m.z).margin(1e-12));
+  // the floor's line spans the domain's width (clipped to it)
+  CHECK(std::fabs(pts[2] - pts[0]) == Approx(e.config().domain_hi[0] - e.config().domain_lo[0]).epsilon(1e-12));
+  // per-particle contact data: file = engine; sum of contact forces = minus the particles' forces on the walls
+  CHECK(read_series(a.h5_path, std::string("/snapshots/") + last + "/contact_force") == h.contact_force);
+  const std::vector<double> wf = e.wall_forces();
+  double sum[2] = {0, 0}, on_walls[2] = {0, 0}, scale = 0;
+  long long coordination = 0, wall_contacts = 0;
+  for (int i = 0; i < h.n; ++i) {
+    for (int d = 0; d < 2; ++d) sum[d] += h.contact_force[2 * i + d];
+    scale = std::max(scale, std::hypot(h.contact_force[2 * i], h.contact_force[2 * i + 1]));
+    coordination += h.coordination[i];
+    wall_contacts += h.contact_count[i] - h.coordination[i];
+  }
+  for (std::size_t w = 0; w < wf.size() / 3; ++w)
+    for (int d = 0; d < 2; ++d) on_walls[d] += wf[3 * w + d];
+  INFO("sum of contact forces (" << sum[0] << ", " << sum[1] << ") N, forces on the walls (" << on_walls[0] << ", " << on_walls[1] << ") N");
+  CHECK(std::fabs(sum[1]) > 10.0);  // the bed's weight on the floor, and the drum's
+  for (int d = 0; d < 2; ++d) CHECK(std::fabs(sum[d] + on_walls[d]) < 1e-9 * scale * h.n);
+  CHECK(coordination == 2 * e.count_contacts());
+  long long touching = 0;
+  for (long long c : e.wall_contact_counts()) touching += c;
+  CHECK(wall_contacts == touching);
+  fs::remove_all(dir);
+}
+
+// What ParaView really draws: tests/paraview/check_view.py renders the run with scripts/paraview_view.py and
+// compares the picture with the data (coverage of the particles against the solid fraction, the drum's drawn
+// centre against its recorded position). Needs pvpython (Debian paraview) and a display or xvfb-run.
+TEST_CASE("ParaView draws the particles at their radius and the drum where it is (run only where pvpython is installed)", "[restart][python][paraview]") {
   if (std::system("command -v pvpython > /dev/null 2>&1") != 0) {
     WARN("pvpython (Debian paraview) not installed: the ParaView check is skipped");
     return;
   }
+  const bool xvfb = std::system("command -v xvfb-run > /dev/null 2>&1") == 0;
+  if (!std::getenv("DISPLAY") && !xvfb) {
+    WARN("no DISPLAY and no xvfb-run (Debian xvfb): ParaView cannot render here, the check is skipped");
+    return;
+  }
   const fs::path dir = fresh_dir("paraview");
-  const RunSummary a = run(load_scene(kScene), dir);
-  const std::string png = (dir / "pv.png").string();
-  const std::string cmd = "pvpython " + std::string(ROLLERDEM_SOURCE_DIR) + "/scripts/pvpython_render.py " + a.xdmf_path + " " + png + " > " +
-                          (dir / "log.txt").string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  INFO(slurp(dir / "log.txt"));
+  // (a virtual X server that another one still holds the number of fails to connect: xvfb-run -a is tried again)
+  const std::string cmd = std::string(std::getenv("DISPLAY") ? "" : "xvfb-run -a -e " + (dir / "xvfb.txt").string() + " -s '-screen 0 1600x1200x24' ") +
+                          "pvpython " + std::string(ROLLERDEM_SOURCE_DIR) + "/tests/paraview/check_view.py " + ROLLERDEM_BINARY + " " + kScene + " " +
+                          dir.string() + " > " + (dir / "log.txt").string() + " 2>&1";
+  int rc = -1;
+  for (int attempt = 0; attempt < 3 && rc != 0; ++attempt) {
+    rc = std::system(cmd.c_str());
+    if (rc != 0 && slurp(dir / "log.txt").find("bad X server connection") == std::string::npos) break;  // not the server: no retry
+  }
+  INFO(slurp(dir / "log.txt") << slurp(dir / "xvfb.txt"));
   CHECK(rc == 0);
-  if (std::getenv("DISPLAY")) CHECK(fs::exists(png));  // headless: the data is checked, the picture skipped
+  CHECK(slurp(dir / "log.txt").find("check_view: passed") != std::string::npos);
   fs::remove_all(dir);
 }
 

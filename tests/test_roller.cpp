@@ -254,4 +254,15 @@ TEST_CASE("single-point vibration schedule: static rolling, roll to the point, v
   CHECK(rt.schedule(2.5).x == Approx(0.0));
   CHECK(rt.schedule(2.5).pass == 2);
   CHECK(!rt.schedule(2.5).vibrating);
+  // one-way legs start again at x_start, and the last one ends at x_end: no jump back once the legs are done
+  t.roundtrip = false;
+  Roller ow(t, 2, 9.81);
+  CHECK(ow.schedule(1.6).x == Approx(0.5));
+  CHECK(ow.schedule(1.6).vx == 1.0);
+  CHECK(ow.schedule(2.5).x == Approx(1.0));
+  CHECK(ow.schedule(2.5).pass == 2);
+  RollerSpec v = r;  // and the single point is reached from there
+  v.roundtrip = false;
+  CHECK(v.schedule_end() == Approx(0.1 + 1.0 + 0.5 + 0.3));
+  CHECK(Roller(v, 2, 9.81).schedule(1.3).x == Approx(0.8));
 }

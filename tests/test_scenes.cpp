@@ -1,6 +1,8 @@
 // Shipped scenes: every scene in apps/scenes validates, and the CI-sized variants run and show their result.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <unistd.h>
@@ -148,6 +150,43 @@ TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, disp
   double turned = 0.0;
   for (double a : angle) turned = std::max(turned, std::fabs(a));
   CHECK(turned > M_PI);  // more than two sides
+  // the module as ParaView draws it (/geometry, 3D: its rounded outline extruded over the lane's width), about its
+  // recorded centre at the last snapshot, its two end faces at +-half_width from the lane's centre
+  const hid_t f = H5Fopen(sum.h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t g = H5Gopen2(f, "/geometry", H5P_DEFAULT);
+  long long ng = 0;
+  const hid_t at = H5Aopen(g, "count", H5P_DEFAULT);
+  H5Aread(at, H5T_NATIVE_LLONG, &ng);
+  H5Aclose(at);
+  H5Gclose(g);
+  H5Fclose(f);
+  REQUIRE(ng >= 2);
+  char last[32];
+  std::snprintf(last, sizeof last, "/geometry/%06lld/", ng - 1);
+  const std::vector<double> pts = read_series(sum.h5_path, std::string(last) + "points"), cells = read_series(sum.h5_path, std::string(last) + "cells"),
+                            wall = read_series(sum.h5_path, std::string(last) + "wall");
+  double mean[3] = {0, 0, 0}, ymin = 1e300, ymax = -1e300;
+  long long nodes = 0;
+  std::size_t at_cell = 0;
+  for (double wc : wall) {  // cells: type, node count, nodes
+    const auto count = static_cast<std::size_t>(cells[at_cell + 1]);
+    if (static_cast<int>(wc) == s.roller->wall)
+      for (std::size_t k = 0; k < count; ++k) {
+        const auto p = static_cast<std::size_t>(cells[at_cell + 2 + k]);
+        for (int d = 0; d < 3; ++d) mean[d] += pts[3 * p + d];
+        ymin = std::min(ymin, pts[3 * p + 1]);
+        ymax = std::max(ymax, pts[3 * p + 1]);
+        ++nodes;
+      }
+    at_cell += 2 + count;
+  }
+  REQUIRE(nodes > 0);
+  INFO("module drawn about (" << mean[0] / nodes << ", " << mean[1] / nodes << ", " << mean[2] / nodes << ") m, recorded (" << m.x << ", "
+                              << s.roller->lane_y << ", " << m.z << ") m");
+  CHECK(mean[0] / nodes == Approx(m.x).margin(1e-9));
+  CHECK(mean[1] / nodes == Approx(s.roller->lane_y).margin(1e-9));
+  CHECK(mean[2] / nodes == Approx(m.z).margin(1e-9));
+  CHECK(ymax - ymin == Approx(2 * s.roller->half_width).epsilon(1e-12));
   // energy: drive + gravity on module and bed (+ the set-backs between passes) = kinetic + elastic + supports +
   // dissipated (bed and supports)
   INFO("drive " << m.work_drive << " J, module gravity " << m.work_gravity << " J, reposition " << m.work_reposition << " J; "

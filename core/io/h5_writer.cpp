@@ -241,8 +241,9 @@ struct H5Writer::Impl {
   Handle g_fields;    // created at the first write_fields
   Handle g_bodies;    // created at the first write_bodies
   Handle g_polygons;  // created at the first write_polygons
+  Handle g_geometry;  // created at the first write_geometry
   std::map<std::string, Series> series;
-  long long snap_count = 0, contact_count = 0, field_count = 0, body_count = 0, polygon_count = 0;
+  long long snap_count = 0, contact_count = 0, field_count = 0, body_count = 0, polygon_count = 0, geometry_count = 0;
 
   [[noreturn]] void fail_(const std::string& what, bool hdf5 = true) const { fail(path, what, hdf5); }
   void require_open(const char* op) const {
@@ -404,6 +405,7 @@ H5Writer::~H5Writer() {
     impl_->g_fields.reset();
     impl_->g_bodies.reset();
     impl_->g_polygons.reset();
+    impl_->g_geometry.reset();
     impl_->file.reset();
   }
 }
@@ -507,7 +509,11 @@ void H5Writer::write_polygons(double time_s, long long step, long long n_polygon
   write_extra("polygons", "n_polygons", n_polygons, time_s, step, fields);
 }
 
-// /contacts, /fields, /bodies or /polygons: created at the first write, then like the snapshots.
+void H5Writer::write_geometry(double time_s, long long step, long long n_cells, const std::vector<Field>& fields) {
+  write_extra("geometry", "n_cells", n_cells, time_s, step, fields);
+}
+
+// /contacts, /fields, /bodies, /polygons or /geometry: created at the first write, then like the snapshots.
 void H5Writer::write_extra(const char* root, const char* n_name, long long n_items, double time_s, long long step,
                            const std::vector<Field>& fields) {
   const std::string op = std::string("write_") + root;
@@ -516,8 +522,16 @@ void H5Writer::write_extra(const char* root, const char* n_name, long long n_ite
   Impl& m = *impl_;
   m.require_open(op.c_str());
   const std::string which = root;
-  Handle& g = which == "contacts" ? m.g_contacts : which == "fields" ? m.g_fields : which == "polygons" ? m.g_polygons : m.g_bodies;
-  long long& count = which == "contacts" ? m.contact_count : which == "fields" ? m.field_count : which == "polygons" ? m.polygon_count : m.body_count;
+  Handle& g = which == "contacts"   ? m.g_contacts
+              : which == "fields"   ? m.g_fields
+              : which == "polygons" ? m.g_polygons
+              : which == "geometry" ? m.g_geometry
+                                    : m.g_bodies;
+  long long& count = which == "contacts"   ? m.contact_count
+                     : which == "fields"   ? m.field_count
+                     : which == "polygons" ? m.polygon_count
+                     : which == "geometry" ? m.geometry_count
+                                           : m.body_count;
   if (!g.valid()) {
     g = create_group(m.file.get(), root, m.path, std::string("/") + root);
     write_attr(g.get(), "count", 0LL, m.path, std::string("/") + root);
@@ -579,6 +593,7 @@ void H5Writer::close() {
     m.g_fields.reset();
     m.g_bodies.reset();
     m.g_polygons.reset();
+    m.g_geometry.reset();
     m.file.reset();
     throw;
   }
@@ -589,6 +604,7 @@ void H5Writer::close() {
   m.g_fields.reset();
   m.g_bodies.reset();
   m.g_polygons.reset();
+  m.g_geometry.reset();
   if (m.file.close_checked() < 0) fail(m.path, "cannot close file");
 }
 

@@ -97,6 +97,9 @@ class H5Writer {
   /// Writes group /polygons/NNNNNN (polygon particles: the world `vertices`, the XDMF Mixed `cells` and
   /// per-polygon data, with the particle snapshot of the same time) like a snapshot, with attribute n_polygons.
   void write_polygons(double time_s, long long step, long long n_polygons, const std::vector<Field>& fields);
+  /// Writes group /geometry/NNNNNN (the walls, drum and module as drawn at the particle snapshot of the same time:
+  /// `points`, XDMF Mixed `cells`, per-cell data) like a snapshot, with attribute n_cells.
+  void write_geometry(double time_s, long long step, long long n_cells, const std::vector<Field>& fields);
 
   /// Sets (creates or overwrites) attribute `key` on the group or dataset at
   /// `object_path` (absolute, e.g. "/", "/series/energy", "/snapshots/000003").

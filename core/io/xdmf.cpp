@@ -238,11 +238,48 @@ void write_points(std::ostream& os, const char* name, const std::vector<Snapshot
   os << "    </Grid>\n";
 }
 
+// One temporal collection of cells: per group the topology in dataset `cells` on the points of dataset `points`,
+// and every dataset with a row per cell (as many rows as `per_cell`) on the cells. A one-column `cells` is XDMF's
+// Mixed topology (type, node count, nodes per cell); a two-column one (`connectivity`, the contacts) two-node lines.
+void write_cells(std::ostream& os, const char* name, const std::vector<SnapshotInfo>& groups, const char* points, const char* cells_name,
+                 const char* per_cell, const std::string& h5ref, const std::string& h5_path) {
+  os << "    <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : groups) {
+    const DatasetInfo *verts = nullptr, *cells = nullptr, *rows = nullptr;
+    for (const auto& d : s.datasets) {
+      if (d.name == points) verts = &d;
+      if (d.name == cells_name) cells = &d;
+      if (d.name == per_cell) rows = &d;
+    }
+    if (verts == nullptr || cells == nullptr || rows == nullptr || verts->dims.size() != 2 || (verts->dims[1] != 2 && verts->dims[1] != 3) ||
+        !(cells->dims.size() == 1 || (cells->dims.size() == 2 && cells->dims[1] == 2)))
+      fail(h5_path, std::string("group '/") + s.group + "' needs datasets " + points + " (n, 2 or 3), " + cells_name + " (m, or m x 2) and " + per_cell +
+                        " (a row per cell)", false);
+    const hsize_t m = rows->dims[0];
+    if (m == 0) continue;
+    os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
+       << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n";
+    if (cells->dims.size() == 1)
+      os << "        <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << m << "\">\n";
+    else
+      os << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << m << "\" NodesPerElement=\"2\">\n";
+    write_data_item(os, h5ref, s.group, *cells, "          ");
+    os << "        </Topology>\n"
+       << "        <Geometry GeometryType=\"" << (verts->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
+    write_data_item(os, h5ref, s.group, *verts, "          ");
+    os << "        </Geometry>\n";
+    for (const auto& d : s.datasets)
+      if (&d != verts && &d != cells && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");
+    os << "      </Grid>\n";
+  }
+  os << "    </Grid>\n";
+}
+
 }  // namespace
 
 void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   ErrorSilencer quiet;
-  std::vector<SnapshotInfo> snaps, contacts, fields, bodies, polygons;
+  std::vector<SnapshotInfo> snaps, contacts, fields, bodies, polygons, geometry;
   {
     Handle fapl = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, h5_path, "cannot create file access property list");
 #if RD_IO_HAVE_FILE_LOCKING_PROP
@@ -268,6 +305,11 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
       const long long nb = read_ll_attr(gb.get(), "count", h5_path, "/bodies");
       for (long long i = 0; i < nb; ++i) bodies.push_back(read_snapshot(gb.get(), i, h5_path, "bodies"));
     }
+    if (H5Lexists(f.get(), "geometry", H5P_DEFAULT) > 0) {
+      Handle gg = own(H5Gopen2(f.get(), "geometry", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/geometry'");
+      const long long ng = read_ll_attr(gg.get(), "count", h5_path, "/geometry");
+      for (long long i = 0; i < ng; ++i) geometry.push_back(read_snapshot(gg.get(), i, h5_path, "geometry"));
+    }
     if (H5Lexists(f.get(), "polygons", H5P_DEFAULT) > 0) {
       Handle gp = own(H5Gopen2(f.get(), "polygons", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/polygons'");
       const long long np = read_ll_attr(gp.get(), "count", h5_path, "/polygons");
@@ -285,61 +327,11 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   if (!fields.empty()) write_points(os, "fields", fields, h5ref, h5_path);
   if (!bodies.empty()) write_points(os, "bodies", bodies, h5ref, h5_path);  // clumps' centres of mass
   // Force chains: one two-node line per contact between the centres, per-contact data on the cells.
-  if (!contacts.empty()) {
-    os << "    <Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& s : contacts) {
-      const DatasetInfo *ends = nullptr, *conn = nullptr;
-      for (const auto& d : s.datasets) {
-        if (d.name == "endpoints") ends = &d;
-        if (d.name == "connectivity") conn = &d;
-      }
-      if (ends == nullptr || conn == nullptr || ends->dims.size() != 2 || conn->dims.size() != 2 || conn->dims[1] != 2)
-        fail(h5_path, "contact group '/" + s.group + "' needs datasets endpoints (2n, D) and connectivity (n, 2)", false);
-      const hsize_t m = conn->dims[0];
-      if (m == 0) continue;
-      os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
-         << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
-         << "        <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << m << "\" NodesPerElement=\"2\">\n";
-      write_data_item(os, h5ref, s.group, *conn, "          ");
-      os << "        </Topology>\n"
-         << "        <Geometry GeometryType=\"" << (ends->dims[1] == 2 ? "XY" : "XYZ") << "\">\n";
-      write_data_item(os, h5ref, s.group, *ends, "          ");
-      os << "        </Geometry>\n";
-      for (const auto& d : s.datasets)
-        if (&d != ends && &d != conn && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");  // per-contact data only
-      os << "      </Grid>\n";
-    }
-    os << "    </Grid>\n";
-  }
+  if (!contacts.empty()) write_cells(os, "contacts", contacts, "endpoints", "connectivity", "connectivity", h5ref, h5_path);
   // Polygon particles: a Mixed topology of polygons (cells: 3, vertex count, vertex indices) on their world
-  // vertices, per-polygon data on the cells.
-  if (!polygons.empty()) {
-    os << "    <Grid Name=\"polygons\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& s : polygons) {
-      const DatasetInfo *verts = nullptr, *cells = nullptr, *ids = nullptr;
-      for (const auto& d : s.datasets) {
-        if (d.name == "vertices") verts = &d;
-        if (d.name == "cells") cells = &d;
-        if (d.name == "id") ids = &d;
-      }
-      if (verts == nullptr || cells == nullptr || ids == nullptr || verts->dims.size() != 2 || verts->dims[1] != 2 || cells->dims.size() != 1)
-        fail(h5_path, "polygon group '/" + s.group + "' needs datasets vertices (nv, 2), cells (m) and id (n)", false);
-      const hsize_t m = ids->dims[0];
-      if (m == 0) continue;
-      os << "      <Grid Name=\"" << s.name << "\" GridType=\"Uniform\">\n"
-         << "        <Time Value=\"" << fmt_double(s.time) << "\"/>\n"
-         << "        <Topology TopologyType=\"Mixed\" NumberOfElements=\"" << m << "\">\n";
-      write_data_item(os, h5ref, s.group, *cells, "          ");
-      os << "        </Topology>\n"
-         << "        <Geometry GeometryType=\"XY\">\n";
-      write_data_item(os, h5ref, s.group, *verts, "          ");
-      os << "        </Geometry>\n";
-      for (const auto& d : s.datasets)
-        if (&d != verts && &d != cells && d.dims[0] == m) write_attribute(os, h5ref, s.group, d, "Cell");
-      os << "      </Grid>\n";
-    }
-    os << "    </Grid>\n";
-  }
+  // vertices, per-polygon data on the cells; the walls as drawn (geometry: polylines and polygons), likewise.
+  if (!polygons.empty()) write_cells(os, "polygons", polygons, "vertices", "cells", "id", h5ref, h5_path);
+  if (!geometry.empty()) write_cells(os, "geometry", geometry, "points", "cells", "wall", h5ref, h5_path);
   os << "  </Domain>\n"
      << "</Xdmf>\n";
 
