@@ -29,13 +29,17 @@ std::string header(int dim, bool rotation, bool gravity, std::array<double, 3> l
       dim, vec(dim, 0, 0, gravity ? -9.81 : 0.0), rotation ? "true" : "false", vec(dim, lo[0], lo[1], lo[2]), vec(dim, hi[0], hi[1], hi[2]), kDensity);
 }
 
-// law "linear": stiffness k (N/m); "hertz": Young's modulus k (Pa), Poisson 0.25
+// law "linear": stiffness k (N/m); "rolling": the same with rolling resistance mu_r 0.3 (its rolling spring and
+// dashpot, PFC's rolling resistance linear model); "hertz": Young's modulus k (Pa), Poisson 0.25
 // dashpot_mode: PFC's 0-3 (bit 1 no tension, bit 2 no shear dashpot while sliding)
-std::string contact(const std::string& a, const std::string& b, const std::string& law, double k, double beta, int dashpot_mode = 0) {
-  const std::string elastic = law == "hertz" ? fmt::format("model = \"hertz_mindlin\"\nyoung = {}\npoisson = 0.25", k)
-                                             : fmt::format("model = \"linear\"\nkn = {}\nks = {}", k, k);
-  return fmt::format("[[contact]]\npair = [\"{}\", \"{}\"]\n{}\nmu = 0.5\nbeta_n = {}\nbeta_s = {}\ndashpot_mode = {}\n\n", a, b, elastic, beta, beta,
-                     dashpot_mode);
+// gamma > 0: LAMMPS's damping form instead of beta, F_d = gamma m_c v (1/s), gamma_t = gamma / 2
+std::string contact(const std::string& a, const std::string& b, const std::string& law, double k, double beta, int dashpot_mode = 0,
+                    double gamma = 0.0) {
+  const std::string elastic = law == "hertz"     ? fmt::format("model = \"hertz_mindlin\"\nyoung = {}\npoisson = 0.25", k)
+                              : law == "rolling" ? fmt::format("model = \"rolling\"\nkn = {}\nks = {}\nmu_r = 0.3", k, k)
+                                                 : fmt::format("model = \"linear\"\nkn = {}\nks = {}", k, k);
+  const std::string damping = gamma > 0.0 ? fmt::format("gamma_n = {}\ngamma_t = {}", gamma, 0.5 * gamma) : fmt::format("beta_n = {}\nbeta_s = {}", beta, beta);
+  return fmt::format("[[contact]]\npair = [\"{}\", \"{}\"]\n{}\nmu = 0.5\n{}\ndashpot_mode = {}\n\n", a, b, elastic, damping, dashpot_mode);
 }
 
 std::string plane(int dim, double px, double py, double pz, double nx, double ny, double nz) {
@@ -60,8 +64,9 @@ std::string deposition(double ke) {
 
 std::string run(double hertz_velocity) { return fmt::format("[run]\ntime = 1e-3\ndt = \"auto\"\nhertz_velocity = {}\n", hertz_velocity); }
 
-std::string law_name(const std::string& law, bool rotation, double beta, int dashpot_mode = 0) {
-  return fmt::format("{} {} beta {:g}{}", law, rotation ? "rot" : "locked", beta, dashpot_mode ? fmt::format(" mode {}", dashpot_mode) : std::string());
+std::string law_name(const std::string& law, bool rotation, double beta, int dashpot_mode = 0, double gamma = 0.0) {
+  return fmt::format("{} {} {}{}", law, rotation ? "rot" : "locked", gamma > 0.0 ? fmt::format("gamma {:g}", gamma) : fmt::format("beta {:g}", beta),
+                     dashpot_mode ? fmt::format(" mode {}", dashpot_mode) : std::string());
 }
 
 // Two equal grains (r = 5 mm) approaching head-on at +-v0 between two walls 1e-4 r away: repeated impacts, each
@@ -88,8 +93,8 @@ StabilityRow impact(int dim, const std::string& law, bool rotation, double beta,
 // (rotation free: it slips, then rolls, its tangential spring loaded): one contact that never opens, its normal
 // and tangential-rotational modes. The estimate, which cannot know that the grains of a block never meet, takes
 // the pair of two free grains, a mode sqrt(2) faster than the grain on the plane.
-StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, double k, int dashpot_mode = 0) {
-  StabilityRow r{fmt::format("pair {}D {}", dim, law_name(law, rotation, beta, dashpot_mode)), "pair", dim, law, rotation, beta,
+StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, double k, int dashpot_mode = 0, double gamma = 0.0) {
+  StabilityRow r{fmt::format("pair {}D {}", dim, law_name(law, rotation, beta, dashpot_mode, gamma)), "pair", dim, law, rotation, beta,
                  "a grain on a plane; the estimate takes two free grains (sqrt(2) faster)", "", 0.0};
   const double rad = 0.005, w0 = rotation ? 4.0 : 0.0, g = 9.81;
   double m, I;
@@ -100,7 +105,7 @@ StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, d
     delta = std::pow(m * g / (4.0 / 3.0 * e_star * std::sqrt(rad)), 2.0 / 3.0);
   }
   std::string t = header(dim, rotation, true, {-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05});
-  t += contact("grain", "grain", law, k, beta, dashpot_mode) + plane(dim, 0, 0, 0, 0, 0, 1);
+  t += contact("grain", "grain", law, k, beta, dashpot_mode, gamma) + plane(dim, 0, 0, 0, 0, 0, 1);
   const std::string w = dim == 2 ? fmt::format("[{}]", w0) : fmt::format("[0.0, {}, 0.0]", w0);
   t += fmt::format("[[particles]]\nmaterial = \"grain\"\nradius = {}\npositions = [{}]\nangular_velocities = [{}]\n\n", rad,
                    vec(dim, 0, 0, rad - 1.5 * delta), w);
@@ -111,11 +116,29 @@ StabilityRow pair(int dim, const std::string& law, bool rotation, double beta, d
 }
 
 // A bed of grains of 4-6 mm radius deposited in a box and run at rest (gravity on): 150 discs, 250 spheres.
-StabilityRow bed(int dim, const std::string& law, bool rotation, double beta, double k, const std::string& note) {
-  StabilityRow r{fmt::format("bed {}D {}", dim, law_name(law, rotation, beta)), "bed", dim, law, rotation, beta, note, "", 0.0};
+StabilityRow bed(int dim, const std::string& law, bool rotation, double beta, double k, const std::string& note, double gamma = 0.0) {
+  StabilityRow r{fmt::format("bed {}D {}", dim, law_name(law, rotation, beta, 0, gamma)), "bed", dim, law, rotation, beta, note, "", 0.0};
   const double w = dim == 2 ? 0.1 : 0.06;
   std::string t = header(dim, rotation, true, {0, 0, 0}, {w, w, 0.4});
-  t += contact("grain", "grain", law, k, beta) + box(dim, w) + block(dim, w, 0.35, 0.004, 0.006, dim == 2 ? 150 : 250);
+  t += contact("grain", "grain", law, k, beta, 0, gamma) + box(dim, w) + block(dim, w, 0.35, 0.004, 0.006, dim == 2 ? 150 : 250);
+  t += deposition(dim == 2 ? 1e-5 : 1e-7) + run(1.0);
+  r.text = t;
+  return r;
+}
+
+// A bed of clumps: two-disc (3D: two-sphere) grains, equal pebbles at spacing 0.5 (seed 001's template), of 4-6 mm,
+// placed dense (solid fraction 0.8 in 2D, 0.6 in 3D) in the box, deposited and run at rest. The estimate's clump
+// rule (core/timestep.hpp: the body's highest mode on a plane; 3D its trace bound) sets the limit.
+StabilityRow clump_bed(int dim, double beta) {
+  StabilityRow r{fmt::format("clump bed {}D {}", dim, law_name("linear", true, beta)), "bed", dim, "linear", true, beta, "two-pebble clumps (spacing 0.5)",
+                 "", 0.0};
+  const double w = dim == 2 ? 0.1 : 0.06;
+  std::string t = header(dim, true, true, {0, 0, 0}, {w, w, 0.4});
+  t += contact("grain", "grain", "linear", 1e6, beta) + box(dim, w);
+  t += "[[template]]\nname = \"pair\"\ntype = \"two_disc\"\nradius_ratio = 1.0\nspacing = 0.5\n\n";
+  t += fmt::format("[[particles]]\nmaterial = \"grain\"\nregion_lo = {}\nregion_hi = {}\ntemplates = [\"pair\"]\nplacement = \"dense\"\n"
+                   "fill = {}\nradius_min = 0.004\nradius_max = 0.006\n\n",
+                   vec(dim, 0, 0, 0), vec(dim, w, w, dim == 2 ? 0.2 : 0.05), dim == 2 ? 0.8 : 0.6);
   t += deposition(dim == 2 ? 1e-5 : 1e-7) + run(1.0);
   r.text = t;
   return r;
@@ -182,6 +205,13 @@ std::vector<StabilityRow> stability_rows() {
   for (const int mode : {1, 3})
     for (const int dim : {2, 3}) rows.push_back(pair(dim, "linear", true, 0.3, 1e6, mode));
   rows.push_back(pair(3, "hertz", true, 0.3, 1e9, 1));
+  // the rolling-resistance law (its rolling spring beside the tangential one), LAMMPS's gamma damping, clumps
+  for (const int dim : {2, 3}) rows.push_back(pair(dim, "rolling", true, 0.3, 1e6));
+  rows.push_back(bed(2, "rolling", true, 0.3, 1e6, "rolling resistance mu_r 0.3"));
+  for (const int dim : {2, 3}) rows.push_back(pair(dim, "linear", true, 0.0, 1e6, 0, 1000.0));
+  rows.push_back(bed(2, "linear", true, 0.0, 1e6, "gamma_n 1000 1/s, gamma_t 500 1/s", 1000.0));
+  for (const double beta : {0.0, 0.3}) rows.push_back(clump_bed(2, beta));
+  rows.push_back(clump_bed(3, 0.3));
   rows.push_back(impact(3, "linear", true, 0.0, 1e6, 0.05, ""));
   rows.push_back(impact(3, "hertz", true, 0.0, 1e9, 0.05, ""));
   rows.push_back(impact(3, "hertz", true, 0.0, 1e8, 5.0, "E = 0.1 GPa: peak overlap about 17 % of the radius"));
