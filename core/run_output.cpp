@@ -8,6 +8,7 @@
 
 #include "core/io/xdmf.hpp"
 #include "core/series.hpp"
+#include "kernels/shape.hpp"
 #include "rollerdem_version.hpp"
 
 namespace rd {
@@ -15,10 +16,11 @@ namespace rd {
 namespace {
 
 // The walls as ParaView draws them (/geometry): points and XDMF Mixed cells (2: a polyline, 3: a polygon, each
-// "type, node count, nodes"), one or more cells per wall; `wall` (its index) and `kind` (WallSpec::Type) per cell. A plane: its line across the domain
-// (2D) or its polygon in the domain box (3D), both clipped to the domain; a segment: its line; a drum
-// or module: its outline (the module's corners by arcs of pi/32 steps), in 3D extruded along y over +-half_width
-// (side quadrilaterals and the two end faces).
+// "type, node count, nodes"), one or more cells per wall; `wall` (its index) and `kind` (WallSpec::Type) per cell.
+// A plane: its line across the domain (2D) or its polygon in the domain box (3D), both clipped to the domain; a
+// segment: its line; a drum or a module: its outline (kernels/shape.hpp's rounded_outline: the drum 96 points, the
+// module's corners arcs of pi/32 steps), in 3D extruded along y over +-half_width (side quadrilaterals and the
+// two end faces).
 struct WallDrawing {
   std::vector<double> points;  // n x dim
   std::vector<long long> cells, wall, kind;  // kind: WallSpec::Type (0 plane, 1 segment, 2 drum, 3 module)
@@ -110,29 +112,11 @@ void draw_wall(const WallSpec& s, int w, int dim, const std::array<double, 3>& l
     return;
   }
   // a drum or a module: the outline in the body frame (u, w), then turned (walls.hpp's convention) and placed
-  std::vector<double> ring;  // (u, w) pairs, counter-clockwise
-  const double pi = 3.14159265358979323846;
-  if (s.type == WallSpec::Type::drum) {
-    for (int k = 0; k < 96; ++k) ring.insert(ring.end(), {s.radius * std::cos(2 * pi * k / 96), s.radius * std::sin(2 * pi * k / 96)});
-  } else {
-    const int nc = s.nvert;
-    for (int k = 0; k < nc; ++k) {
-      const int kp = (k + nc - 1) % nc, kn = (k + 1) % nc;
-      const double* v = s.vert.data();
-      double ix = v[2 * k + 1] - v[2 * kp + 1], iy = -(v[2 * k] - v[2 * kp]), ox = v[2 * kn + 1] - v[2 * k + 1], oy = -(v[2 * kn] - v[2 * k]);
-      const double li = std::hypot(ix, iy), lo_ = std::hypot(ox, oy);
-      if (nc == 1 || li == 0.0 || lo_ == 0.0) {  // one vertex: a disc about it
-        for (int j = 0; j < 96; ++j) ring.insert(ring.end(), {v[0] + s.radius * std::cos(2 * pi * j / 96), v[1] + s.radius * std::sin(2 * pi * j / 96)});
-        break;
-      }
-      double turn = std::atan2((ix * oy - iy * ox) / (li * lo_), (ix * ox + iy * oy) / (li * lo_));
-      if (turn < 0.0) turn += 2 * pi;
-      const int steps = s.radius > 0.0 ? std::max(1, static_cast<int>(std::ceil(turn / (pi / 32) - 1e-9))) : 0;
-      const double phi0 = std::atan2(iy, ix);
-      for (int j = 0; j <= steps; ++j)
-        ring.insert(ring.end(), {v[2 * k] + s.radius * std::cos(phi0 + turn * j / std::max(steps, 1)), v[2 * k + 1] + s.radius * std::sin(phi0 + turn * j / std::max(steps, 1))});
-    }
-  }
+  std::vector<double> ring(2 * (96 + 2 * kMaxBodyVertices));  // (u, w) pairs, counter-clockwise
+  const double centre[2] = {0.0, 0.0};
+  const int nr = s.type == WallSpec::Type::drum ? rounded_outline(centre, 1, s.radius, 96, ring.data())
+                                                : rounded_outline(s.vert.data(), s.nvert, s.radius, 64, ring.data());
+  ring.resize(2 * static_cast<std::size_t>(nr));
   const double sg = dim == 2 ? 1.0 : -1.0, ca = std::cos(s.angle), sa = std::sin(s.angle);
   const auto m = static_cast<long long>(ring.size() / 2);
   std::vector<double> xa(m), xb(m);

@@ -348,40 +348,11 @@ KOKKOS_INLINE_FUNCTION void segment_box(double ax, double ay, double bx, double 
 }
 
 // - a rounded convex body (seed 004's module: a convex core polygon grown by a rounding radius rho) as a polygon:
-//   the core's sides moved out by rho, each corner's arc by points on it at most pi/8 apart (the chord of an arc
-//   step lies within rho (1 - cos(pi/16)) = 0.019 rho of it). A drum (one core vertex) is met by round() instead.
-//   At most kMaxRoundedVertices points: the arcs turn 2 pi in all, pi/8 a step, plus one point per corner.
-constexpr int kMaxRoundedVertices = 16 + 2 * kMaxBodyVertices;
-KOKKOS_INLINE_FUNCTION int rounded_outline(const double* core, int nc, double rho, double* out) {
-  if (!(rho > 0.0)) {
-    for (int k = 0; k < 2 * nc; ++k) out[k] = core[k];
-    return nc;
-  }
-  constexpr double kStep = 3.14159265358979323846 / 8.0;
-  int m = 0;
-  for (int k = 0; k < nc; ++k) {
-    const int kp = (k + nc - 1) % nc, kn = (k + 1) % nc;
-    // outward normals of the sides into and out of corner k (counter-clockwise; two vertices: both sides of a
-    // segment, the corners' arcs half turns)
-    double ix = core[2 * k + 1] - core[2 * kp + 1], iy = -(core[2 * k] - core[2 * kp]);
-    double ox = core[2 * kn + 1] - core[2 * k + 1], oy = -(core[2 * kn] - core[2 * k]);
-    const double li = compat::sqrt(ix * ix + iy * iy), lo = compat::sqrt(ox * ox + oy * oy);
-    ix /= li, iy /= li, ox /= lo, oy /= lo;
-    double turn = compat::atan2(ix * oy - iy * ox, ix * ox + iy * oy);
-    if (turn < 0.0) turn += 2.0 * 3.14159265358979323846;  // a segment's ends: exactly a half turn
-    const double want = turn / kStep - 1e-9;  // steps: its ceiling (turn >= 0)
-    int steps = want > 0.0 ? static_cast<int>(want) : 0;
-    if (steps < want) ++steps;
-    const double phi0 = compat::atan2(iy, ix);
-    for (int j = 0; j <= steps; ++j) {
-      const double phi = steps > 0 ? phi0 + turn * j / steps : phi0;
-      out[2 * m] = core[2 * k] + rho * compat::cos(phi);
-      out[2 * m + 1] = core[2 * k + 1] + rho * compat::sin(phi);
-      ++m;
-    }
-  }
-  return m;
-}
+//   kernels/shape.hpp's rounded_outline at kRoundedSteps steps a turn, points at most pi/8 apart along each corner's
+//   arc (the chord of an arc step lies within rho (1 - cos(pi/16)) = 0.019 rho of it). A drum (one core vertex) is
+//   met by round() instead.
+constexpr int kRoundedSteps = 16;
+constexpr int kMaxRoundedVertices = kRoundedSteps + 2 * kMaxBodyVertices;
 
 // Particle i's shape against particle j's, each a polygon (n > 0 vertices v in its body frame, turned by angle a)
 // or a disc, r their circumradius or radius, j's centre at (dx, dy) from i's: the contact geometry about i's

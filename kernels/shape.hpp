@@ -57,6 +57,49 @@ RD_HOST_DEVICE void convex_distance(const double* vt, int nv, double pu, double 
   }
 }
 
+// The outline of a rounded convex body, a convex core (counter-clockwise; two vertices: a segment, one: a point)
+// grown by rho, as a polygon: the core's sides moved out by rho and each corner's arc by points at most
+// 2 pi / steps_per_turn apart, both ends included (one point where a corner does not turn). At most steps_per_turn
+// + 2 nc points into out (pairs); the count. rho = 0: the core itself. The contact of a polygon with a module
+// (kernels/polygon.hpp) and the drawing of the walls (core/run_output.cpp) take it, at 16 and 64 steps a turn.
+RD_HOST_DEVICE int rounded_outline(const double* core, int nc, double rho, int steps_per_turn, double* out) {
+  const double two_pi = 2.0 * 3.14159265358979323846, step = two_pi / steps_per_turn;
+  if (!(rho > 0.0)) {
+    for (int k = 0; k < 2 * nc; ++k) out[k] = core[k];
+    return nc;
+  }
+  if (nc == 1) {  // a disc about the point
+    for (int j = 0; j < steps_per_turn; ++j) {
+      out[2 * j] = core[0] + rho * ::cos(step * j);
+      out[2 * j + 1] = core[1] + rho * ::sin(step * j);
+    }
+    return steps_per_turn;
+  }
+  int m = 0;
+  for (int k = 0; k < nc; ++k) {
+    const int kp = (k + nc - 1) % nc, kn = (k + 1) % nc;
+    // outward normals of the sides into and out of corner k (two vertices: both sides of the segment, each
+    // corner's arc a half turn)
+    double ix = core[2 * k + 1] - core[2 * kp + 1], iy = -(core[2 * k] - core[2 * kp]);
+    double ox = core[2 * kn + 1] - core[2 * k + 1], oy = -(core[2 * kn] - core[2 * k]);
+    const double li = ::sqrt(ix * ix + iy * iy), lo = ::sqrt(ox * ox + oy * oy);
+    ix /= li, iy /= li, ox /= lo, oy /= lo;
+    double turn = ::atan2(ix * oy - iy * ox, ix * ox + iy * oy);
+    if (turn < 0.0) turn += two_pi;  // a segment's ends: exactly a half turn
+    const double want = turn / step - 1e-9;  // steps: its ceiling (turn >= 0)
+    int steps = want > 0.0 ? static_cast<int>(want) : 0;
+    if (steps < want) ++steps;
+    const double phi0 = ::atan2(iy, ix);
+    for (int j = 0; j <= steps; ++j) {
+      const double phi = steps > 0 ? phi0 + turn * j / steps : phi0;
+      out[2 * m] = core[2 * k] + rho * ::cos(phi);
+      out[2 * m + 1] = core[2 * k + 1] + rho * ::sin(phi);
+      ++m;
+    }
+  }
+  return m;
+}
+
 }  // namespace rd
 
 namespace rd {

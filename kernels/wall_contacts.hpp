@@ -133,7 +133,7 @@ template <int D, class Space, class F> struct WallContactKernel {
         touch = poly::round(pv, nv, core[0], core[1], W.radius, pg);
       } else {
         double outline[2 * poly::kMaxRoundedVertices];
-        const int no = poly::rounded_outline(core, W.nvert, W.radius, outline);
+        const int no = rounded_outline(core, W.nvert, W.radius, poly::kRoundedSteps, outline);
         touch = poly::pair<poly::kMaxRoundedVertices>(pv, nv, outline, no, r * r, pg);
       }
     }

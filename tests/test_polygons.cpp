@@ -165,7 +165,7 @@ TEST_CASE("polygons: elastic impacts on a segment (middle, end) and on a module'
   }
 }
 
-// The module's outline (rounded_outline) and the segment's box (segment_box), which the flat formulation meets.
+// The module's outline (kernels/shape.hpp's rounded_outline) and the segment's box (segment_box), which the flat formulation meets.
 TEST_CASE("polygons: a module's outline is its rounded core, a segment's box lies behind it", "[contact][polygon]") {
   const double rho = 0.01, s = 0.3, step = M_PI / 8;
   // an arc step of angle h cuts rho^2 (h - sin h) / 2 off the rounded shape's area
@@ -183,7 +183,7 @@ TEST_CASE("polygons: a module's outline is its rounded core, a segment's box lie
   for (const Core& k : cores) {
     const int nc = static_cast<int>(k.v.size() / 2);
     double out[2 * poly::kMaxRoundedVertices];
-    const int no = poly::rounded_outline(k.v.data(), nc, rho, out);
+    const int no = rounded_outline(k.v.data(), nc, rho, poly::kRoundedSteps, out);
     INFO(k.name << ": " << no << " points");
     CHECK(no <= poly::kMaxRoundedVertices);
     // every point on the rounded shape's boundary: rho from the core
@@ -275,7 +275,7 @@ TEST_CASE("polygons: the flat contact's force is the gradient of its depth (fini
         touch = poly::pair<4>(pl.data(), na, box, 4, r2, g);
       } else {
         double outline[2 * poly::kMaxRoundedVertices];
-        const int no = poly::rounded_outline(ql.data(), nb, rho, outline);
+        const int no = rounded_outline(ql.data(), nb, rho, poly::kRoundedSteps, outline);
         touch = poly::pair<poly::kMaxRoundedVertices>(pl.data(), na, outline, no, r2, g);
       }
       return touch && g.length > 0.0 ? g.overlap : -1.0;
