@@ -431,6 +431,19 @@ RunSummary Simulation::run() {
     } catch (const std::runtime_error& e) {  // e.g. saved by a build of the same commit with other engine state
       throw SceneError(fmt::format("{}: {}: prepare the specimen again", file, e.what()));
     }
+    // polygon grains: the step their triangles allow, as the preparation took it (fit_polygon_step), so that a
+    // loaded specimen or checkpoint runs at the step the uninterrupted run had
+    const double limit = engine_->polygon_step_limit();
+    if (limit < ts_.hard_limit) {
+      ts_.hard_limit = limit;
+      ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
+    }
+    if (apply_polygon_step(scene_, limit, opt_.quiet || resumed)) {
+      ts_.recommended = scene_.engine.dt;
+      engine_ = make_engine(scene_.engine, needs_of(scene_.engine));
+      count_intervals();
+      engine_->load_state(saved.engine);
+    }
   } else {
     if (scene_.packing) {
       engine_->set_particles(*scene_.packing);

@@ -243,6 +243,11 @@ bool fit_polygon_step(Scene& s, const ParticleInput& in, double& limit, bool qui
   auto e = make_engine(probe, needs_of(probe));
   e->set_particles(in);
   limit = e->polygon_step_limit();
+  return apply_polygon_step(s, limit, quiet);
+}
+
+bool apply_polygon_step(Scene& s, double limit, bool quiet) {
+  if (!std::isfinite(limit)) return false;  // no polygons
   double& dt = s.engine.dt;
   if (!s.dt_auto) {
     if (dt > limit)

@@ -121,6 +121,23 @@ TEST_CASE("a run from a saved prepared specimen ends bitwise identical to the un
   fs::remove_all(dir);
 }
 
+// Breakable grains: their step is fitted to the triangles' hard limit during the preparation (fit_polygon_step); a
+// run from the saved specimen must take the same step, not the discs' estimate that the scene alone gives (about
+// 40 x larger here, where the loaded bed blew up), and end as the uninterrupted run does.
+TEST_CASE("breakable grains: a run from a saved prepared specimen takes the polygon step and ends bitwise identical", "[restart][polygon]") {
+  const fs::path dir = fresh_dir("restart_breakable");
+  const Scene s = load_scene(std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/breakable_determinism.toml");
+  const std::string state = (dir / "bed.state").string();
+  const RunSummary a = run(s, dir / "a", state);
+  REQUIRE(fs::exists(state));
+  const RunSummary b = run(s, dir / "b", "", state);
+  CHECK(b.steps == a.steps);
+  CHECK(b.sim_time == a.sim_time);
+  CHECK(b.state_hash == a.state_hash);
+  CHECK(b.energy.diss_bond == a.energy.diss_bond);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("saved states carry a layout version: another build's state of the same layout loads, another layout is refused saying why",
           "[restart]") {
   const fs::path dir = fresh_dir("layout");
