@@ -47,6 +47,11 @@ void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int di
 
 }  // namespace
 
+double wall_seconds_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
 namespace specimen_detail {
 
 void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
@@ -75,10 +80,6 @@ void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
   }
 }
 
-double wall_seconds_now() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace specimen_detail
 

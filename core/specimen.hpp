@@ -169,6 +169,9 @@ struct PreparedSpecimen {
 // s.dt_safety x kPolygonStepFactor (core/timestep.hpp) of it where it is larger (returns true); a fixed step above
 // the limit is refused naming run.dt.
 bool fit_polygon_step(Scene& s, const ParticleInput& in, double& limit, bool quiet);
+
+// Seconds of a steady clock (wall time), for the preparation's and the run's timings.
+double wall_seconds_now();
 // Its second half, for a known hard limit (s; +inf: no polygons), e.g. a loaded state's: a fixed run.dt above it is
 // refused (SceneError), an automatic one lowered to safety x kPolygonStepFactor of it; true when dt changed.
 bool apply_polygon_step(Scene& s, double limit, bool quiet);

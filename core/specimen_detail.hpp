@@ -31,7 +31,6 @@ void append_clump(ParticleInput& in, const ClumpTemplate& t, const double* X, do
 // deposition.check_interval, from min_time on, until the mean kinetic energy per particle is below ke_per_particle.
 // Throws SimulationError naming `what` when it becomes unstable or has not settled within max_time.
 void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet);
-double wall_seconds_now();
 // The plate's area with [tamping]: the horizontal extent of every block's region (the container's cross-section).
 Box tamping_footprint(const Scene& s);
 // The container's bottom: the highest plane facing up, or the domain's bottom.
