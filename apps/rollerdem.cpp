@@ -26,6 +26,8 @@
 #include "core/calibration.hpp"
 #include "core/chung_ooi.hpp"
 #include "core/io/h5_export.hpp"
+#include "core/io/h5_journal.hpp"
+#include "core/io/xdmf.hpp"
 #include "core/energy_study.hpp"
 #include "core/stability_study.hpp"
 #include "core/machine.hpp"
@@ -412,6 +414,10 @@ int main(int argc, char** argv) {
   exporter->add_option("--series", ex_series, "series to write (default: all), e.g. energy,machine")->delimiter(',');
   exporter->add_option("--snapshot", ex_snapshot, "also a particle snapshot: its index (0, 1, ...) or 'last'");
   exporter->add_flag("--list", "print the file's series, write nothing");
+  auto* recover = app.add_subcommand("recover", "return the output of a killed run to its last flush (its rollback journal, core/io/README.md); "
+                                                 "export, plot and --resume do it themselves");
+  std::vector<std::string> recover_files;
+  recover->add_option("h5", recover_files, "run outputs (.h5)")->required()->check(CLI::ExistingFile);
   bool run_plot = false;
   run->add_flag("--plot", run_plot, "draw the PNG plots into the output folder after the run");
 
@@ -469,8 +475,26 @@ int main(int argc, char** argv) {
       return rd::app::run_plan(pl);
     });
   }
+  // a killed run's output: rolled back to its last flush before it is read (a journal beside it says so)
+  auto recovered = [](const std::string& h5) {
+    const rd::io::Recovery r = rd::io::recover_output(h5);
+    if (r.journal_found) fmt::print("{}\n", rd::io::describe(r, h5));
+  };
+  if (recover->parsed()) {
+    return exit_code_of([&] {
+      for (const std::string& h5 : recover_files) {
+        fmt::print("{}\n", rd::io::describe(rd::io::recover_output(h5), h5));
+        // a killed run wrote no XDMF (it is written at the end): the snapshots up to the last flush, for ParaView
+        const std::string xdmf = std::filesystem::path(h5).replace_extension(".xdmf").string();
+        rd::io::write_xdmf(h5, xdmf);
+        fmt::print("{}: its snapshots for ParaView\n", xdmf);
+      }
+      return 0;
+    });
+  }
   if (exporter->parsed()) {
     return exit_code_of([&] {
+      recovered(ex_h5);
       if (exporter->count("--list")) {
         for (const std::string& n : rd::io::series_names(ex_h5)) fmt::print("{}\n", n);
         return 0;
@@ -497,6 +521,13 @@ int main(int argc, char** argv) {
     if (plot_h5.empty() && plot_sweep.empty()) {
       fmt::print(stderr, "error: plot: give a run's .h5 file or --sweep SUMMARY.csv\n");
       return 2;
+    }
+    if (!plot_h5.empty()) {
+      const int rc = exit_code_of([&] {
+        recovered(plot_h5);
+        return 0;
+      });
+      if (rc != 0) return rc;
     }
     return run_plot_script(plot_h5, plot_out, plot_sweep);
   }

@@ -1,8 +1,10 @@
 #include "apps/sweep.hpp"
+#include "apps/mpi_world.hpp"
 #include "core/scene_checks.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,6 +33,7 @@ void write_atomically(const std::string& path, const std::string& text) {
   {
     std::ofstream f(tmp, std::ios::trunc);
     f << text;
+    f.flush();  // a full disk shows here, not in the close
     if (!f) throw std::runtime_error("cannot write " + tmp);
   }
   fs::rename(tmp, path);
@@ -69,6 +72,9 @@ void run_jobs(std::vector<Job>& jobs, int width, const std::string& program) {
       std::fflush(stdout);
       const pid_t pid = fork();
       if (pid == 0) {
+        // a case dies with the sweep (or the rank) that started it: a killed rank leaves no case running on, which
+        // a rerun would find still writing its folder
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
         const int fd = open(j.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (fd >= 0) {
           dup2(fd, 1);
@@ -248,20 +254,49 @@ int run_sweep(const SweepOptions& opt) {
     c.specimen = hex(fnv1a64(specimen_text(c.text, where)));
     c.dir = fs::path(opt.out_dir) / "cases" / c.hash;
   }
-  fs::create_directories(fs::path(opt.out_dir) / "specimens");
+  // over MPI (mpirun -np N rollerdem sweep): every rank has built the same cases; each prepares and runs its share,
+  // and they meet only to exchange the statuses; rank 0 writes the summary
+  const MpiWorld& world = MpiWorld::get();
+  const int rank = world.rank(), nranks = world.size();
+  {
+    // the ranks share specimens and cases through the output folder: every one must be able to write it
+    std::error_code ec;
+    fs::create_directories(fs::path(opt.out_dir) / "specimens", ec);
+    const fs::path probe = fs::path(opt.out_dir) / fmt::format(".rank-{}-probe", rank);
+    bool ok = !ec;
+    if (ok) {
+      std::ofstream f(probe);
+      f << world.host() << "\n";
+      f.flush();
+      ok = static_cast<bool>(f);
+    }
+    fs::remove(probe, ec);
+    if (!ok) fmt::print(stderr, "sweep: rank {} ({}) cannot write {}\n", rank, world.host(), opt.out_dir);
+    const std::vector<int> oks = world.allgather(ok ? 1 : 0);
+    std::string bad;
+    for (int r = 0; r < nranks; ++r)
+      if (oks[static_cast<std::size_t>(r)] == 0) bad += fmt::format("{}rank {}", bad.empty() ? "" : ", ", r);
+    if (!bad.empty())
+      throw SceneError(fmt::format("sweep: the output folder {} cannot be written from {}: the ranks share their specimens and cases "
+                                   "through it (give an --out that every machine mounts writable)",
+                                   opt.out_dir, bad));
+  }
   const int jobs = std::max(1, opt.jobs);
   const int cores = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / jobs);
+  const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / (jobs * std::max(1, world.local_size())));
 
-  // prepare each specimen once
+  // prepare each specimen once (over MPI: the k-th missing one by rank k mod N)
   std::map<std::string, std::size_t> first_of;
   for (std::size_t k = 0; k < cases.size(); ++k) first_of.emplace(cases[k].specimen, k);
   std::vector<Job> prep;
   std::map<std::string, int> prep_status;
+  std::vector<std::string> to_prepare;
   for (const auto& [spec, k] : first_of) {
     const fs::path state = fs::path(opt.out_dir) / "specimens" / (spec + ".state");
     prep_status[spec] = 0;
     if (fs::exists(state)) continue;
+    to_prepare.push_back(spec);
+    if (static_cast<int>((to_prepare.size() - 1) % static_cast<std::size_t>(nranks)) != rank) continue;
     const fs::path dir = fs::path(opt.out_dir) / "specimens" / spec;
     fs::create_directories(dir);
     write_atomically((dir / "scene.toml").string(), cases[k].text);
@@ -271,13 +306,20 @@ int run_sweep(const SweepOptions& opt) {
                     &prep_status[spec]});
   }
   if (!prep.empty()) {
-    fmt::print("sweep: preparing {} specimen(s) for {} case(s)\n", prep.size(), cases.size());
+    fmt::print("sweep: {}preparing {} specimen(s) for {} case(s)\n", nranks > 1 ? fmt::format("rank {}: ", rank) : "", prep.size(), cases.size());
     run_jobs(prep, jobs, opt.program);
+  }
+  if (nranks > 1) {  // every rank learns every preparation's status (and waits for them all)
+    std::vector<int> st;
+    for (const std::string& spec : to_prepare) st.push_back(prep_status[spec]);
+    st = world.allreduce_max(st);
+    for (std::size_t k = 0; k < to_prepare.size(); ++k) prep_status[to_prepare[k]] = st[k];
   }
 
   std::vector<Job> runs;
   std::vector<int> run_status(cases.size(), -1);
   int skipped = 0;
+  std::size_t to_run = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     Case& c = cases[k];
     if (fs::exists(c.dir / "summary.csv")) {
@@ -290,6 +332,7 @@ int run_sweep(const SweepOptions& opt) {
                              c.specimen);
       continue;
     }
+    if (static_cast<int>(to_run++ % static_cast<std::size_t>(nranks)) != rank) continue;  // another rank's
     fs::create_directories(c.dir);
     write_atomically((c.dir / "scene.toml").string(), c.text);
     runs.push_back({{"--threads", std::to_string(threads), "run", (c.dir / "scene.toml").string(), "--out", c.dir.string(), "--load-prepared",
@@ -297,9 +340,24 @@ int run_sweep(const SweepOptions& opt) {
                     (c.dir / "log.txt").string(),
                     &run_status[k]});
   }
-  fmt::print("sweep: {} case(s), {} already complete, running {} ({} at once, {} thread(s) each)\n", cases.size(), skipped, runs.size(), jobs,
-             threads);
+  if (nranks == 1)
+    fmt::print("sweep: {} case(s), {} already complete, running {} ({} at once, {} thread(s) each)\n", cases.size(), skipped, runs.size(), jobs,
+               threads);
+  else if (runs.empty())
+    fmt::print("sweep: rank {} of {} ({}) has no case to run: {} case(s) to run for {} ranks\n", rank, nranks, world.host(), to_run, nranks);
+  else
+    fmt::print("sweep: rank {} of {} ({}): {} case(s), {} already complete, running {} of the {} left ({} at once, {} thread(s) each)\n", rank,
+               nranks, world.host(), cases.size(), skipped, runs.size(), to_run, jobs, threads);
+  std::fflush(stdout);
   run_jobs(runs, jobs, opt.program);
+  if (nranks > 1) {
+    run_status = world.allreduce_max(run_status);  // -1: not run (complete before, or another rank's and not run)
+    if (rank != 0) {  // rank 0 writes the summary; every rank ends with its verdict
+      int failed = 0;
+      for (std::size_t k = 0; k < cases.size(); ++k) failed += run_status[k] > 0 || (cases[k].status != "complete" && cases[k].status != "pending");
+      return world.allreduce_max({failed > 0 ? 1 : 0})[0];
+    }
+  }
 
   // collect
   std::vector<std::string> columns;
@@ -370,7 +428,7 @@ int run_sweep(const SweepOptions& opt) {
     std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "sweep: the plot failed ({})\n", cmd);
   }
-  return failed > 0 ? 1 : 0;
+  return nranks > 1 ? world.allreduce_max({failed > 0 ? 1 : 0})[0] : (failed > 0 ? 1 : 0);
 }
 
 }  // namespace rd::app

@@ -2,6 +2,8 @@
 // program. Cases with the same specimen (every key but the machine's, the measurements', the output's and
 // run.time: see specimen_text) start from one prepared state, saved once; a case already complete (same case
 // hash: its full scene text and this build) is skipped on a rerun; a failed case is reported and the others go on.
+// Under mpirun (apps/mpi_world.hpp) the ranks share the work: the k-th specimen to prepare and the k-th case to run
+// go to rank k mod N, the ranks exchange their statuses, and rank 0 writes the summary; a case dies with its rank.
 //
 // Layout of the output folder:
 //   specimens/<specimen hash>.state      prepared beds (rd::io::write_state_file)

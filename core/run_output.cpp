@@ -1,5 +1,9 @@
 #include "core/run_output.hpp"
 
+#include "core/io/h5_journal.hpp"
+
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -153,6 +157,10 @@ RunOutput::RunOutput(const Scene& scene, const std::string& out_dir, IEngine& e,
   fs::create_directories(out_dir);
   const fs::path first = fs::path(out_dir) / scene.output_file;
   fs::path chosen = first;
+  if (keep_existing && fs::exists(first)) {  // the run resumed was killed: its file goes back to its last flush
+    const io::Recovery r = io::recover_output(first.string());
+    if (r.journal_found) fmt::print("{}\n", io::describe(r, first.string()));
+  }
   for (int k = 1; keep_existing && fs::exists(chosen); ++k)
     chosen = first.parent_path() / (first.stem().string() + ".resumed-" + std::to_string(k) + first.extension().string());
   h5_path_ = chosen.string();

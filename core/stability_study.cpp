@@ -157,12 +157,21 @@ StabilityRow bed_ratio20() {
 }
 
 // A drum (radius 50 mm 2D, 40 mm 3D) set on a deposited bed of 4-6 mm grains (about 400 discs, 1500 spheres),
-// resting there.
-StabilityRow drum(int dim) {
-  StabilityRow r{fmt::format("drum {}D linear rot beta 0.3", dim), "drum", dim, "linear", true, 0.3, "", "", 0.0};
+// resting there; grains against each other at k_grain, against the drum at k_drum (N/m).
+// vibrating: excited as seed 002's drum (29 Hz, force amplitude 1.5 x its weight) from the start, for two cycles (the
+// probe's length then: 200 periods of the fastest mode would be 0.5 ms, in which the drum does not move)
+StabilityRow drum(int dim, double k_grain = 1e6, double k_drum = 1e6, bool vibrating = false) {
+  const bool contrast = k_drum != k_grain;
+  StabilityRow r{fmt::format("drum {}D linear rot beta 0.3{}{}", dim, contrast ? fmt::format(" k {:g} / {:g}", k_drum, k_grain) : std::string(),
+                             vibrating ? " vibrating" : ""),
+                 "drum", dim, "linear", true, 0.3,
+                 contrast ? fmt::format("seed 002's stiffness contrast: drum {:g} N/m against grains {:g} N/m{}", k_drum, k_grain,
+                                        vibrating ? "; the drum vibrating at 29 Hz, force amplitude 1.5 x its weight, two cycles" : ", at rest")
+                          : std::string(),
+                 "", 0.0};
   const double w = dim == 2 ? 0.4 : 0.2, depth = dim == 2 ? 0.4 : 0.1, bed_depth = dim == 2 ? 0.08 : 0.04, rm = 0.005;
   std::string t = header(dim, true, true, {0, 0, 0}, {w, depth, 0.5});
-  t += contact("grain", "grain", "linear", 1e6, 0.3) + contact("grain", "steel", "linear", 1e6, 0.3);
+  t += contact("grain", "grain", "linear", k_grain, 0.3) + contact("grain", "steel", "linear", k_drum, 0.3);
   t += plane(dim, 0, 0, 0, 0, 0, 1) + plane(dim, 0, 0, 0, 1, 0, 0) + plane(dim, w, 0, 0, -1, 0, 0);
   if (dim == 3) t += plane(dim, 0, 0, 0, 0, 1, 0) + plane(dim, 0, depth, 0, 0, -1, 0);
   const int count = dim == 2 ? static_cast<int>(w * bed_depth / (M_PI * rm * rm)) : static_cast<int>(w * depth * bed_depth / (4.0 / 3.0 * M_PI * rm * rm * rm));
@@ -170,8 +179,10 @@ StabilityRow drum(int dim) {
                    vec(dim, w, depth, 0.45), count);
   t += deposition(dim == 2 ? 1e-5 : 1e-7) + run(1.0);
   t += fmt::format("\n[roller]\ndiameter = {}\n{}mass = {}\nmaterial = \"steel\"\nrotation = \"free\"\nx_start = {}\nx_end = {}\nvelocity = 1.0\n"
-                   "passes = 1\nsettle_time = 1e-3\n",
-                   dim == 2 ? 0.1 : 0.08, dim == 3 ? "width = 0.08\n" : "", dim == 2 ? 20.0 : 2.0, 0.5 * w, 0.5 * w);
+                   "passes = 1\nsettle_time = {}\n",
+                   dim == 2 ? 0.1 : 0.08, dim == 3 ? "width = 0.08\n" : "", dim == 2 ? 20.0 : 2.0, 0.5 * w, 0.5 * w, vibrating ? "0.069" : "1e-3");
+  if (vibrating)
+    t += fmt::format("frequency = 29.0\nforce_amplitude = {}\nvibrate_while_settling = true\n", 1.5 * (dim == 2 ? 20.0 : 2.0) * 9.81);
   r.text = t;
   return r;
 }
@@ -218,8 +229,11 @@ std::vector<StabilityRow> stability_rows() {
   rows.push_back(bed_ratio20());
   rows.push_back(drum(2));
   rows.push_back(drum(3));
+  rows.push_back(drum(2, 5e7, 1e11));
+  rows.push_back(drum(2, 5e7, 1e11, true));
   // each probe lasts kPeriods periods of the fastest mode the estimate sees (its period is pi x its limit)
   for (StabilityRow& r : rows) {
+    if (r.text.find("vibrate_while_settling = true") != std::string::npos) continue;  // its own length: two cycles
     const double limit = check_scene(parse_scene(r.text, r.name)).report.hard_limit;
     const std::string key = r.scenario == "drum" ? "settle_time = 1e-3" : "time = 1e-3";
     const std::size_t found = r.text.find((r.scenario == "drum" ? "" : "\n") + key);
@@ -293,7 +307,12 @@ StabilityResult stability_row(const StabilityRow& row, int iterations, double un
     if (res.at_limit.stable) lo = res.bed_limit;
     else hi = res.bed_limit;
     const bool lo_ok = lo == res.bed_limit || probe(lo).stable;
-    const bool hi_bad = hi == res.bed_limit || !probe(hi).stable;
+    bool hi_bad = hi == res.bed_limit || !probe(hi).stable;
+    // a mode the estimate counts may not act (a stiff drum contact at rest, seed 002's contrast): widen the bracket
+    for (; !hi_bad && hi < 250.0 * res.hard_limit; hi_bad = !probe(hi).stable) {
+      lo = hi;
+      hi *= 4.0;
+    }
     if (lo_ok && hi_bad) {
       for (int it = 0; it < iterations; ++it) {
         const double mid = std::sqrt(lo * hi);
@@ -302,7 +321,7 @@ StabilityResult stability_row(const StabilityRow& row, int iterations, double un
       res.stable_dt = lo;
       res.unstable_dt = hi;
     } else {
-      res.error = lo_ok ? "still stable at 4x the hard limit" : "unstable at 1/16 of the hard limit";
+      res.error = lo_ok ? fmt::format("still stable at {:g}x the hard limit", hi / res.hard_limit) : "unstable at 1/16 of the hard limit";
     }
   }
   if (!prepared.empty()) std::filesystem::remove(prepared);

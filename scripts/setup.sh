@@ -109,6 +109,7 @@ PACKAGES=(
     build-essential cmake pkg-config ca-certificates dpkg-dev tar gzip xz-utils
     libeigen3-dev libhdf5-dev catch2 libtoml11-dev libcli11-dev libfmt-dev
     python3 python3-h5py python3-matplotlib python3-numpy
+    openmpi-bin libopenmpi-dev
 )
 
 install_packages() {

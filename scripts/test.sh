@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Set up and build rollerdem (scripts/setup.sh --cuda), run its test suite with CTest, and check that
+# Set up and build rollerdem (scripts/setup.sh --cuda), run its test suite with CTest and the host side's tests under
+# ASan + UBSan (scripts/sanitize.sh), and check that
 # kernels, core, program and benchmark compile for CUDA (when nvcc is installed; no GPU is needed). Exits non-zero if any
 # step failed. Environment: as for scripts/setup.sh; ROLLERDEM_CTEST_ARGS adds arguments to ctest.
 set -euo pipefail
@@ -42,17 +43,32 @@ if [[ "$build_status" == ok ]]; then
     if ((tests_rc == 0)); then tests_status=ok; else tests_status="FAILED (ctest exit $tests_rc)"; fi
 fi
 
+# ---------------------------------------------------------------- sanitizers (scripts/sanitize.sh: the host side)
+san_rc=0
+san_secs=0
+san_status="not run"
+if [[ "$build_status" == ok ]]; then
+    t0=$(date +%s)
+    echo
+    echo "==> phase: sanitize (ASan + UBSan: scene parser, saved states, output writer, hostile-input regressions)"
+    bash scripts/sanitize.sh || san_rc=$?
+    san_secs=$(($(date +%s) - t0))
+    if ((san_rc == 0)); then san_status=ok; else san_status="FAILED (sanitize.sh exit $san_rc)"; fi
+fi
+
 # ---------------------------------------------------------------- summary
 failed=0
 ((setup_rc == 0)) || failed=1
 ((tests_rc == 0)) || failed=1
 [[ "$tests_status" == ok ]] || failed=1
+[[ "$san_status" == ok ]] || failed=1
 
 echo
-echo "test phase times: set-up ${setup_secs} s, build ${build_secs} s, tests ${tests_secs} s, cuda-compile ${cuda_secs} s"
+echo "test phase times: set-up ${setup_secs} s, build ${build_secs} s, tests ${tests_secs} s, sanitize ${san_secs} s, cuda-compile ${cuda_secs} s"
 echo "  set-up:       packages, Kokkos, CUDA Kokkos (setup.sh exit ${setup_rc})"
 echo "  build:        ${build_status}"
 echo "  tests:        ${tests_status}"
+echo "  sanitize:     ${san_status}"
 case "$cuda_status" in
     ok | cached) echo "  cuda-compile: ok (${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench} compiled with nvcc: kernels, core, program, benchmark; not run, no GPU needed)" ;;
     "skipped: nvcc not found") echo "  cuda-compile: *** CUDA compile check SKIPPED: nvcc not found ***" ;;

@@ -31,3 +31,33 @@ if("SERIAL" IN_LIST ROLLERDEM_BACKENDS AND NOT ROLLERDEM_BACKENDS STREQUAL "SERI
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;ROLLERDEM_TEST_SPACE=serial")
 endif()
+
+# The host side under AddressSanitizer + UndefinedBehaviorSanitizer, for .ci/run (scripts/sanitize.sh): the scene
+# parser and checker (core/scene*.cpp, scene_checks.cpp, timestep.cpp), the saved-state file and the run's output
+# (core/io/*.cpp, restart.cpp, run_output.cpp, series.cpp), the tests that drive them and the fuzzer, instrumented
+# at -O1 -g; everything else (the rest of core, apps and the kernels, whose state_io.hpp checks a saved state's
+# contents) is this build's uninstrumented code, linked in for the symbols these objects do not define. Not in
+# `all`. Every line instrumented, kernels too: `scripts/sanitize.sh --all` (build-asan/).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+  set(_rd_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g)
+  file(GLOB _rd_san_core CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/scene*.cpp ${PROJECT_SOURCE_DIR}/core/io/*.cpp)
+  list(APPEND _rd_san_core ${PROJECT_SOURCE_DIR}/core/timestep.cpp ${PROJECT_SOURCE_DIR}/core/restart.cpp
+       ${PROJECT_SOURCE_DIR}/core/run_output.cpp ${PROJECT_SOURCE_DIR}/core/series.cpp)
+  add_library(rollerdem_host_san OBJECT EXCLUDE_FROM_ALL ${_rd_san_core})
+  target_link_libraries(rollerdem_host_san PUBLIC rollerdem_core)  # its include paths and definitions
+  target_compile_options(rollerdem_host_san PRIVATE ${_rd_san})
+  add_executable(rollerdem_fuzz_san EXCLUDE_FROM_ALL fuzz.cpp $<TARGET_OBJECTS:rollerdem_host_san>)
+  target_link_libraries(rollerdem_fuzz_san PRIVATE rollerdem_core CLI11::CLI11)
+  target_compile_options(rollerdem_fuzz_san PRIVATE ${_rd_san})
+  target_link_options(rollerdem_fuzz_san PRIVATE -fsanitize=address,undefined)
+  add_executable(rollerdem_tests_san EXCLUDE_FROM_ALL main.cpp test_scene.cpp test_explicit.cpp test_hostile.cpp test_h5_writer.cpp
+                                                      $<TARGET_OBJECTS:rollerdem_host_san>)
+  target_link_libraries(rollerdem_tests_san PRIVATE rollerdem_apps Catch2::Catch2)
+  target_compile_options(rollerdem_tests_san PRIVATE ${_rd_san})
+  target_link_options(rollerdem_tests_san PRIVATE -fsanitize=address,undefined)
+  target_compile_definitions(rollerdem_tests_san PRIVATE ROLLERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                         ROLLERDEM_BINARY="$<TARGET_FILE:rollerdem>"
+                                                         ROLLERDEM_BENCH="$<TARGET_FILE:rollerdem_bench>"
+                                                         ROLLERDEM_FUZZ="$<TARGET_FILE:rollerdem_fuzz_san>")
+  add_dependencies(rollerdem_tests_san rollerdem rollerdem_fuzz_san)
+endif()

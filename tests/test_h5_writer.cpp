@@ -2,6 +2,7 @@
 // Catch2 v2; main() comes from tests/catch_main.cpp.
 #include <catch2/catch.hpp>
 
+#include "core/io/h5_journal.hpp"
 #include "core/io/h5_writer.hpp"
 #include "core/io/xdmf.hpp"
 
@@ -61,9 +62,14 @@ struct QuietH5 {
 // Read-only view of an HDF5 file through the C API.
 class Reader {
  public:
-  explicit Reader(const std::string& path) {
+  // HDF5's default driver, as any reader; `writer_driver`: the writer's own (h5_journal.hpp), so that a file this
+  // process is still writing is shared, not opened again against the writer's lock
+  explicit Reader(const std::string& path, bool writer_driver = false) {
     QuietH5 q;
-    id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (writer_driver) rd::io::detail::set_journaled_driver(fapl);
+    id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl);
+    H5Pclose(fapl);
   }
   ~Reader() {
     if (id_ >= 0) H5Fclose(id_);
@@ -364,7 +370,7 @@ std::vector<DataItemRef> parse_data_items(const std::string& xml) {
 // Checks that every DataItem of `xml` names an existing dataset of `h5` whose
 // shape and number type match; returns the number of DataItems.
 std::size_t check_data_items(const std::string& xml, const std::string& h5, const std::string& expected_ref) {
-  Reader r(h5);
+  Reader r(h5, true);  // the 3D section's file is still open
   REQUIRE(r.ok());
   const auto items = parse_data_items(xml);
   for (const auto& it : items) {
@@ -870,4 +876,134 @@ TEST_CASE("H5Writer: a killed process leaves the flushed rows readable", "[io][h
   const SnapData s0(0);
   CHECK(r.f64("/snapshots/000000/position") == s0.pos);
   CHECK(r.i64("/snapshots/000000/id") == s0.id);
+
+  // The rollback journal returns it to exactly the flushed state: what reached HDF5 after the flush is undone.
+  REQUIRE(fs::exists(rd::io::journal_path(path)));
+  const auto rec = rd::io::recover_output(path);
+  CHECK(rec.journal_found);
+  CHECK_FALSE(fs::exists(rd::io::journal_path(path)));
+  Reader back(path);
+  REQUIRE(back.ok());
+  CHECK(back.f64("/series/s/i").size() == 100);
+  CHECK(back.attr_i64("/snapshots", "count") == 1);
+  CHECK_FALSE(back.exists("/snapshots/000001"));
+}
+
+// The kill-during-flush window (HDF5 1.10 updates metadata in place; 2 damaged files in 591 timed kills before the
+// journal): a child is killed at each write of its second flush and close in turn, before the write or halfway
+// through it. Every file must read, after recover_output, exactly what the first flush held.
+TEST_CASE("H5Writer: a kill at any write of a flush is rolled back to the last flush", "[io][h5][crash]") {
+  TempDir dir;
+  const std::string path = dir.file("window.h5");
+  auto value = [](int i) { return 3.0 * i + 0.5; };
+  // child: flush A (100 rows, snapshot 0), then 3000 rows, snapshot 1 and an attribute, armed, flush B and close
+  auto child = [&](long kill_at, bool torn) {
+    try {
+      H5Writer w(path, test_meta());
+      w.declare_series("s", {{"i", "1", "row index"}, {"v", "m", "3 i + 0.5"}});
+      w.declare_series("t", {{"x", "1", "a second series"}});
+      for (int i = 0; i < 100; ++i) {
+        w.append("s", {double(i), value(i)});
+        w.append("t", {double(i)});
+      }
+      const SnapData snap(0);
+      w.write_snapshot(0.0, 0, snap.fields());
+      w.flush();
+      for (int i = 100; i < 3100; ++i) {
+        w.append("s", {double(i), value(i)});
+        w.append("t", {double(i)});
+      }
+      const SnapData snap1(1);
+      w.write_snapshot(1.0, 1, snap1.fields());
+      w.set_attr("/", "progress", 0.5);
+      w.set_attr("/snapshots/000000", "note", std::string("an attribute added after the first flush"));
+      const long before = rd::io::detail::writes_done();
+      rd::io::detail::kill_at_write(kill_at, torn);
+      w.flush();
+      const long in_flush = rd::io::detail::writes_done() - before;
+      w.close();
+      std::FILE* out = std::fopen((path + ".writes").c_str(), "w");
+      if (out == nullptr) _exit(4);
+      std::fprintf(out, "%ld %ld\n", in_flush, rd::io::detail::writes_done() - before);
+      std::fclose(out);
+      _exit(0);
+    } catch (...) {
+      _exit(2);
+    }
+  };
+  auto run_child = [&](long kill_at, bool torn) {
+    std::fflush(nullptr);
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) child(kill_at, torn);
+    int status = 0;
+    REQUIRE(waitpid(pid, &status, 0) == pid);
+    return status;
+  };
+
+  const int clean = run_child(0, false);
+  REQUIRE(WIFEXITED(clean));
+  REQUIRE(WEXITSTATUS(clean) == 0);
+  CHECK_FALSE(fs::exists(rd::io::journal_path(path)));  // a clean close leaves no journal
+  long in_flush = 0, writes = 0;
+  {
+    std::ifstream in(path + ".writes");
+    in >> in_flush >> writes;
+  }
+  INFO("writes in the second flush: " << in_flush << ", with the close: " << writes);
+  REQUIRE(in_flush >= 5);
+  REQUIRE(writes >= in_flush);
+  {
+    Reader r(path);
+    REQUIRE(r.ok());
+    CHECK(r.f64("/series/s/i").size() == 3100);
+    CHECK(r.attr_i64("/snapshots", "count") == 2);
+  }
+
+  const SnapData s0(0);
+  int kills = 0, damaged_before = 0, bad_after = 0;
+  for (long k = 1; k <= writes; ++k) {
+    for (const bool torn : {false, true}) {
+      const int status = run_child(k, torn);
+      REQUIRE(WIFSIGNALED(status));
+      REQUIRE(WTERMSIG(status) == SIGKILL);
+      ++kills;
+      {
+        // without the rollback, what HDF5 alone leaves: read in a child (a damaged file may crash HDF5, and a failed
+        // open leaves HDF5's memory pools in use)
+        std::fflush(nullptr);
+        const pid_t pid = fork();
+        REQUIRE(pid >= 0);
+        if (pid == 0) {
+          H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+          const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+          const hid_t d = f >= 0 ? H5Dopen2(f, "/series/s/i", H5P_DEFAULT) : -1;
+          const bool ok = d >= 0 && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, std::vector<double>(4000).data()) >= 0;
+          _exit(ok ? 0 : 1);
+        }
+        int st = 0;
+        REQUIRE(waitpid(pid, &st, 0) == pid);
+        if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) ++damaged_before;
+      }
+      rd::io::recover_output(path);
+      // a kill in the close, after the flush's commit, returns to the second flush
+      const bool second = k > in_flush;
+      const int rows = second ? 3100 : 100;
+      std::vector<double> v;
+      for (int i = 0; i < rows; ++i) v.push_back(value(i));
+      Reader r(path);
+      const bool good = r.ok() && r.f64("/series/s/i").size() == std::size_t(rows) && r.f64("/series/s/v") == v &&
+                        r.f64("/series/t/x").size() == std::size_t(rows) && r.attr_i64("/snapshots", "count") == (second ? 2 : 1) &&
+                        r.exists("/snapshots/000001") == second && r.f64("/snapshots/000000/position") == s0.pos &&
+                        r.i64("/snapshots/000000/id") == s0.id && r.i32("/snapshots/000000/material") == s0.material;
+      if (!good) {
+        ++bad_after;
+        UNSCOPED_INFO("kill at write " << k << (torn ? " (torn)" : "") << ": not the " << (second ? "second" : "first") << " flush's state");
+      }
+    }
+  }
+  INFO(kills << " kills; " << damaged_before << " left a file HDF5 could not read before the rollback");
+  CHECK(bad_after == 0);
+  WARN("kill-during-flush: " << kills << " kills at the " << writes << " writes of a flush and close, "
+                             << damaged_before << " unreadable without the rollback, " << bad_after << " after it");
 }

@@ -10,7 +10,10 @@
 #include <iterator>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include "core/io/h5_journal.hpp"
+#include "core/io/state_file.hpp"
 #include "core/scene.hpp"
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
@@ -349,6 +352,60 @@ TEST_CASE("fuzzing: mutated shipped scenes and mutated saved states give named e
     CHECK(rc == 0);
     CHECK(text.find("150 executions") != std::string::npos);
     CHECK(text.find("crashes                  0") != std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
+// A full disk (the audit: "the message is clear, then a segfault at exit, and 3 of 5 files did not open"). A file-size
+// limit (RLIMIT_FSIZE, SIGXFSZ ignored) stands in for it: every write past the limit fails as on a full disk, with
+// EFBIG for ENOSPC, without needing a small file system mounted. The run must stop with the output file named, exit
+// 1 without a signal, and leave every file it wrote readable: the HDF5 output after its rollback (h5_journal.hpp)
+// as its last flush left it, the XDMF whole.
+TEST_CASE("a full disk stops the run naming the file, without a crash, and the output reads as its last flush left it", "[io][hostile]") {
+  const fs::path dir = fs::temp_directory_path() / ("rollerdem_test_full_disk_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene = std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/restart.toml", log = (dir / "log.txt").string();
+  // restart.toml's output ends near 1.9 MB; the limit falls in its run phase, after the deposition's snapshots
+  const std::string state = (dir / "bed.state").string(), ckpt = (dir / "ck").string(), summary = (dir / "summary.csv").string();
+  const std::string cmd = "ulimit -f 1500; trap '' XFSZ; exec " + std::string(ROLLERDEM_BINARY) + " run " + scene + " --out " + dir.string() +
+                          " --threads 1 --save-prepared " + state + " --checkpoint " + ckpt + " --checkpoint-every 0.05 --summary " + summary +
+                          " > " + log + " 2>&1";
+  const int rc = std::system(("bash -c \"" + cmd + "\"").c_str());
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(text);
+  REQUIRE(WIFEXITED(rc));
+  const int code = WEXITSTATUS(rc);
+  CHECK(code == 1);  // not 128 + a signal: no crash on the way out
+  const std::string h5 = (dir / "restart.h5").string();
+  CHECK(text.find("restart.h5") != std::string::npos);
+  CHECK(text.find("File too large") != std::string::npos);
+  CHECK(text.find("error:") != std::string::npos);
+  REQUIRE(fs::exists(h5));
+  CHECK(fs::file_size(h5) <= 1500 * 1024);
+  const io::Recovery r = io::recover_output(h5);
+  INFO(io::describe(r, h5));
+  CHECK(r.journal_found);
+  const hid_t h = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(h >= 0);
+  H5Fclose(h);
+  const auto t = test::read_series(h5, "/series/energy/time");
+  CHECK(t.size() > 5);
+  CHECK(test::read_series(h5, "/series/energy/step").size() == t.size());
+  CHECK(test::read_series(h5, "/snapshots/000000/radius").size() > 100);
+  // the other files it was asked to keep: whole (each written beside and renamed, with a checksum) or absent
+  REQUIRE(fs::exists(state));
+  CHECK_NOTHROW(io::read_state_file(state));
+  const auto ckpts = numbered_checkpoints(ckpt);
+  CHECK(!ckpts.empty());
+  for (const auto& c : ckpts) CHECK_NOTHROW(io::read_state_file(c.second));
+  CHECK_FALSE(fs::exists(summary));  // written at the end, which it did not reach
+  const std::string xdmf = (dir / "restart.xdmf").string();
+  if (fs::exists(xdmf)) {
+    std::ifstream x(xdmf);
+    const std::string xt((std::istreambuf_iterator<char>(x)), std::istreambuf_iterator<char>());
+    CHECK(xt.find("</Xdmf>") != std::string::npos);
   }
   fs::remove_all(dir);
 }

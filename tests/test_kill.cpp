@@ -10,6 +10,7 @@
 #include <fcntl.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -55,6 +56,22 @@ TEST_CASE("a run killed with SIGKILL leaves a readable file with every record up
   waitpid(pid, &status, 0);
   REQUIRE(WIFSIGNALED(status));
   CHECK(WTERMSIG(status) == SIGKILL);
+
+  // the killed run's rollback journal returns the file to its last flush (the kill may have landed in one):
+  // `rollerdem recover`
+  const std::string journal = h5 + "-journal";
+  REQUIRE(std::filesystem::exists(journal));
+  INFO("journal at the kill: " << std::filesystem::file_size(journal) << " bytes, file " << std::filesystem::file_size(h5) << " bytes");
+  const std::string log = (dir / "recover.log").string();
+  REQUIRE(std::system((std::string(ROLLERDEM_BINARY) + " recover '" + h5 + "' > '" + log + "' 2>&1").c_str()) == 0);
+  {
+    std::ifstream in(log);
+    const std::string said((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    INFO(said);
+    CHECK((said.find("rolled back to its last flush") != std::string::npos || said.find("already at its last flush") != std::string::npos));
+  }
+  CHECK_FALSE(std::filesystem::exists(journal));
+  CHECK(std::filesystem::exists(dir / "kill.xdmf"));  // recover writes the snapshots' XDMF the run did not reach
 
   const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);

@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/io/h5_export.hpp"
@@ -189,11 +192,25 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   const fs::path original = fs::path(o.out_dir) / s.output_file;
   REQUIRE(fs::exists(original));
   const std::string before = bytes(original);
+  {
+    // as if that run had been killed in a flush: its first 64 bytes overwritten, 100 appended, and its rollback
+    // journal (core/io/h5_journal.cpp: header {magic, version, base}, records {tag, offset, length} + old bytes)
+    // beside it; the resumed run returns it to its last flush
+    const std::uint64_t head[3] = {0x4c4e524a35484452ULL, 1, before.size()}, rec[3] = {0x3130434552354852ULL, 0, 64};
+    std::ofstream j(original.string() + "-journal", std::ios::binary);
+    j.write(reinterpret_cast<const char*>(head), sizeof head).write(reinterpret_cast<const char*>(rec), sizeof rec).write(before.data(), 64);
+    std::fstream h(original, std::ios::binary | std::ios::in | std::ios::out);
+    h.write(std::string(64, '\0').data(), 64);
+    h.seekp(0, std::ios::end);
+    h.write(std::string(100, 'x').data(), 100);
+  }
+  REQUIRE(bytes(original) != before);
   RunOptions same = r;
   same.out_dir = o.out_dir;
   const RunSummary b2 = Simulation(s, same).run();
   CHECK(b2.state_hash == a.state_hash);
   CHECK(bytes(original) == before);
+  CHECK_FALSE(fs::exists(original.string() + "-journal"));
   const fs::path resumed = fs::path(o.out_dir) / (original.stem().string() + ".resumed-1.h5");
   CHECK(b2.h5_path == resumed.string());
   CHECK(fs::exists(resumed));
@@ -420,7 +437,8 @@ TEST_CASE("ParaView draws the particles at their radius and the drum where it is
                           "pvpython " + std::string(ROLLERDEM_SOURCE_DIR) + "/tests/paraview/check_view.py " + ROLLERDEM_BINARY + " " + kScene + " " +
                           dir.string() + " > " + (dir / "log.txt").string() + " 2>&1";
   int rc = -1;
-  for (int attempt = 0; attempt < 3 && rc != 0; ++attempt) {
+  for (int attempt = 0; attempt < 4 && rc != 0; ++attempt) {
+    if (attempt > 0) std::this_thread::sleep_for(std::chrono::seconds(3 * attempt));  // (under load the server starts late)
     rc = std::system(cmd.c_str());
     if (rc != 0 && slurp(dir / "log.txt").find("bad X server connection") == std::string::npos) break;  // not the server: no retry
   }

@@ -100,8 +100,9 @@ namespace {
 // (the 3D beds' depositions take 2.5 minutes here); the hidden test runs the rest.
 void stability_rows_hold(bool beds_3d) {
   for (const StabilityRow& row : stability_rows()) {
-    const bool bed_3d = row.dim == 3 && (row.scenario == "bed" || row.scenario == "drum");
-    if (bed_3d != beds_3d) continue;
+    // seed 002's contrast row deposits its bed at the drum contact's step (a minute here): with the 3D beds
+    const bool slow = (row.dim == 3 && (row.scenario == "bed" || row.scenario == "drum")) || row.note.find("contrast") != std::string::npos;
+    if (slow != beds_3d) continue;
     const StabilityResult r = stability_row(row, 0);
     INFO(row.name << ": hard limit " << r.hard_limit << " s, dense-bed limit " << r.bed_limit << " s (growth " << r.at_limit.drift << " " << r.at_limit.why
                   << "), automatic step " << r.auto_dt << " s (growth " << r.at_auto.drift << " " << r.at_auto.why << ") " << r.error);
@@ -114,7 +115,7 @@ void stability_rows_hold(bool beds_3d) {
 }  // namespace
 
 TEST_CASE("stability table: no row unstable at the dense-bed limit (2D, 3D pairs)", "[timestep][stability]") { stability_rows_hold(false); }
-TEST_CASE("stability table: the 3D beds and drum", "[.][stability]") { stability_rows_hold(true); }
+TEST_CASE("stability table: the 3D beds and drum, seed 002's contrast", "[.][stability]") { stability_rows_hold(true); }
 
 TEST_CASE("stability bisection: a grain on a plane is stable up to sqrt(2) x the limit of two free grains", "[timestep][stability]") {
   // the estimate takes the pair of two free grains (reduced mass m / 2); the grain on the plane oscillates at

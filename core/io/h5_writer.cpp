@@ -2,11 +2,13 @@
 #include "core/io/h5_writer.hpp"
 
 #include "core/io/h5_handle.hpp"
+#include "core/io/h5_journal.hpp"
 
 #include <hdf5.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <map>
@@ -31,6 +33,19 @@ namespace {
 
 using detail::ErrorSilencer;
 using detail::Handle;
+
+// HDF5 closes whatever is still open at exit (H5_term_library, its atexit handler). After a file's close has
+// failed (a full disk) that crashed in H5F__close_cb, after the run had named the error: so the library is closed
+// by our own handler, and not at all once a close has failed (every file is closed or given up by then; only the
+// library's memory is left to the operating system).
+bool g_close_failed = false;
+const bool g_own_atexit = [] {
+  if (H5dont_atexit() < 0) return false;  // the library was initialised already: its handler stays
+  std::atexit([] {
+    if (!g_close_failed) H5close();
+  });
+  return true;
+}();
 
 constexpr hsize_t kSeriesChunkRows = 1024;
 constexpr long long kFormatVersion = 1;
@@ -270,6 +285,13 @@ struct H5Writer::Impl {
     for (auto& p : s.pending) p.clear();
   }
 
+  // A flush, then the journal's commit: the file as it is now is what a rollback returns to.
+  void commit() {
+    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), path, "cannot flush file");
+    const std::string err = detail::journal_commit(file.get());
+    if (!err.empty()) fail_(err, false);
+  }
+
   void write_all_pending() {
     for (auto& [name, s] : series) write_pending(name, s);
   }
@@ -355,7 +377,11 @@ H5Writer::H5Writer(const std::string& path, const RunMeta& meta) : impl_(std::ma
   // Keep HDF5's file locking, but do not fail on file systems without lock support.
   check(H5Pset_file_locking(fapl.get(), 1, 1), path, "cannot set file locking property");
 #endif
+  // Through the journaled driver: a kill at any moment, in a flush too, leaves a file that recover_output()
+  // returns to its last flush (h5_journal.hpp).
+  check(detail::set_journaled_driver(fapl.get()), path, "cannot select the journaled file driver");
   m.lock.take(path);
+  ::unlink(journal_path(path).c_str());  // a crashed run's journal: this run truncates the file it belonged to
   m.file = own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, path,
                "cannot create file");
 
@@ -387,8 +413,8 @@ H5Writer::H5Writer(const std::string& path, const RunMeta& meta) : impl_(std::ma
   m.g_snapshots = create_group(root, "snapshots", path, "/snapshots");
   write_attr(m.g_snapshots.get(), "count", 0LL, path, "/snapshots");
 
-  // A process killed before its first flush() still leaves a valid (empty) file.
-  check(H5Fflush(root, H5F_SCOPE_GLOBAL), path, "cannot flush file");
+  // A process killed after this first flush still leaves a valid (empty) file.
+  m.commit();
 }
 
 H5Writer::~H5Writer() {
@@ -397,6 +423,7 @@ H5Writer::~H5Writer() {
     close();
   } catch (...) {
     // Destructor never throws; release what is left.
+    g_close_failed = true;
     ErrorSilencer quiet;
     impl_->series.clear();
     impl_->g_series.reset();
@@ -575,7 +602,7 @@ void H5Writer::flush() {
   ErrorSilencer quiet;
   impl_->require_open("flush");
   impl_->write_all_pending();
-  check(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), impl_->path, "cannot flush file");
+  impl_->commit();
 }
 
 void H5Writer::close() {
@@ -586,6 +613,7 @@ void H5Writer::close() {
   try {
     m.write_all_pending();
   } catch (...) {
+    g_close_failed = true;
     m.series.clear();
     m.g_series.reset();
     m.g_snapshots.reset();
@@ -605,7 +633,11 @@ void H5Writer::close() {
   m.g_bodies.reset();
   m.g_polygons.reset();
   m.g_geometry.reset();
-  if (m.file.close_checked() < 0) fail(m.path, "cannot close file");
+  if (m.file.close_checked() < 0) {
+    g_close_failed = true;
+    fail(m.path, "cannot close file");  // the journal stays: recover_output()
+  }
+  ::unlink(journal_path(m.path).c_str());
 }
 
 }  // namespace rd::io

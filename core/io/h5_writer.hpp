@@ -114,14 +114,14 @@ class H5Writer {
     set_attr_i64(object_path, key, static_cast<long long>(v));
   }
 
-  /// Writes buffered series rows, then H5Fflush(H5F_SCOPE_GLOBAL). After it
-  /// returns, a process that dies (even SIGKILL) leaves a file readable up to
-  /// this point, in practice; a kill *during* flush() can damage the file
-  /// (HDF5 1.10, no SWMR; see README.md, "Buffering and crash safety").
+  /// Writes buffered series rows, then H5Fflush(H5F_SCOPE_GLOBAL), then commits
+  /// the rollback journal: a process that dies afterwards, at any moment (in a
+  /// later flush too), leaves a file that recover_output() (h5_journal.hpp)
+  /// returns to exactly this point (README.md, "Buffering and crash safety").
   void flush();
 
-  /// Flushes and closes the file; throws on error. Idempotent. Any other call
-  /// after close() throws.
+  /// Flushes and closes the file, then removes the rollback journal; throws on
+  /// error (the journal then stays). Idempotent. Any other call after close() throws.
   void close();
 
   const std::string& path() const;

@@ -2,6 +2,7 @@
 #include "core/io/xdmf.hpp"
 
 #include "core/io/h5_handle.hpp"
+#include "core/io/h5_journal.hpp"
 
 #include <hdf5.h>
 
@@ -285,6 +286,9 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
 #if RD_IO_HAVE_FILE_LOCKING_PROP
     check(H5Pset_file_locking(fapl.get(), 1, 1), h5_path, "cannot set file locking property");
 #endif
+    // the writer's driver (reads only here): HDF5 then finds a file this process is still writing open already and
+    // shares it, instead of opening it again and meeting the writer's lock
+    check(detail::set_journaled_driver(fapl.get()), h5_path, "cannot select the journaled file driver");
     Handle f = own(H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, h5_path,
                    "cannot open file for reading");
     Handle g = own(H5Gopen2(f.get(), "snapshots", H5P_DEFAULT), H5Gclose, h5_path, "cannot open group '/snapshots'");
