@@ -126,11 +126,12 @@ int run_plot_script(const std::string& h5, const std::string& out, const std::st
 }
 
 // The stability table: every row (or those whose name contains `only`), its critical step by bisection.
-int verify_stability(const std::string& out_dir, const std::string& only, int iterations, double unstable_growth) {
+int verify_stability(const std::string& out_dir, const std::string& only, const std::string& skip, int iterations, double unstable_growth) {
   std::vector<rd::StabilityResult> results;
   bool accepts_unstable = false;
   for (const rd::StabilityRow& row : rd::stability_rows()) {
     if (!only.empty() && row.name.find(only) == std::string::npos) continue;
+    if (!skip.empty() && row.name.find(skip) != std::string::npos) continue;
     const rd::StabilityResult r = rd::stability_row(row, iterations, unstable_growth);
     // impacts: an accuracy limit below the dense-bed one (each impact resolved in a few steps there); the
     // automatic step must hold for them too
@@ -148,7 +149,7 @@ int verify_stability(const std::string& out_dir, const std::string& only, int it
     results.push_back(r);
   }
   if (results.empty()) {
-    fmt::print(stderr, "error: verify stability: no row's name contains '{}'\n", only);
+    fmt::print(stderr, "error: verify stability: no row left (--only '{}', --skip '{}')\n", only, skip);
     return 2;
   }
   std::filesystem::create_directories(out_dir);
@@ -299,10 +300,11 @@ int main(int argc, char** argv) {
   chung_ooi->add_flag("--no-plot", co_no_plot, "no PNGs");
   auto* stability = verify->add_subcommand("stability", "the real critical time step of each contact law, damping, rotation setting and dimension "
                                            "(pair, bed at rest, drum on a bed) by bisection, beside the estimate's hard limit");
-  std::string stability_out = "out/stability", stability_only;
+  std::string stability_out = "out/stability", stability_only, stability_skip;
   int stability_iterations = 10;
   stability->add_option("--out", stability_out, "folder of stability.md and stability.csv")->capture_default_str();
   stability->add_option("--only", stability_only, "only the rows whose name contains this");
+  stability->add_option("--skip", stability_skip, "not the rows whose name contains this (seed 002's contrast rows: 'k 1e+11', half an hour here)");
   stability->add_option("--iterations", stability_iterations, "bisection steps between 1/16 and 4x the hard limit (0: the probe at the limit only)")
       ->check(CLI::Range(0, 30))
       ->capture_default_str();
@@ -598,7 +600,7 @@ int main(int argc, char** argv) {
     }
     if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
     if (chung_ooi->parsed()) return verify_chung_ooi(co_out, co_only, co_quick, !co_no_plot);
-    if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_iterations, stability_growth);
+    if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_skip, stability_iterations, stability_growth);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);
     if (calibrate->parsed()) {
       std::ifstream in(cal_scene, std::ios::binary);
