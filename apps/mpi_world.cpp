@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -78,6 +79,16 @@ std::vector<int> MpiWorld::allreduce_max(const std::vector<int>& v) const {
   if (initialised_ && !v.empty()) MPI_Allreduce(v.data(), out.data(), static_cast<int>(v.size()), MPI_INT, MPI_MAX, MPI_COMM_WORLD);
 #endif
   return out;
+}
+
+void MpiWorld::abort_all(const std::string& what, int code) const {
+  if (size_ <= 1) return;
+  std::fprintf(stderr, "error: sweep (rank %d of %d, %s): %s\n", rank_, size_, host_.c_str(), what.c_str());
+  std::fflush(stderr);
+#if ROLLERDEM_HAVE_MPI
+  MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::_Exit(code);
 }
 
 }  // namespace rd::app

@@ -23,6 +23,9 @@ class MpiWorld {
   std::vector<int> allgather(int v) const;
   // the element-wise largest over the ranks
   std::vector<int> allreduce_max(const std::vector<int>& v) const;
+  // Ends every rank with `code` after printing `what` (MPI_Abort): an error on one rank while the others wait in
+  // a collective would otherwise hang the job in MPI_Finalize. A world of one just returns.
+  void abort_all(const std::string& what, int code) const;
   static bool built_with_mpi();
   // true when an MPI launcher started this process (its environment says so)
   static bool launched();

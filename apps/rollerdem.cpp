@@ -36,6 +36,7 @@
 #include "core/specimen.hpp"
 #include "core/scene_checks.hpp"
 #include "core/simulation.hpp"
+#include "apps/mpi_world.hpp"
 #include "apps/plan.hpp"
 #include "apps/sweep.hpp"
 #include "rollerdem_version.hpp"
@@ -466,7 +467,15 @@ int main(int argc, char** argv) {
         return 2;
       }
       for (const auto& a : axis_specs) sw.axes.push_back(rd::app::parse_axis(a));
-      return rd::app::run_sweep(sw);
+      try {
+        return rd::app::run_sweep(sw);
+      } catch (const rd::SceneError& e) {  // over MPI: every rank ends, none waits on the others (a world of one: no-op)
+        rd::app::MpiWorld::get().abort_all(e.what(), 2);
+        throw;
+      } catch (const std::exception& e) {
+        rd::app::MpiWorld::get().abort_all(e.what(), 1);
+        throw;
+      }
     });
   }
   if (plan->parsed()) {

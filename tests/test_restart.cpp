@@ -72,6 +72,21 @@ std::vector<std::string> lines(const fs::path& p) {
   return out;
 }
 
+// As if the run writing `h5` had been killed in a flush: its first 64 bytes overwritten, 100 appended, and its
+// rollback journal (core/io/h5_journal.cpp: header {magic, version, base}, records {tag, offset, length} + old
+// bytes) beside it. Returns the file's bytes before, which a rollback must give back exactly.
+std::string crash_in_a_flush(const fs::path& h5) {
+  const std::string before = slurp(h5);
+  const std::uint64_t head[3] = {0x4c4e524a35484452ULL, 1, before.size()}, rec[3] = {0x3130434552354852ULL, 0, 64};
+  std::ofstream j(h5.string() + "-journal", std::ios::binary);
+  j.write(reinterpret_cast<const char*>(head), sizeof head).write(reinterpret_cast<const char*>(rec), sizeof rec).write(before.data(), 64);
+  std::fstream f(h5, std::ios::binary | std::ios::in | std::ios::out);
+  f.write(std::string(64, '\0').data(), 64);
+  f.seekp(0, std::ios::end);
+  f.write(std::string(100, 'x').data(), 100);
+  return before;
+}
+
 }  // namespace
 
 TEST_CASE("a run from a saved prepared specimen ends bitwise identical to the uninterrupted run", "[restart]") {
@@ -191,19 +206,8 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   };
   const fs::path original = fs::path(o.out_dir) / s.output_file;
   REQUIRE(fs::exists(original));
-  const std::string before = bytes(original);
-  {
-    // as if that run had been killed in a flush: its first 64 bytes overwritten, 100 appended, and its rollback
-    // journal (core/io/h5_journal.cpp: header {magic, version, base}, records {tag, offset, length} + old bytes)
-    // beside it; the resumed run returns it to its last flush
-    const std::uint64_t head[3] = {0x4c4e524a35484452ULL, 1, before.size()}, rec[3] = {0x3130434552354852ULL, 0, 64};
-    std::ofstream j(original.string() + "-journal", std::ios::binary);
-    j.write(reinterpret_cast<const char*>(head), sizeof head).write(reinterpret_cast<const char*>(rec), sizeof rec).write(before.data(), 64);
-    std::fstream h(original, std::ios::binary | std::ios::in | std::ios::out);
-    h.write(std::string(64, '\0').data(), 64);
-    h.seekp(0, std::ios::end);
-    h.write(std::string(100, 'x').data(), 100);
-  }
+  // as if that run had been killed in a flush: the resumed run returns its file to its last flush
+  const std::string before = crash_in_a_flush(original);
   REQUIRE(bytes(original) != before);
   RunOptions same = r;
   same.out_dir = o.out_dir;
@@ -316,10 +320,13 @@ TEST_CASE("plot draws a run's PNGs (skipped without python3, h5py and matplotlib
   const fs::path dir = fresh_dir("plot");
   const Scene s = load_scene(kScene);
   const RunSummary a = run(s, dir);
+  const std::string before = crash_in_a_flush(a.h5_path);  // plot rolls a killed run's file back first
   const std::string cmd = std::string(ROLLERDEM_BINARY) + " plot " + a.h5_path + " --out " + (dir / "png").string() + " > " +
                           (dir / "log.txt").string() + " 2>&1";
   INFO(slurp(dir / "log.txt"));
   REQUIRE(std::system(cmd.c_str()) == 0);
+  CHECK(slurp(dir / "log.txt").find("rolled back to its last flush") != std::string::npos);
+  CHECK(slurp(a.h5_path) == before);
   for (const char* name : {"porosity.png", "settlement.png", "machine.png", "snapshot.png"}) {
     const fs::path p = dir / "png" / name;
     INFO(p);
@@ -476,5 +483,14 @@ TEST_CASE("export: a run's series and a snapshot as CSV, every value as in the H
   CHECK(rows[1].rfind("id [1],position_x [m],position_y [m],", 0) == 0);
   CHECK_THROWS_WITH(io::export_series_csv(r.h5_path, {"nosuch"}, (dir / "csv").string()), Catch::Contains("no series 'nosuch' (there: "));
   CHECK_THROWS_WITH(io::export_snapshot_csv(r.h5_path, 1000, (dir / "csv").string()), Catch::Contains("snapshot 1000 of"));
+  // `rollerdem export` of a killed run's file rolls it back to its last flush first, and says so
+  const std::string before = crash_in_a_flush(r.h5_path);
+  const std::string log = (dir / "export.txt").string();
+  CHECK(std::system((std::string(ROLLERDEM_BINARY) + " export " + r.h5_path + " --series energy --out " + (dir / "csv2").string() + " > " + log +
+                     " 2>&1").c_str()) == 0);
+  INFO(slurp(log));
+  CHECK(slurp(log).find("rolled back to its last flush") != std::string::npos);
+  CHECK(slurp(r.h5_path) == before);
+  CHECK(slurp(dir / "csv2" / "energy.csv") == slurp(dir / "csv" / "energy.csv"));
   fs::remove_all(dir);
 }
