@@ -350,14 +350,8 @@ int run_sweep(const SweepOptions& opt) {
                nranks, world.host(), cases.size(), skipped, runs.size(), to_run, jobs, threads);
   std::fflush(stdout);
   run_jobs(runs, jobs, opt.program);
-  if (nranks > 1) {
-    run_status = world.allreduce_max(run_status);  // -1: not run (complete before, or another rank's and not run)
-    if (rank != 0) {  // rank 0 writes the summary; every rank ends with its verdict
-      int failed = 0;
-      for (std::size_t k = 0; k < cases.size(); ++k) failed += run_status[k] > 0 || (cases[k].status != "complete" && cases[k].status != "pending");
-      return world.allreduce_max({failed > 0 ? 1 : 0})[0];
-    }
-  }
+  // every rank: every case's status (-1: not run, complete before); rank 0 reports them and writes the summary
+  if (nranks > 1) run_status = world.allreduce_max(run_status);
 
   // collect
   std::vector<std::string> columns;
@@ -371,7 +365,7 @@ int run_sweep(const SweepOptions& opt) {
       c.status = "complete";
     if (c.status != "complete") {
       ++failed;
-      fmt::print("sweep: case {} ({}) {}\n", k, c.hash, c.status);
+      if (rank == 0) fmt::print("sweep: case {} ({}) {}\n", k, c.hash, c.status);
       continue;
     }
     std::ifstream f(c.dir / "summary.csv");
@@ -384,6 +378,7 @@ int run_sweep(const SweepOptions& opt) {
       if (seen.insert(hs[q]).second) columns.push_back(hs[q]);
     }
   }
+  if (rank != 0) return failed > 0 ? 1 : 0;  // every rank read the same shared folder: the same verdict
   std::string csv = "case,status";
   for (const auto& a : opt.axes) csv += "," + a.key;
   for (const auto& col : columns) csv += "," + col;
@@ -428,7 +423,7 @@ int run_sweep(const SweepOptions& opt) {
     std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "sweep: the plot failed ({})\n", cmd);
   }
-  return nranks > 1 ? world.allreduce_max({failed > 0 ? 1 : 0})[0] : (failed > 0 ? 1 : 0);
+  return failed > 0 ? 1 : 0;
 }
 
 }  // namespace rd::app

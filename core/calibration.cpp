@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -23,11 +22,6 @@ namespace rd {
 namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
-
-double wall_now() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 // The servo walls of a specimen box: wall 2a is the lower face along axis a (inward normal +e_a), 2a + 1 the upper.
 class ServoBox {
@@ -272,17 +266,17 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
     sc.engine.seed = scene.engine.seed + static_cast<std::uint64_t>(k);
     ParticleInput particles;
     const bool generated = !needs_preparation(sc);
-    const double w_prep = wall_now();
+    const double w_prep = wall_seconds_now();
     std::optional<TampingReport> tamping;
     if (!generated) {
       PreparedSpecimen ps = prepare_specimen(sc, opt.quiet);
       particles = std::move(ps.particles);
       if (!ps.tampings.empty()) tamping = ps.tampings.back();
     }
-    const double prep_seconds = wall_now() - w_prep;
+    const double prep_seconds = wall_seconds_now() - w_prep;
     const MeanGrain grain = mean_grain(sc);
     for (double p : C.pressures) {
-      const double w0 = wall_now() - (p == C.pressures.front() ? prep_seconds : 0.0);
+      const double w0 = wall_seconds_now() - (p == C.pressures.front() ? prep_seconds : 0.0);
       CalibrationTest t;
       t.pressure = p;
       t.specimen = k;
@@ -331,7 +325,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
                                             "lower calibration.servo.alpha or max_velocity, or the time step",
                                             label, stage, eng->time(), dg.non_finite, dg.outside, dg.worst_id));
       };
-      double next_print = wall_now() + scene.progress_interval;
+      double next_print = wall_seconds_now() + scene.progress_interval;
       const double t0 = eng->time();
       for (;;) {
         for (long long s = 0; s < check_every; ++s) {
@@ -357,8 +351,8 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
               "servo.max_velocity, or check that the specimen can carry the pressure",
               label, C.max_consolidation_time, walls, 1e-3 * p, 100 * err, 100 * C.tolerance, ke, ke_limit, eng->layer_porosity({servo.box()})[0]));
         }
-        if (!opt.quiet && wall_now() >= next_print) {
-          next_print = wall_now() + scene.progress_interval;
+        if (!opt.quiet && wall_seconds_now() >= next_print) {
+          next_print = wall_seconds_now() + scene.progress_interval;
           fmt::print("[consolidation] {}: t = {:.4f} s, largest wall stress error {:.2f} %, kinetic energy {:.3g} J per particle (limit {:.3g})\n",
                      label, eng->time() - t0, 100 * err, ke, ke_limit);
         }
@@ -412,8 +406,8 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
         eng->run(1);
         if (++steps % check_every == 0) {
           check_stable("loading");
-          if (!opt.quiet && wall_now() >= next_print) {
-            next_print = wall_now() + scene.progress_interval;
+          if (!opt.quiet && wall_seconds_now() >= next_print) {
+            next_print = wall_seconds_now() + scene.progress_interval;
             const auto& b = t.rows.back();
             fmt::print("[loading] {}: axial strain {:.4f} / {:g}, deviator {:.4g} kPa, volumetric strain {:.4f}\n", label, b.axial_strain,
                        C.max_axial_strain, 1e-3 * b.deviator, b.volumetric_strain);
@@ -428,7 +422,7 @@ CalibrationResult run_calibration(const Scene& scene, const CalibrationOptions& 
         if (eps >= C.max_axial_strain) break;
       }
       summarise(t, C);
-      t.wall_seconds = wall_now() - w0;
+      t.wall_seconds = wall_seconds_now() - w0;
       if (!opt.quiet)
         fmt::print("{}: peak deviator {:.4g} kPa at axial strain {:.4f}; phi peak {:.2f} deg, residual {:.2f} deg; peak dilatancy {:.3f} (psi {:.2f} "
                    "deg); lateral stress error mean {:.3f} %, max {:.3f} %; {:.0f} s\n",

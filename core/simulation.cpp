@@ -20,14 +20,12 @@
 namespace rd {
 
 namespace {
-double wall_now() { return wall_seconds_now(); }
-
 // Adds the wall time of its scope to `slot` when profiling.
 class PhaseTimer {
  public:
-  PhaseTimer(bool on, double& slot) : slot_(on ? &slot : nullptr), t0_(on ? wall_now() : 0.0) {}
+  PhaseTimer(bool on, double& slot) : slot_(on ? &slot : nullptr), t0_(on ? wall_seconds_now() : 0.0) {}
   ~PhaseTimer() {
-    if (slot_) *slot_ += wall_now() - t0_;
+    if (slot_) *slot_ += wall_seconds_now() - t0_;
   }
   PhaseTimer(const PhaseTimer&) = delete;
   PhaseTimer& operator=(const PhaseTimer&) = delete;
@@ -212,7 +210,7 @@ int Simulation::total_passes() const {
 
 void Simulation::progress(const char* phase, double t_end, bool force) {
   if (opt_.quiet) return;
-  const double now = wall_now();
+  const double now = wall_seconds_now();
   if (!force && now - last_progress_ < scene_.progress_interval) return;
   const double rate = (engine_->steps_done() - progress_steps_) / std::max(now - last_progress_, 1e-9);
   const double left = (t_end - engine_->time()) / scene_.engine.dt / std::max(rate, 1e-9);
@@ -264,7 +262,7 @@ void Simulation::pass_summary() {
     append_row(out_->h5(), "passes", [&](Row& w) { series::passes(w, row); });
   }
   ++passes_done_;
-  pass_wall_.push_back(wall_now() - wall_start_);
+  pass_wall_.push_back(wall_seconds_now() - wall_start_);
   pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
   if (!settlement_.layers.empty()) {
     append_settlement_row();
@@ -322,10 +320,10 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
     if (now % series_every_ == 0) {
       record(phase);
       // a run killed at any moment keeps everything up to the last flush, at most flush_interval old
-      if (out_ && wall_now() - last_flush_ > scene_.flush_interval) {
+      if (out_ && wall_seconds_now() - last_flush_ > scene_.flush_interval) {
         PhaseTimer t(opt_.profile, phases_.output);
         out_->h5().flush();
-        last_flush_ = wall_now();
+        last_flush_ = wall_seconds_now();
       }
     }
     if (now % check_every_ == 0) {
@@ -338,10 +336,10 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
     }
     if (!deposition && now % series_every_ == 0 &&
         ((opt_.checkpoint_every > 0 && engine_->time() >= next_checkpoint_time_) ||
-         (opt_.checkpoint_every_wall > 0 && wall_now() >= next_checkpoint_wall_))) {
+         (opt_.checkpoint_every_wall > 0 && wall_seconds_now() >= next_checkpoint_wall_))) {
       periodic_checkpoint(target);
       if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
-      next_checkpoint_wall_ = wall_now() + opt_.checkpoint_every_wall;
+      next_checkpoint_wall_ = wall_seconds_now() + opt_.checkpoint_every_wall;
     }
     if (snapshot_every_ > 0 && now % snapshot_every_ == 0) snapshot();
     if (deposition && now % dep_every == 0 && engine_->time() - t0 >= scene_.deposition.min_time) {
@@ -352,7 +350,7 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
       }
     }
     progress(phase, t_end, false);
-    if (!deposition && opt_.max_wall_seconds > 0.0 && wall_now() - wall_start_ > opt_.max_wall_seconds) {
+    if (!deposition && opt_.max_wall_seconds > 0.0 && wall_seconds_now() - wall_start_ > opt_.max_wall_seconds) {
       stopped_ = true;
       return;
     }
@@ -381,7 +379,20 @@ void Simulation::place_roller() {
 
 RunSummary Simulation::run() {
   RunSummary sum;
-  wall_start_ = last_progress_ = last_flush_ = wall_now();
+  wall_start_ = last_progress_ = last_flush_ = wall_seconds_now();
+  // polygon grains (fit_polygon_step / apply_polygon_step): their triangles' limit into the report, and when it
+  // changed the step, the engine made again with it (nothing has run yet); true then
+  auto take_polygon_step = [&](double limit, bool step_changed) {
+    if (limit < ts_.hard_limit) {
+      ts_.hard_limit = limit;
+      ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
+    }
+    if (!step_changed) return false;
+    ts_.recommended = scene_.engine.dt;
+    engine_ = make_engine(scene_.engine, needs_of(scene_.engine));
+    count_intervals();
+    return true;
+  };
   const bool resumed = !opt_.resume.empty();
   const bool loaded = !opt_.load_prepared.empty() || resumed;
   if (resumed && !std::filesystem::exists(opt_.resume)) {  // a base name: its newest numbered checkpoint
@@ -393,7 +404,7 @@ RunSummary Simulation::run() {
     const auto numbered = numbered_checkpoints(opt_.checkpoint_file);
     checkpoint_index_ = numbered.empty() ? 0 : numbered.back().first;  // go on numbering after the ones there
   }
-  next_checkpoint_wall_ = wall_now() + opt_.checkpoint_every_wall;
+  next_checkpoint_wall_ = wall_seconds_now() + opt_.checkpoint_every_wall;
   const std::string specimen = fmt::format("{:016x}", fnv1a64(specimen_text(scene_.text, scene_.path)));
   io::SavedState saved;
   if (loaded) {
@@ -426,33 +437,15 @@ RunSummary Simulation::run() {
     } catch (const std::runtime_error& e) {  // e.g. saved by a build of the same commit with other engine state
       throw SceneError(fmt::format("{}: {}: prepare the specimen again", file, e.what()));
     }
-    // polygon grains: the step their triangles allow, as the preparation took it (fit_polygon_step), so that a
-    // loaded specimen or checkpoint runs at the step the uninterrupted run had
+    // as the preparation took it, so that a loaded specimen or checkpoint runs at the uninterrupted run's step
     const double limit = engine_->polygon_step_limit();
-    if (limit < ts_.hard_limit) {
-      ts_.hard_limit = limit;
-      ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
-    }
-    if (apply_polygon_step(scene_, limit, opt_.quiet || resumed)) {
-      ts_.recommended = scene_.engine.dt;
-      engine_ = make_engine(scene_.engine, needs_of(scene_.engine));
-      count_intervals();
-      engine_->load_state(saved.engine);
-    }
+    if (take_polygon_step(limit, apply_polygon_step(scene_, limit, opt_.quiet || resumed))) engine_->load_state(saved.engine);
   } else {
     if (scene_.packing) {
       engine_->set_particles(*scene_.packing);
     } else if (needs_preparation(scene_)) {
       PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet);
-      if (ps.polygon_step_limit < ts_.hard_limit) {
-        ts_.hard_limit = ps.polygon_step_limit;
-        ts_.limiting = "the polygon grains' triangles (their mass and inertia against the contact and bond stiffness)";
-      }
-      if (ps.step_changed) {  // the polygon grains' step (fit_polygon_step): the engine is made again with it (nothing has run)
-        ts_.recommended = scene_.engine.dt;
-        engine_ = make_engine(scene_.engine, needs_of(scene_.engine));
-        count_intervals();
-      }
+      take_polygon_step(ps.polygon_step_limit, ps.step_changed);
       engine_->set_particles(ps.particles);
       sum.preparation_wall_seconds = ps.wall_seconds;
       sum.placements = ps.placements;
@@ -529,7 +522,7 @@ RunSummary Simulation::run() {
                                         scene_.path, scene_.deposition.max_time, ke, scene_.deposition.ke_per_particle));
     }
     sum.deposition_time = engine_->time();
-    sum.deposition_wall_seconds = wall_now() - wall_start_;
+    sum.deposition_wall_seconds = wall_seconds_now() - wall_start_;
     progress("deposition", engine_->time(), true);
     const LayerPorosity settled = bed_layer_porosities(*engine_, scene_);
     const bool clumps = !settled.pebbles.empty();  // the seeds do not say which of the two PFC reported
@@ -570,7 +563,7 @@ RunSummary Simulation::run() {
   engine_->set_local_damping(ec.local_damping);
   double run_time = scene_.run_time;
   run_mark_ = phases_now();
-  run_wall_mark_ = wall_now();
+  run_wall_mark_ = wall_seconds_now();
   run_step_mark_ = engine_->steps_done();
   run_traffic_mark_ = engine_->host_traffic();
   engine_->run(0);  // the pair list and forces of the present state (a no-op when a step has built them)

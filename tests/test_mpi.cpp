@@ -34,11 +34,10 @@ std::string slurp(const fs::path& p) {
 
 bool have_mpirun() { return rd::app::MpiWorld::built_with_mpi() && std::system("command -v mpirun > /dev/null 2>&1") == 0; }
 
-// Open MPI as root (CI), two ranks on a 2-core machine, and no shared-memory single copy (containers forbid the
-// ptrace it needs): what the README's MPI line says too
-std::string mpirun(int n) {
-  return "mpirun -np " + std::to_string(n) + " --allow-run-as-root --oversubscribe --mca btl_vader_single_copy_mechanism none ";
-}
+// Open MPI as root (CI), more ranks than cores, and no shared-memory single copy (containers forbid the ptrace it
+// needs): what the README's MPI line says too
+const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe --mca btl_vader_single_copy_mechanism none ";
+std::string mpirun(int n) { return kMpirun + "-np " + std::to_string(n) + " "; }
 
 std::string sweep_cmd(const fs::path& out, const std::string& extra = "") {
   return std::string(ROLLERDEM_BINARY) + " sweep " + kScene + kAxis + " --out " + out.string() + extra;
@@ -97,6 +96,12 @@ pid_t find_process(const std::vector<std::string>& words, const std::string& env
 
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
 
+// `cmd` with its output in `log`: its exit code and the output
+std::pair<int, std::string> shell(const std::string& cmd, const fs::path& log) {
+  const int rc = std::system((cmd + " > " + log.string() + " 2>&1").c_str());
+  return {exit_code(rc), slurp(log)};
+}
+
 }  // namespace
 
 TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed case reported, a killed rank resumed", "[sweep][mpi]") {
@@ -108,17 +113,19 @@ TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed c
   fs::remove_all(dir);
   fs::create_directories(dir);
 
-  // the reference: one process, two cases at once
-  REQUIRE(std::system((sweep_cmd(dir / "one", " --jobs 2") + " > " + (dir / "one.log").string() + " 2>&1").c_str()) == 0);
-  const auto ref = cases_of(dir / "one" / "summary.csv");
+  // the reference: one process, two cases at once (run once: Catch enters the test again for every section)
+  static std::map<std::string, std::string> ref;
+  if (ref.empty()) {
+    REQUIRE(shell(sweep_cmd(dir / "one", " --jobs 2"), dir / "one.log").first == 0);
+    ref = cases_of(dir / "one" / "summary.csv");
+  }
   REQUIRE(ref.size() == 4);
   for (const auto& [k, row] : ref) CHECK(row.find("status=complete;") != std::string::npos);
 
   SECTION("two ranks: the same summary, bitwise per case; more ranks than cases say so") {
-    const int rc = std::system((mpirun(2) + sweep_cmd(dir / "two") + " > " + (dir / "two.log").string() + " 2>&1").c_str());
-    const std::string log = slurp(dir / "two.log");
+    const auto [rc, log] = shell(mpirun(2) + sweep_cmd(dir / "two"), dir / "two.log");
     INFO(log);
-    REQUIRE(exit_code(rc) == 0);
+    REQUIRE(rc == 0);
     CHECK(log.find("rank 0 of 2") != std::string::npos);
     CHECK(log.find("rank 1 of 2") != std::string::npos);
     CHECK(cases_of(dir / "two" / "summary.csv") == ref);
@@ -126,10 +133,9 @@ TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed c
     for (const auto& e : fs::directory_iterator(dir / "two" / "specimens")) specimens += e.path().extension() == ".state";
     CHECK(specimens == 1);  // prepared once, by one rank, for all
     // a rerun with three ranks: nothing left to run, every rank says so, the summary unchanged
-    const int rc3 = std::system((mpirun(3) + sweep_cmd(dir / "two") + " > " + (dir / "three.log").string() + " 2>&1").c_str());
-    const std::string log3 = slurp(dir / "three.log");
+    const auto [rc3, log3] = shell(mpirun(3) + sweep_cmd(dir / "two"), dir / "three.log");
     INFO(log3);
-    CHECK(exit_code(rc3) == 0);
+    CHECK(rc3 == 0);
     CHECK(log3.find("rank 2 of 3") != std::string::npos);
     CHECK(log3.find("has no case to run") != std::string::npos);
     CHECK(cases_of(dir / "two" / "summary.csv") == ref);
@@ -141,12 +147,10 @@ TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed c
     fs::create_directories(dir / "b");
     std::ofstream(dir / "b" / "out") << "not a folder\n";
     const std::string one = std::string(ROLLERDEM_BINARY) + " sweep " + kScene + kAxis + " --out out";
-    const std::string cmd = "mpirun --allow-run-as-root --oversubscribe --mca btl_vader_single_copy_mechanism none -np 1 --wdir " +
-                            (dir / "a").string() + " " + one + " : -np 1 --wdir " + (dir / "b").string() + " " + one;
-    const int rc = std::system((cmd + " > " + (dir / "unwritable.log").string() + " 2>&1").c_str());
-    const std::string log = slurp(dir / "unwritable.log");
+    const auto [rc, log] =
+        shell(kMpirun + "-np 1 --wdir " + (dir / "a").string() + " " + one + " : -np 1 --wdir " + (dir / "b").string() + " " + one, dir / "unwritable.log");
     INFO(log);
-    CHECK(exit_code(rc) != 0);
+    CHECK(rc != 0);
     CHECK(log.find("cannot be written from rank 1") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "a" / "out" / "cases"));  // nothing ran
   }
@@ -200,10 +204,9 @@ TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed c
     CHECK_FALSE(fs::exists(out / "summary.csv"));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     CHECK(find_process({" run ", (out / "cases").string()}) < 0);  // its cases died with it
-    const int rc = std::system((mpirun(2) + sweep_cmd(out) + " > " + (dir / "rerun.log").string() + " 2>&1").c_str());
-    const std::string log = slurp(dir / "rerun.log");
+    const auto [rc, log] = shell(mpirun(2) + sweep_cmd(out), dir / "rerun.log");
     INFO(log);
-    CHECK(exit_code(rc) == 0);
+    CHECK(rc == 0);
     CHECK(log.find(std::to_string(done) + " already complete") != std::string::npos);
     CHECK(cases_of(out / "summary.csv") == ref);
   }
