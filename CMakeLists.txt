@@ -11,6 +11,7 @@ endif()
 
 option(ROLLERDEM_KERNELS_ONLY "Build only the kernels library (device compile check: no scene parser, I/O or tests)" OFF)
 option(ROLLERDEM_TESTS "Build the tests" ON)
+option(ROLLERDEM_PYTHON "Build the Python module (import rollerdem; needs Debian's pybind11-dev and python3-dev)" ON)
 option(ROLLERDEM_DISCOVER_TESTS "Register each test case with CTest by running the test binary (off for a device build on a machine without the device)" ON)
 
 find_package(Kokkos REQUIRED)
@@ -32,6 +33,15 @@ endif()
 if(NOT _rd_has_parallel)
   message(FATAL_ERROR "The Kokkos at ${Kokkos_DIR} has no OpenMP, CUDA or HIP backend (Debian's Serial-only binary is not "
                       "suitable): run scripts/setup.sh, which builds one, or pass -DKokkos_ROOT=<a Kokkos with OpenMP/CUDA/HIP>.")
+endif()
+
+# The Python module links the same static libraries into a shared object: everything is position-independent
+# (on x86-64 as fast as Debian's default PIE; -fno-semantic-interposition keeps calls inside a library direct).
+if(ROLLERDEM_PYTHON AND NOT ROLLERDEM_KERNELS_ONLY)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-semantic-interposition>)
+  endif()
 endif()
 
 include(cmake/RollerdemWarnings.cmake)

@@ -20,3 +20,7 @@ target_link_libraries(rollerdem PRIVATE rollerdem_apps CLI11::CLI11)
 rollerdem_warnings(rollerdem)
 target_compile_definitions(rollerdem PRIVATE ROLLERDEM_SCENES_DIR="${PROJECT_SOURCE_DIR}/apps/scenes"
                                              ROLLERDEM_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+
+if(ROLLERDEM_PYTHON)
+  add_subdirectory(python)
+endif()

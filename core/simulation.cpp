@@ -119,28 +119,39 @@ void Simulation::write_specimen(const RunSummary& sum) {
   h5.flush();
 }
 
+template <class Fill> void Simulation::emit(const std::string& name, Fill&& fill) {
+  if (out_) append_row(out_->h5(), name, fill);
+  if (!opt_.keep_series) return;
+  SeriesTable& t = kept_[name];
+  if (t.columns.empty()) {
+    Row r(true);
+    fill(r);
+    t.columns = r.columns();
+  }
+  t.rows.push_back(row_values(fill));
+}
+
 // One row of every series the run writes at a series interval.
 void Simulation::record(const char* phase) {
-  if (!out_) return;
+  if (!out_ && !opt_.keep_series) return;
   PhaseTimer timer(opt_.profile, phases_.measure);
-  auto& h5 = out_->h5();
   const double t = engine_->time();
-  const int dim = out_->dim();
+  const int dim = scene_.engine.dim;
   const EnergyReport e = engine_->energies();
   const EnergyLedger l = make_ledger(energy_start_, e, roller_ ? &machine_start_ : nullptr, roller_ ? &roller_->record() : nullptr);
-  append_row(h5, "energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
-  if (roller_) append_row(h5, "machine", [&](Row& r) { series::machine(r, roller_->record()); });
+  emit("energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
+  if (roller_) emit("machine", [&](Row& r) { series::machine(r, roller_->record()); });
   if (scene_.layers) {
     const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);
-    append_row(h5, "layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp); });
+    emit("layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp); });
   }
   if (!scene_.measures.empty()) {
     const std::vector<RegionStats> stats = measure_regions(*engine_, scene_.measures);
-    append_row(h5, "regions", [&](Row& r) { series::regions(r, t, dim, scene_.measures, stats, engine_->num_bodies() > 0); });
+    emit("regions", [&](Row& r) { series::regions(r, t, dim, scene_.measures, stats, engine_->num_bodies() > 0); });
   }
-  if (out_->nwall() > 0) {
+  if (!scene_.engine.walls.empty()) {
     const std::vector<double> wf = engine_->wall_forces();
-    append_row(h5, "walls", [&](Row& r) { series::walls(r, t, dim, wf); });
+    emit("walls", [&](Row& r) { series::walls(r, t, dim, wf); });
   }
 }
 
@@ -256,11 +267,9 @@ void Simulation::steps(long long n) {
 void Simulation::pass_summary() {
   const RollerRecord& r = roller_->record();
   const double diss = engine_->energies().dissipated();
-  if (out_) {
-    const series::PassRow row{pass_start_.pass, pass_start_.t, r.t, r.work_excitation - pass_start_.w_exc, r.work_drive - pass_start_.w_drive,
-                              r.work_gravity - pass_start_.w_grav, diss - pass_start_.dissipated, r.sinkage};
-    append_row(out_->h5(), "passes", [&](Row& w) { series::passes(w, row); });
-  }
+  const series::PassRow row{pass_start_.pass, pass_start_.t, r.t, r.work_excitation - pass_start_.w_exc, r.work_drive - pass_start_.w_drive,
+                            r.work_gravity - pass_start_.w_grav, diss - pass_start_.dissipated, r.sinkage};
+  emit("passes", [&](Row& w) { series::passes(w, row); });
   ++passes_done_;
   pass_wall_.push_back(wall_seconds_now() - wall_start_);
   pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
@@ -297,7 +306,7 @@ void Simulation::append_settlement_row() {
   const std::vector<double> s = settlement_.now(*engine_);
   auto fill = [&](Row& r) { series::settlement(r, sp, passes_done_, engine_->time(), s); };
   settlement_rows_.push_back(row_values(fill));
-  if (out_) append_row(out_->h5(), "settlement", fill);
+  emit("settlement", fill);
 }
 
 void Simulation::advance(double duration, const char* phase, bool deposition) {
@@ -377,8 +386,10 @@ void Simulation::place_roller() {
   declare_machine_series();
 }
 
-RunSummary Simulation::run() {
-  RunSummary sum;
+bool Simulation::start() {
+  if (started_) throw std::logic_error("Simulation::start: already started");
+  started_ = true;
+  RunSummary& sum = sum_;
   wall_start_ = last_progress_ = last_flush_ = wall_seconds_now();
   // polygon grains (fit_polygon_step / apply_polygon_step): their triangles' limit into the report, and when it
   // changed the step, the engine made again with it (nothing has run yet); true then
@@ -559,9 +570,13 @@ RunSummary Simulation::run() {
     io::write_state_file(opt_.save_prepared, st);
     if (!opt_.quiet) fmt::print("prepared specimen {} saved to {}\n", specimen, opt_.save_prepared);
   }
-  if (opt_.prepare_only) return finish(sum, "prepared");
+  if (opt_.prepare_only) {
+    finish(sum, "prepared");
+    finished_ = true;
+    return false;
+  }
   engine_->set_local_damping(ec.local_damping);
-  double run_time = scene_.run_time;
+  run_time_ = scene_.run_time;
   run_mark_ = phases_now();
   run_wall_mark_ = wall_seconds_now();
   run_step_mark_ = engine_->steps_done();
@@ -570,32 +585,52 @@ RunSummary Simulation::run() {
   sum.run_contacts_start = engine_->count_contacts();
   if (opt_.checkpoint_every > 0) next_checkpoint_time_ = (std::floor(engine_->time() / opt_.checkpoint_every) + 1.0) * opt_.checkpoint_every;
   if (resumed) {
-    long long target = 0;
     try {
-      target = resume_from(saved);
+      run_target_ = resume_from(saved);
     } catch (const std::exception& e) {  // runtime_error, or out_of_range for a missing array
       throw SceneError(fmt::format("{}: {}", opt_.resume, e.what()));
     }
-    advance_to(target, engine_->time() + (target - engine_->steps_done()) * ec.dt, "run", false);
   } else {
     engine_->set_reference();  // snapshots' displacement counts from the prepared bed
     energy_run_ = engine_->energies();
     if (scene_.roller) {
       place_roller();
       // whole steps up to the schedule's end, so that the last step sees the end state (the last pass done)
-      run_time = std::max(run_time, std::ceil(scene_.roller->schedule_end() / ec.dt - 1e-9) * ec.dt);
+      run_time_ = std::max(run_time_, std::ceil(scene_.roller->schedule_end() / ec.dt - 1e-9) * ec.dt);
     }
     motions_.start(*engine_, scene_.wall_motions);
-    advance(run_time, "run", false);
+    run_target_ = engine_->steps_done() + std::llround(run_time_ / ec.dt);
   }
+  return true;
+}
+
+bool Simulation::advance_run(long long n) {
+  if (!started_ || finished_) throw std::logic_error("Simulation::advance_run: the run phase has not started or has finished");
+  if (stopped_ || n <= 0) return !stopped_;
+  const long long target = engine_->steps_done() + n;
+  advance_to(target, engine_->time() + n * scene_.engine.dt, "run", false);
+  return !stopped_;
+}
+
+RunSummary Simulation::finish_run() {
+  if (!started_ || finished_) throw std::logic_error("Simulation::finish_run: the run phase has not started or has finished");
+  finished_ = true;
   if (roller_ && !stopped_) {
     // the last leg (and a single-point vibration after it) ends with the run, not with a change of pass index
     while (passes_done_ < total_passes()) pass_summary();
   }
   progress("run", engine_->time(), true);
   if (!opt_.quiet && isatty(fileno(stdout))) fmt::print("\n");
-  return finish(sum, stopped_ ? fmt::format("stopped at the wall-clock limit of {:g} s after {} passes", opt_.max_wall_seconds, passes_done_)
-                              : std::string("complete"));
+  return finish(sum_, stopped_ ? fmt::format("stopped at the wall-clock limit of {:g} s after {} passes", opt_.max_wall_seconds, passes_done_)
+                               : std::string("complete"));
+}
+
+RunSummary Simulation::run() {
+  if (!start()) return sum_;  // prepare_only: finished at the end of deposition
+  // the scene's run time, or a checkpoint's rest: both end at the step the uninterrupted run ends at
+  const double dt = scene_.engine.dt;
+  advance_to(run_target_, engine_->time() + (run_target_ - engine_->steps_done()) * dt, "run", false);
+  return finish_run();
 }
 
 // The summary at the end of a run (or of the preparation), and the output closed with its status.

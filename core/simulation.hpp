@@ -4,6 +4,7 @@
 // snapshots (core/run_output.cpp), restarts (core/restart.cpp), oscillating walls (core/wall_motion.cpp).
 // Everything per particle happens inside the engine's kernels.
 #pragma once
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -57,6 +58,15 @@ struct RunOptions {
   double checkpoint_every = 0.0, checkpoint_every_wall = 0.0;
   int checkpoint_keep = 2;
   bool profile = false;  // fence the engine's phases and time every phase of the run (RunSummary::run_phases)
+  // keep every series row the run appends also in memory (Simulation::series_kept; the Python module's
+  // sim.series()), with or without an output file
+  bool keep_series = false;
+};
+
+// One series kept in memory: its columns (as /series/<name> declares them) and rows.
+struct SeriesTable {
+  std::vector<io::Column> columns;
+  std::vector<std::vector<double>> rows;
 };
 
 // Wall-clock seconds by phase (RunOptions::profile): the engine's (neighbour list, pair forces, gather of forces
@@ -129,7 +139,23 @@ class Simulation {
   Simulation(Scene scene, RunOptions opt);
   ~Simulation();
   RunSummary run();
+  // Stepping from outside (the Python module), in place of run(): start() takes the run to its run phase
+  // (generation or the load, preparation, deposition, the roller placed; a prepare_only run ends there, returns
+  // false and summary() holds its summary); advance_run(n) takes n more steps of the run phase with run()'s
+  // series, checks, checkpoints and snapshots, and returns false once stopped by max_wall_seconds; finish_run()
+  // ends it (the last passes' rows, the output closed). run() is start(), the steps to the scene's run_time (or a
+  // checkpoint's end), finish_run(). A checkpoint written during advance_run(n) resumes to that call's last step.
+  bool start();
+  bool advance_run(long long steps);
+  RunSummary finish_run();
+  bool started() const { return started_; }
+  bool finished() const { return finished_; }
+  long long run_target() const { return run_target_; }  // the step run() would end at (after start())
+  const RunSummary& summary() const { return sum_; }     // filled by finish_run()
+  // The series this run appended since start (RunOptions::keep_series), by name as in /series/<name>.
+  const std::map<std::string, SeriesTable>& series_kept() const { return kept_; }
   IEngine& engine() { return *engine_; }
+  const Scene& scene() const { return scene_; }
   const Roller* roller() const { return roller_.get(); }
   const TimestepReport& timestep() const { return ts_; }
   double dt() const { return scene_.engine.dt; }
@@ -155,6 +181,8 @@ class Simulation {
   void declare_settlement_series();
   void append_settlement_row();
   RunSummary finish(RunSummary& sum, const std::string& status);
+  // one row of /series/<name> to the output file (declared there) and, with keep_series, to memory
+  template <class Fill> void emit(const std::string& name, Fill&& fill);
   PhaseSeconds phases_now() const;
   // restarts (core/restart.cpp): the run values a checkpoint holds, in one list for writing and reading
   template <class Fn> void visit_run_values(Fn&& fn);
@@ -185,6 +213,11 @@ class Simulation {
   long long run_step_mark_ = 0;
   HostTraffic run_traffic_mark_;
   bool checkpointed_ = false, stopped_ = false, settled_ = false;
+  bool started_ = false, finished_ = false;
+  RunSummary sum_;
+  double run_time_ = 0.0;
+  long long run_target_ = 0;
+  std::map<std::string, SeriesTable> kept_;
   long long checkpoint_index_ = 0;                   // of the last numbered checkpoint
   double next_checkpoint_time_ = 0, next_checkpoint_wall_ = 0;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;

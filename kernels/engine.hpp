@@ -279,6 +279,19 @@ struct Diagnosis {
 
 struct PhaseTimes { double neighbor = 0, pair = 0, gather = 0, integrate = 0; };
 
+// One per-particle array as the engine holds it (zero-copy readers: the Python module): rows in the engine's
+// present order (a re-sort reorders them: the "id" array says which particle each row is), `cols` values per row,
+// row-major. `keep` holds the allocation, so the memory outlives a later re-allocation (the data then goes stale,
+// it is never freed under a reader). On a device space `host` is false and `data` a device address: copy instead.
+struct ParticleArray {
+  const void* data = nullptr;
+  long long rows = 0;
+  int cols = 1;
+  char kind = 'd';  // 'd' double, 'i' int, 'u' unsigned, 'q' long long
+  bool host = false;
+  std::shared_ptr<void> keep;
+};
+
 // Results the host waited for from the execution space, and parameters it sent (walls): on a device each is a copy
 // and a synchronisation, on a host space only the synchronisation. Counted since the engine was made.
 struct HostTraffic {
@@ -366,6 +379,12 @@ class IEngine {
   virtual void set_contact_table(const std::vector<ContactParams>& table) = 0;
   virtual void set_wall_velocity(int wall, const std::array<double, 3>& v) = 0;
   virtual void set_velocity_all(const std::array<double, 3>& v) = 0;  // every particle's velocity (m/s)
+  // Between steps, by particle id: what = "v" (velocity, D values per id, m/s), "w" (angular velocity, R values
+  // per id, rad/s) or "flags" (one value per id: kFlagFixed | kFlagNoRotation). A clump's pebble moves with its
+  // body and refuses all three. Throws std::runtime_error (naming the id) on an unknown id or a pebble.
+  virtual void set_particle_values(const std::string& what, const std::vector<long long>& ids, const std::vector<double>& values) = 0;
+  // The per-particle array `name` (one of Particles::for_each_array's names); throws std::runtime_error otherwise.
+  virtual ParticleArray particle_array(const std::string& name) = 0;
   virtual std::array<double, 3> wall_position(int wall) const = 0;
   // Wall `wall` as it is now: its spec with the point (and a segment's second end) moved, the angle turned and
   // the velocities as last set (drawing: core/run_output.cpp).

@@ -270,6 +270,11 @@ template <int D, class Space, class F> class Engine final : public IEngine {
         });
     recheck();
   }
+  void set_particle_values(const std::string& what, const std::vector<long long>& ids, const std::vector<double>& values) override {
+    rd::set_particle_values(e_, what, ids, values);
+    recheck();
+  }
+  ParticleArray particle_array(const std::string& name) override { return rd::particle_array(e_, name); }
   void force_rebuild(bool resort) override {
     rebuild(resort);
     recheck();

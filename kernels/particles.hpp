@@ -439,4 +439,79 @@ template <int D, class Space, class F, class Perm> void resort_particles(EngineD
   refresh_index_of_id(e);
 }
 
+// Per-particle values set from outside between steps (IEngine::set_particle_values): velocity, angular velocity
+// or the fixed / rotation-locked flags of the particles with the given ids.
+template <int D, class Space, class F>
+void set_particle_values(EngineData<D, Space, F>& e, const std::string& what, const std::vector<long long>& ids, const std::vector<double>& values) {
+  constexpr int R = rot_dim(D);
+  const int cols = what == "v" ? D : what == "w" ? R : what == "flags" ? 1 : 0;
+  if (cols == 0) throw std::runtime_error("set_particle_values: '" + what + "' is not one of v, w, flags");
+  const long long m = static_cast<long long>(ids.size());
+  if (static_cast<long long>(values.size()) != m * cols)
+    throw std::runtime_error("set_particle_values: " + std::to_string(values.size()) + " values for " + std::to_string(m) + " ids, expected " +
+                             std::to_string(m * cols) + " (" + std::to_string(cols) + " per particle for '" + what + "')");
+  for (long long k = 0; k < m; ++k) {
+    if (ids[k] < 0 || ids[k] >= e.p.n)
+      throw std::runtime_error("set_particle_values: particle id " + std::to_string(ids[k]) + " is not one of 0 to " + std::to_string(e.p.n - 1));
+    if (what == "flags" && (values[k] != std::floor(values[k]) || values[k] < 0 || values[k] > (kFlagFixed | kFlagNoRotation)))
+      throw std::runtime_error("set_particle_values: flags " + std::to_string(values[k]) + " for particle id " + std::to_string(ids[k]) +
+                               ": allowed 0 to 3 (1 fixed, 2 rotation locked)");
+  }
+  if (m == 0) return;
+  using Mem = typename Space::memory_space;
+  Kokkos::View<long long*, Mem> idv("rd::set_ids", m);
+  Kokkos::View<double*, Mem> val("rd::set_values", values.size());
+  Kokkos::deep_copy(idv, Kokkos::View<const long long*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(ids.data(), m));
+  Kokkos::deep_copy(val, Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>(values.data(), values.size()));
+  auto idx = e.p.index_of_id;
+  auto flags = e.p.flags;
+  long long pebble = std::numeric_limits<long long>::max();
+  Kokkos::parallel_reduce(
+      "rd::set_check", typename ViewTypes<D, Space>::Policy(0, m),
+      KOKKOS_LAMBDA(const long long k, long long& lo) {
+        if ((flags(idx(idv(k))) & kFlagPebble) && idv(k) < lo) lo = idv(k);
+      },
+      Kokkos::Min<long long>(pebble));
+  if (pebble != std::numeric_limits<long long>::max())
+    throw std::runtime_error("set_particle_values: particle id " + std::to_string(pebble) + " is a clump's pebble: it moves with its body");
+  auto v = e.p.v;
+  auto w = e.p.w;
+  const int mode = cols == 1 && what == "flags" ? 2 : what == "w" ? 1 : 0;
+  Kokkos::parallel_for(
+      "rd::set_values", typename ViewTypes<D, Space>::Policy(0, m), KOKKOS_LAMBDA(const long long k) {
+        const int i = idx(idv(k));
+        if (mode == 0)
+          for (int d = 0; d < D; ++d) v(i, d) = val(k * D + d);
+        else if (mode == 1)
+          for (int r = 0; r < R; ++r) w(i, r) = val(k * R + r);
+        else
+          flags(i) = (flags(i) & ~(kFlagFixed | kFlagNoRotation)) | static_cast<unsigned>(val(k));
+      });
+}
+
+// The per-particle array `name` as the engine holds it (IEngine::particle_array).
+template <int D, class Space, class F> ParticleArray particle_array(EngineData<D, Space, F>& e, const std::string& name) {
+  ParticleArray out;
+  bool found = false;
+  e.p.for_each_array([&](const char* n, auto& view) {
+    if (found || name != n) return;
+    using V = std::decay_t<decltype(view)>;
+    using T = std::remove_cv_t<typename V::value_type>;
+    found = true;
+    out.data = view.data();
+    out.rows = static_cast<long long>(view.extent(0));
+    out.cols = out.rows > 0 ? static_cast<int>(view.size() / view.extent(0)) : static_cast<int>(view.extent(1) * view.extent(2));
+    if (out.cols == 0) out.cols = 1;
+    out.kind = std::is_same_v<T, double> ? 'd' : std::is_same_v<T, int> ? 'i' : std::is_same_v<T, unsigned> ? 'u' : std::is_same_v<T, long long> ? 'q' : 'f';
+    out.host = Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename V::memory_space>::accessible;
+    out.keep = std::make_shared<V>(view);
+  });
+  if (!found) {
+    std::string names;
+    e.p.for_each_array([&](const char* n, auto&) { names += std::string(names.empty() ? "" : ", ") + n; });
+    throw std::runtime_error("no per-particle array '" + name + "': the engine holds " + names);
+  }
+  return out;
+}
+
 }  // namespace rd

@@ -109,6 +109,7 @@ PACKAGES=(
     build-essential cmake pkg-config ca-certificates dpkg-dev tar gzip xz-utils
     libeigen3-dev libhdf5-dev catch2 libtoml11-dev libcli11-dev libfmt-dev
     python3 python3-h5py python3-matplotlib python3-numpy
+    python3-dev pybind11-dev python3-pytest
     openmpi-bin libopenmpi-dev
 )
 
@@ -458,7 +459,31 @@ build_project() {
         -DKokkos_ROOT="$KOKKOS_ROOT_USED" \
         "${extra[@]}"
     cmake --build "$ROOT/build" -j "$JOBS"
+    install_python_module
     phase_end ok
+}
+
+# `import rollerdem` for every python3 of this machine: a rollerdem.pth in Python's site folder naming the
+# module's build folder (build/python/rollerdem, apps/python/CMakeLists.txt); the last checkout set up wins.
+install_python_module() {
+    local dir="$ROOT/build/python" site python3
+    python3="$(sed -n 's/^ROLLERDEM_PYTHON_EXECUTABLE:FILEPATH=//p' "$ROOT/build/CMakeCache.txt" 2>/dev/null)"
+    python3="${python3:-/usr/bin/python3}"
+    if [[ ! -f "$dir/rollerdem/__init__.py" ]]; then
+        note "no Python module in $dir (pybind11-dev missing?): import rollerdem not installed"
+        return
+    fi
+    if [[ $EUID -eq 0 ]]; then
+        site="$("$python3" -c 'import site; print(site.getsitepackages()[0])')"
+    else
+        site="$("$python3" -c 'import site; print(site.getusersitepackages())')"
+    fi
+    mkdir -p "$site"
+    if [[ "$(cat "$site/rollerdem.pth" 2>/dev/null)" != "$dir" ]]; then
+        echo "$dir" >"$site/rollerdem.pth"
+        note "Python module installed: $site/rollerdem.pth -> $dir"
+    fi
+    (cd / && "$python3" -c 'import rollerdem') || die "$python3 cannot import rollerdem from $dir"
 }
 
 build_cuda_kernels() {

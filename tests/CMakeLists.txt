@@ -22,6 +22,18 @@ if(NOT ROLLERDEM_DISCOVER_TESTS)  # a device build without its device: compiled,
 endif()
 catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
+# The Python module's tests (tests/python, pytest from Debian's python3-pytest), one CTest test per file
+if(TARGET _rollerdem)
+  add_dependencies(rollerdem_tests _rollerdem)
+  file(GLOB ROLLERDEM_PY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_py ${ROLLERDEM_PY_TESTS})
+    get_filename_component(_name ${_py} NAME_WE)
+    add_test(NAME "python.${_name}" COMMAND ${ROLLERDEM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_py}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties("python.${_name}" PROPERTIES ENVIRONMENT
+                         "PYTHONPATH=${ROLLERDEM_PYTHON_DIR};OMP_NUM_THREADS=1;OMP_PROC_BIND=false;ROLLERDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
 # The physics tests (engines built by tests/helpers.hpp) once more on the Serial space, when the build has a
 # parallel default beside it: tests/helpers.hpp's test::engine() reads ROLLERDEM_TEST_SPACE. The deposited bed
 # ([bed], some 4 min) runs once: tests/test_determinism.cpp finds Serial bitwise equal to OpenMP on beds like it.
