@@ -96,19 +96,6 @@ int reproduce_seed004(const std::string& path, int passes, double max_hours, rd:
   return 0;
 }
 
-// Seed 001's sweeps (sec. 4): frequency 11-35 Hz over one roundtrip, and velocity 0.5/1/2/4 m/s over a fixed 10 s
-// of operation; the -ci versions run the reduced bed with fewer values and a shorter operating time.
-std::pair<std::string, std::vector<std::string>> sweep_preset(const std::string& name) {
-  const std::string dir = ROLLERDEM_SCENES_DIR;
-  if (name == "seed001-frequency") return {dir + "/seed001_roundtrip.toml", {"roller.frequency=11,15,19,23,27,31,35"}};
-  if (name == "seed001-velocity")
-    return {dir + "/seed001_roundtrip.toml", {"roller.velocity=0.5,1.0,2.0,4.0", "roller.operating_time=10.0"}};
-  if (name == "seed001-frequency-ci") return {dir + "/seed001_roundtrip_ci.toml", {"roller.frequency=11,23,35"}};
-  if (name == "seed001-velocity-ci")
-    return {dir + "/seed001_roundtrip_ci.toml", {"roller.velocity=0.5,2.0", "roller.operating_time=1.0"}};
-  return {};
-}
-
 // Runs scripts/plot.py, or another script of scripts/ (its PNG list goes to stdout); returns its exit status.
 int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep, const std::string& script = "plot.py") {
   auto quote = [](const std::string& a) {
@@ -376,12 +363,14 @@ int main(int argc, char** argv) {
 
   auto* sweep = app.add_subcommand("sweep", "run a base scene for every combination of axis values; summary table and plot");
   rd::app::SweepOptions sw;
-  std::vector<std::string> axis_specs;
+  std::vector<std::string> axis_specs, zip_specs;
   std::string preset;
   bool no_plot = false;
   sweep->add_option("scene", sw.base_scene, "base scene file (TOML)")->check(CLI::ExistingFile);
   sweep->add_option("--axis", axis_specs, "key=v1,v2,... or key=lo:hi:n (repeatable; the product is swept)");
-  sweep->add_option("--preset", preset, "seed001-frequency, seed001-velocity, or their -ci versions (base scene and axes)");
+  sweep->add_option("--zip", zip_specs, "key=v1,v2,... advanced together with the other --zip axes (equal lengths), crossed with the --axis ones");
+  sweep->add_option("--preset", preset, "a paper's series (base scene and axes): seed001-frequency, seed001-velocity, seed003-frequency, "
+                                        "seed003-velocity, seed003-mass, each also as -ci");
   sweep->add_option("--out", sw.out_dir, "output folder")->capture_default_str();
   sweep->add_option("--jobs", sw.jobs, "cases at once")->capture_default_str();
   sweep->add_option("--case-threads", sw.threads, "OpenMP threads per case (default: cores / jobs)");
@@ -454,19 +443,23 @@ int main(int argc, char** argv) {
     rd::KokkosSession kokkos(1);  // the cases are child processes; this one only checks the scenes
     return exit_code_of([&] {
       if (!preset.empty()) {
-        const auto p = sweep_preset(preset);
-        if (p.first.empty()) {
-          fmt::print(stderr, "error: sweep: unknown preset '{}' (seed001-frequency, seed001-velocity, with or without -ci)\n", preset);
+        const rd::app::SweepPreset p = rd::app::sweep_preset(preset, ROLLERDEM_SCENES_DIR);
+        if (p.scene.empty()) {
+          std::string names;
+          for (const auto& n : rd::app::sweep_preset_names()) names += (names.empty() ? "" : ", ") + n;
+          fmt::print(stderr, "error: sweep: unknown preset '{}' (known: {})\n", preset, names);
           return 2;
         }
-        if (sw.base_scene.empty()) sw.base_scene = p.first;
-        for (const auto& a : p.second) sw.axes.push_back(rd::app::parse_axis(a));
+        if (sw.base_scene.empty()) sw.base_scene = p.scene;
+        fmt::print("sweep preset {}: {}\n", preset, p.about);
+        sw.axes.insert(sw.axes.end(), p.axes.begin(), p.axes.end());
       }
       if (sw.base_scene.empty()) {
         fmt::print(stderr, "error: sweep: give a base scene or --preset\n");
         return 2;
       }
       for (const auto& a : axis_specs) sw.axes.push_back(rd::app::parse_axis(a));
+      for (const auto& a : zip_specs) sw.axes.push_back(rd::app::parse_axis(a, true));
       try {
         return rd::app::run_sweep(sw);
       } catch (const rd::SceneError& e) {  // over MPI: every rank ends, none waits on the others (a world of one: no-op)

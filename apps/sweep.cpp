@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -145,11 +146,12 @@ std::string read_text_file(const std::string& path) {
 
 std::string python() { return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
-SweepAxis parse_axis(const std::string& spec) {
+SweepAxis parse_axis(const std::string& spec, bool zipped) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
     throw SceneError(fmt::format("sweep axis '{}': expected key=v1,v2,... or key=lo:hi:n", spec));
   SweepAxis a;
+  a.zipped = zipped;
   a.key = spec.substr(0, eq);
   const std::string v = spec.substr(eq + 1);
   if (v.find(':') != std::string::npos && v.find(',') == std::string::npos && v.front() != '"') {
@@ -197,6 +199,16 @@ std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s
   num("power", s.power);
   num("sinkage", s.sinkage);
   num("drum_amplitude", s.drum_amplitude);
+  for (const auto& [name, v] : s.regions) num(name, v);  // [[measure]] at the end
+  // a vibrating drum's readings (core/readings.hpp) over its last pass with a whole number of cycles
+  for (auto it = s.readings.rbegin(); it != s.readings.rend(); ++it) {
+    if (it->readings.cycles == 0) continue;
+    num("cmv", it->readings.cmv);
+    num("rmv", it->readings.rmv);
+    num("k_s", it->readings.k_s);
+    num("operating_mode", static_cast<double>(it->readings.mode));
+    break;
+  }
   num("bed_dissipated", s.energy.dissipated());
   if (s.bonds > 0) {  // breakable grains (issue 16)
     num("bonds_broken", static_cast<double>(s.bonds_broken));
@@ -217,26 +229,109 @@ void write_summary_file(const std::string& path, const RunSummary& s) {
   write_atomically(path, head + "\n" + vals + "\n");
 }
 
+// The papers' series with their exact values. Seed 001 sec. 4: frequency 11-35 Hz over one roundtrip (Figs. 7-11)
+// and velocity 0.5-4 m/s over the same 10 s of operation (Figs. 12-14). Seed 003 Table 3, five roundtrips each:
+// its ten frequencies for each rubber fraction of Table 1 (Figs. 5, 6), its velocities and masses at 20 % rubber
+// (Figs. 7, 8). The -ci versions run the CI beds; seed003-frequency-ci is the reduced grid VF 0/20/40 % x
+// 12/20/30/35 Hz, and the CI bed's masses are Table 3's scaled as its drum is (822 / 7600).
+namespace {
+struct PresetRow {
+  const char *name, *scene, *about;
+  std::vector<const char*> axes;
+};
+const std::vector<PresetRow>& preset_table() {
+  static const char* s003_freq = "roller.frequency=12,15,18,20,22,25,28,30,32,35";
+  static const char* s003_vf = "particles[0].mixture.volume_fraction=0.0,0.1,0.2,0.3,0.4";
+  static const std::vector<PresetRow> rows = {
+      {"seed001-frequency", "seed001_roundtrip.toml", "seed 001 Figs. 7-11: frequency, one roundtrip at the scene's 1 m/s",
+       {"roller.frequency=11,13,15,17,18,20,22,25,28,31,35"}},
+      {"seed001-velocity", "seed001_roundtrip.toml", "seed 001 Figs. 12-14: velocity over 10 s of operation at 15 Hz",
+       {"roller.velocity=0.5,1.0,2.0,4.0", "roller.operating_time=10.0"}},
+      {"seed001-frequency-ci", "seed001_roundtrip_ci.toml", "seed001-frequency on the CI bed, three frequencies", {"roller.frequency=11,23,35"}},
+      {"seed001-velocity-ci", "seed001_roundtrip_ci.toml", "seed001-velocity on the CI bed, 1 s of operation",
+       {"roller.velocity=0.5,2.0", "roller.operating_time=1.0"}},
+      {"seed003-frequency", "seed003_rubber_sand_vf20.toml", "seed 003 Figs. 5-6: ten frequencies x five rubber fractions, five roundtrips",
+       {s003_freq, s003_vf, "roller.passes=10"}},
+      {"seed003-velocity", "seed003_rubber_sand_vf20.toml", "seed 003 Fig. 7: velocity at 20 % rubber, five roundtrips",
+       {"roller.velocity=1.0,2.0,3.0,4.0", "roller.passes=10"}},
+      {"seed003-mass", "seed003_rubber_sand_vf20.toml", "seed 003 Fig. 8: roller mass at 20 % rubber, five roundtrips",
+       {"roller.mass=7000.0,7600.0,8000.0,8500.0", "roller.passes=10"}},
+      {"seed003-frequency-ci", "seed003_rubber_sand_ci.toml", "seed003-frequency reduced: VF 0/20/40 % x 12/20/30/35 Hz on the CI bed",
+       {"roller.frequency=12,20,30,35", "particles[0].mixture.volume_fraction=0.0,0.2,0.4"}},
+      {"seed003-velocity-ci", "seed003_rubber_sand_ci.toml", "seed003-velocity on the CI bed", {"roller.velocity=1.0,2.0,3.0,4.0"}},
+      {"seed003-mass-ci", "seed003_rubber_sand_ci.toml", "seed003-mass on the CI bed (Table 3's masses x 822 / 7600)",
+       {"roller.mass=757.1,822.0,865.3,919.4"}},
+  };
+  return rows;
+}
+}  // namespace
+
+std::vector<std::string> sweep_preset_names() {
+  std::vector<std::string> names;
+  for (const PresetRow& r : preset_table()) names.emplace_back(r.name);
+  return names;
+}
+
+SweepPreset sweep_preset(const std::string& name, const std::string& dir) {
+  SweepPreset p;
+  for (const PresetRow& r : preset_table()) {
+    if (name != r.name) continue;
+    p.scene = dir + "/" + r.scene;
+    p.about = r.about;
+    for (const char* a : r.axes) p.axes.push_back(parse_axis(a));
+  }
+  return p;
+}
+
+std::vector<std::vector<std::size_t>> sweep_cases(const std::vector<SweepAxis>& axes) {
+  // the dimensions: every crossed axis, and the zipped group as one at the place of its first axis
+  std::vector<std::vector<std::size_t>> dims;
+  std::size_t zip_dim = SIZE_MAX;
+  bool equal = true;
+  std::string zip_keys;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    if (!axes[a].zipped) {
+      dims.push_back({a});
+      continue;
+    }
+    if (zip_dim == SIZE_MAX) {
+      zip_dim = dims.size();
+      dims.push_back({});
+    }
+    equal = equal && axes[a].values.size() == axes[dims[zip_dim].empty() ? a : dims[zip_dim][0]].values.size();
+    zip_keys += fmt::format("{}{} ({} values)", zip_keys.empty() ? "" : ", ", axes[a].key, axes[a].values.size());
+    dims[zip_dim].push_back(a);
+  }
+  if (!equal) throw SceneError(fmt::format("sweep: zipped axes (--zip) need equal numbers of values: {}", zip_keys));
+  double combos = 1;
+  for (const auto& d : dims) combos *= static_cast<double>(axes[d[0]].values.size());
+  if (combos > kMaxSweepCases)
+    throw SceneError(fmt::format("sweep: the axes give {:.3g} cases: allowed at most {:.0f} (split the sweep)", combos, kMaxSweepCases));
+  std::vector<std::vector<std::size_t>> cases(1, std::vector<std::size_t>(axes.size(), 0));
+  for (const auto& d : dims) {
+    std::vector<std::vector<std::size_t>> next;
+    for (const auto& c : cases)
+      for (std::size_t v = 0; v < axes[d[0]].values.size(); ++v) {
+        auto e = c;
+        for (std::size_t a : d) e[a] = v;
+        next.push_back(e);
+      }
+    cases = next;
+  }
+  return cases;
+}
+
 int run_sweep(const SweepOptions& opt) {
   if (opt.axes.empty()) throw SceneError("sweep: give at least one --axis key=values");
   const std::string base = read_text_file(opt.base_scene);
   const Scene base_scene = parse_scene(base, opt.base_scene);
   // every combination, the last axis fastest; counted first (axes of 1000 values each multiply to 1e9 cases, each
   // a folder and a process)
-  double combos = 1;
-  for (const SweepAxis& a : opt.axes) combos *= static_cast<double>(a.values.size());
-  if (combos > kMaxSweepCases)
-    throw SceneError(fmt::format("sweep: the axes give {:.3g} cases: allowed at most {:.0f} (split the sweep)", combos, kMaxSweepCases));
-  std::vector<Case> cases(1);
-  for (const SweepAxis& a : opt.axes) {
-    std::vector<Case> next;
-    for (const Case& c : cases)
-      for (const std::string& v : a.values) {
-        Case d = c;
-        d.values.push_back(v);
-        next.push_back(d);
-      }
-    cases = next;
+  std::vector<Case> cases;
+  for (const auto& index : sweep_cases(opt.axes)) {
+    Case c;
+    for (std::size_t a = 0; a < opt.axes.size(); ++a) c.values.push_back(opt.axes[a].values[index[a]]);
+    cases.push_back(c);
   }
   // build and check every case before running any
   for (std::size_t k = 0; k < cases.size(); ++k) {

@@ -22,7 +22,18 @@ namespace rd::app {
 struct SweepAxis {
   std::string key;                  // scene key path, e.g. roller.frequency or contact[0].mu
   std::vector<std::string> values;  // TOML values
+  // zipped axes (--zip) advance together, as one axis of tuples crossed with the others: the k-th case of the
+  // group takes every zipped axis's k-th value (a mixture's fraction with its counts, a mass with its force)
+  bool zipped = false;
 };
+
+// A sweep the papers ran, by name (`rollerdem sweep --preset NAME`): its base scene and axes; empty if unknown.
+struct SweepPreset {
+  std::string scene, about;
+  std::vector<SweepAxis> axes;
+};
+SweepPreset sweep_preset(const std::string& name, const std::string& scenes_dir);
+std::vector<std::string> sweep_preset_names();
 
 struct SweepOptions {
   std::string base_scene, out_dir = "out/sweep";
@@ -34,7 +45,10 @@ struct SweepOptions {
 };
 
 // Parses "key=v1,v2,v3" or "key=lo:hi:n" (n values evenly spaced, both ends included). Throws SceneError.
-SweepAxis parse_axis(const std::string& spec);
+SweepAxis parse_axis(const std::string& spec, bool zipped = false);
+// The cases of the axes: each a value index per axis, the last crossed axis fastest; the zipped axes (equal
+// lengths, else SceneError naming them) as one axis at the place of the first of them.
+std::vector<std::vector<std::size_t>> sweep_cases(const std::vector<SweepAxis>& axes);
 // Returns 0 when every case completed, 1 when some failed; throws SceneError for bad input before any case runs.
 int run_sweep(const SweepOptions& opt);
 

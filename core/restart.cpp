@@ -73,7 +73,13 @@ void Simulation::write_checkpoint(long long target, const std::string& path) {
   st.specimen_hash = fmt::format("{:016x}", fnv1a64(scene_.text));  // the whole scene: a run, not a specimen
   st.values = {{"stage", 1.0}, {"target_step", static_cast<double>(target)}};
   visit_run_values([&](const char* name, auto& v) { st.values[name] = static_cast<double>(v); });
-  if (roller_) st.arrays["roller"] = roller_->state();
+  if (roller_) {
+    st.arrays["roller"] = roller_->state();
+    std::vector<double>& ds = st.arrays["drum_samples"];
+    for (const DrumSample& d : drum_samples_) ds.insert(ds.end(), {d.t, d.z, d.a_drum, d.a_frame, d.f_contact, d.excitation});
+    st.arrays["drum_sum"] = {drum_sum_.t, drum_sum_.z, drum_sum_.a_drum, drum_sum_.a_frame, drum_sum_.f_contact, drum_sum_.excitation,
+                             static_cast<double>(drum_sum_n_)};
+  }
   st.arrays["wall_motions"] = motions_.saved();
   std::vector<double>& boxes = st.arrays["settlement_layers"];
   for (const Box& b : settlement_.layers) {
@@ -111,7 +117,15 @@ long long Simulation::resume_from(const io::SavedState& saved) {
   if (scene_.roller) {
     roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
     roller_->set_state(array("roller"));
+    set_machine_intervals();
     declare_machine_series();
+    // the readings' samples of the pass in progress (DrumSample: 6 numbers each) and the sample being summed
+    const std::vector<double>& ds = array("drum_samples");
+    for (std::size_t k = 0; k + 6 <= ds.size(); k += 6) drum_samples_.push_back({ds[k], ds[k + 1], ds[k + 2], ds[k + 3], ds[k + 4], ds[k + 5]});
+    const std::vector<double>& sum = array("drum_sum");
+    if (sum.size() != 7 || !(sum[6] >= 0.0 && sum[6] < 1e12)) throw std::runtime_error(fmt::format("checkpoint: {} numbers for the drum sample in progress, expected 7", sum.size()));
+    drum_sum_ = {sum[0], sum[1], sum[2], sum[3], sum[4], sum[5]};
+    drum_sum_n_ = static_cast<long long>(sum[6]);
   }
   if (!scene_.wall_motions.empty()) {
     const std::vector<double>& m = array("wall_motions");  // 4 numbers per moving wall (WallMotions::saved)

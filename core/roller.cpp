@@ -425,6 +425,7 @@ void Roller::post_force(IEngine& e) {
   rec_.x = x_;
   rec_.z = z_;
   rec_.az = (vz_ - vz_half) * 2.0 / dt_;
+  rec_.a_frame = frame ? ff_ / spec_.frame_mass : 0.0;
   rec_.vz = vz_;
   rec_.z_frame = zf_;
   rec_.v_frame = vf_;

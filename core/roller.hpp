@@ -73,6 +73,7 @@ struct RollerSpec {
 
 struct RollerRecord {
   double t = 0, x = 0, z = 0, vz = 0, az = 0, z_frame = 0, v_frame = 0, omega = 0;
+  double a_frame = 0;  // m/s^2: the frame's vertical acceleration (0 without a frame with inertia)
   double f_contact_x = 0, f_contact_z = 0, torque = 0, excitation = 0;
   double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
   double work_reposition = 0;  // J, cumulative: machine energy added when a one-way pass sets it back at x_start

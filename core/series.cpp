@@ -112,6 +112,7 @@ void machine(Row& r, const RollerRecord& m) {
   r.add("az", "m/s^2", "drum vertical acceleration", m.az);
   r.add("z_frame", "m", "frame height (2-DOF model)", m.z_frame);
   r.add("v_frame", "m/s", "frame vertical velocity", m.v_frame);
+  r.add("a_frame", "m/s^2", "frame vertical acceleration (0 without a frame with inertia)", m.a_frame);
   r.add("omega", "rad/s", "drum angular velocity", m.omega);
   r.add("contact_force_x", "N", "force of the particles on the drum, along the lane", m.f_contact_x);
   r.add("contact_force_z", "N", "force of the particles on the drum, vertical", m.f_contact_z);
@@ -133,6 +134,28 @@ void machine(Row& r, const RollerRecord& m) {
   r.add("work_reposition", "J", "cumulative: energy added setting the machine back at x_start between one-way passes", m.work_reposition);
   r.add("reposition_released", "J", "cumulative: energy stored in the machine's contacts with the bed when set back at x_start", m.reposition_released);
   r.add("work_contact", "J", "cumulative: work of the particles' forces and torques on the machine", m.work_contact);
+}
+
+void readings(Row& r, int dim, const PassReadings& p) {
+  const DrumReadings& d = p.readings;
+  const bool w = dim == 2;  // 2D: per metre of the model's width
+  r.add("pass", "1", "index of the pass (leg) that ended", static_cast<double>(p.pass));
+  r.add("t_start", "s", "", p.t_start);
+  r.add("t_end", "s", "", p.t_end);
+  r.add("cycles", "1", "whole excitation cycles sampled while vibrating (0: no reading)", d.cycles);
+  r.add("a_f", "m/s^2", "drum vertical acceleration amplitude at the excitation frequency f", d.a_f);
+  r.add("a_2f", "m/s^2", "amplitude at 2f", d.a_2f);
+  r.add("a_half", "m/s^2", "amplitude at f/2", d.a_half);
+  r.add("cmv", "1", "compaction meter value 300 A_2f / A_f (Thurner & Sandstrom 1980)", d.cmv);
+  r.add("rmv", "1", "resonant meter value 300 A_f/2 / A_f", d.rmv);
+  r.add("k_s", w ? "N/m/m" : "N/m", "soil stiffness (F_s - static load) / z_d at the largest displacement, median over cycles (Anderegg & Kaufmann 2004)", d.k_s);
+  r.add("z_d", "m", "largest downward drum displacement per cycle from its mean position, median", d.z_d);
+  r.add("f_s_peak_contact", w ? "N/m" : "N", "largest F_s per cycle from the contact forces, mean over cycles", d.f_s_peak_contact);
+  r.add("f_s_peak_accel", w ? "N/m" : "N", "largest F_s per cycle from the accelerations, mean over cycles", d.f_s_peak_accel);
+  r.add("f_s_difference", "1", "RMS difference of the two F_s over the RMS of the contact one", d.f_s_difference);
+  r.add("loss_fraction", "1", "cycles in which the contact force fell below 1 % of the static load", d.loss_fraction);
+  r.add("broadband", "1", "RMS of the acceleration the harmonics of f/2 leave unexplained over its RMS", d.broadband);
+  r.add("mode", "1", "0 none, 1 continuous contact, 2 periodic loss of contact, 3 double jump, 4 chaotic", static_cast<double>(d.mode));
 }
 
 void passes(Row& r, const PassRow& p) {

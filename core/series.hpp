@@ -7,6 +7,7 @@
 #include "core/energy_ledger.hpp"
 #include "core/grain_mesh.hpp"
 #include "core/measurements.hpp"
+#include "core/readings.hpp"
 #include "core/recorder.hpp"
 #include "core/roller.hpp"
 #include "core/scene.hpp"
@@ -25,6 +26,9 @@ void layers(Row& r, double t, int dim, const LayersSpec& spec, const LayerPorosi
 void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures, const std::vector<RegionStats>& stats, bool clumps);
 // /series/machine: the roller's state, loads and works.
 void machine(Row& r, const RollerRecord& m);
+
+// /series/readings: a vibrating drum's CMV, RMV, k_s, F_s both ways and operating mode per pass (core/readings.hpp).
+void readings(Row& r, int dim, const PassReadings& p);
 
 // /series/passes: one row per pass (leg) of the roller.
 struct PassRow {

@@ -140,7 +140,6 @@ void Simulation::record(const char* phase) {
   const EnergyReport e = engine_->energies();
   const EnergyLedger l = make_ledger(energy_start_, e, roller_ ? &machine_start_ : nullptr, roller_ ? &roller_->record() : nullptr);
   emit("energy", [&](Row& r) { series::energy(r, t, engine_->steps_done(), std::string(phase) == "deposition", e, l); });
-  if (roller_) emit("machine", [&](Row& r) { series::machine(r, roller_->record()); });
   if (scene_.layers) {
     const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);
     emit("layers", [&](Row& r) { series::layers(r, t, dim, *scene_.layers, lp); });
@@ -259,17 +258,75 @@ void Simulation::steps(long long n) {
       roller_->post_force(*engine_);
     }
     engine_->step_end();
+    if (sample_every_ > 0) sample_drum();
     if (roller_ && roller_->record().pass != pass_start_.pass) pass_summary();
   }
 }
 
-// One row of /series/passes when a pass (leg) ends: its works, the energy the bed dissipated, power.
+DrumMachine Simulation::drum_machine() const {
+  const RollerSpec& sp = roller_->spec();
+  const EngineConfig& ec = scene_.engine;
+  DrumMachine m;
+  m.frequency = sp.frequency;
+  m.drum_mass = sp.mass;
+  m.frame_mass = sp.frame_mass;
+  m.frame_inertia = sp.frame_inertia;
+  m.gravity = std::fabs(ec.gravity[ec.dim - 1]);
+  m.per_width = ec.dim == 2 ? ec.thickness : 1.0;
+  return m;
+}
+
+void Simulation::set_machine_intervals() {
+  machine_every_ = series_every_;
+  sample_every_ = 0;
+  const RollerSpec& sp = roller_->spec();
+  if (sp.shape != RollerSpec::Shape::drum || !(sp.frequency > 0.0) || !(sp.excitation_amplitude() > 0.0)) return;
+  const double period_steps = 1.0 / (sp.frequency * scene_.engine.dt);
+  machine_every_ = std::min(series_every_, std::max<long long>(1, static_cast<long long>(std::floor(period_steps / 20.0))));
+  sample_every_ = std::max<long long>(1, static_cast<long long>(std::floor(period_steps / 40.0)));
+}
+
+// While the excitation is on: the step's drum state into the sample in progress; every sample_every_ steps (by
+// step number, so that a resumed run samples the same steps) the sample's means into this pass's samples.
+void Simulation::sample_drum() {
+  const RollerRecord& r = roller_->record();
+  if (!roller_->schedule(r.t - roller_t0_).vibrating) {
+    drum_sum_ = DrumSample{};
+    drum_sum_n_ = 0;
+    return;
+  }
+  drum_sum_.t += r.t;
+  drum_sum_.z += r.z;
+  drum_sum_.a_drum += r.az;
+  drum_sum_.a_frame += r.a_frame;
+  drum_sum_.f_contact += r.f_contact_z;
+  drum_sum_.excitation += r.excitation;
+  ++drum_sum_n_;
+  if (engine_->steps_done() % sample_every_ != 0) return;
+  const double n = static_cast<double>(drum_sum_n_);
+  drum_samples_.push_back({drum_sum_.t / n, drum_sum_.z / n, drum_sum_.a_drum / n, drum_sum_.a_frame / n, drum_sum_.f_contact / n, drum_sum_.excitation / n});
+  drum_sum_ = DrumSample{};
+  drum_sum_n_ = 0;
+}
+
+// One row of /series/passes when a pass (leg) ends: its works, the energy the bed dissipated, power; and a
+// vibrating drum's readings over the pass (/series/readings).
 void Simulation::pass_summary() {
   const RollerRecord& r = roller_->record();
   const double diss = engine_->energies().dissipated();
-  const series::PassRow row{pass_start_.pass, pass_start_.t, r.t, r.work_excitation - pass_start_.w_exc, r.work_drive - pass_start_.w_drive,
-                            r.work_gravity - pass_start_.w_grav, diss - pass_start_.dissipated, r.sinkage};
-  emit("passes", [&](Row& w) { series::passes(w, row); });
+  const series::PassRow pass_row{pass_start_.pass, pass_start_.t, r.t, r.work_excitation - pass_start_.w_exc, r.work_drive - pass_start_.w_drive,
+                                 r.work_gravity - pass_start_.w_grav, diss - pass_start_.dissipated, r.sinkage};
+  emit("passes", [&](Row& w) { series::passes(w, pass_row); });
+  if (sample_every_ > 0) {
+    const PassReadings pr{pass_start_.pass, pass_start_.t, r.t, drum_readings(drum_samples_, drum_machine())};
+    drum_samples_.clear();
+    readings_.push_back(pr);
+    emit("readings", [&](Row& w) { series::readings(w, scene_.engine.dim, pr); });
+    if (!opt_.quiet && pr.readings.cycles > 0)
+      fmt::print("{}pass {} readings over {} cycles: CMV {:.1f}, RMV {:.1f}, k_s {:.4g} MN/m{}, {}\n", isatty(fileno(stdout)) ? "\n" : "",
+                 passes_done_ + 1, pr.readings.cycles, pr.readings.cmv, pr.readings.rmv, 1e-6 * pr.readings.k_s,
+                 scene_.engine.dim == 2 ? " per m" : "", mode_name(pr.readings.mode));
+  }
   ++passes_done_;
   pass_wall_.push_back(wall_seconds_now() - wall_start_);
   pass_start_ = {r.pass, r.t, r.work_excitation, r.work_drive, r.work_gravity, diss};
@@ -290,6 +347,7 @@ void Simulation::declare_machine_series() {
   if (!out_) return;
   declare_series(out_->h5(), "passes", [&](Row& r) { series::passes(r, {}); });
   declare_series(out_->h5(), "machine", [&](Row& r) { series::machine(r, RollerRecord{}); });
+  if (sample_every_ > 0) declare_series(out_->h5(), "readings", [&](Row& r) { series::readings(r, scene_.engine.dim, PassReadings{}); });
 }
 
 void Simulation::declare_settlement_series() {
@@ -321,11 +379,15 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
     const long long s = engine_->steps_done();
     auto next = [&](long long every) { return every > 0 ? (s / every + 1) * every : target; };
     long long stop = std::min<long long>({target, next(series_every_), next(check_every_), deposition ? next(dep_every) : target,
-                                          snapshot_every_ > 0 ? next(snapshot_every_) : target});
+                                          snapshot_every_ > 0 ? next(snapshot_every_) : target, roller_ ? next(machine_every_) : target});
     if (opt_.force_rebuild_every > 0) stop = std::min(stop, next(opt_.force_rebuild_every));
     steps(stop - s);
     const long long now = engine_->steps_done();
     if (opt_.force_rebuild_every > 0 && now % opt_.force_rebuild_every == 0) engine_->force_rebuild(true);
+    if (roller_ && now % machine_every_ == 0) {
+      PhaseTimer t(opt_.profile, phases_.measure);
+      emit("machine", [&](Row& r) { series::machine(r, roller_->record()); });
+    }
     if (now % series_every_ == 0) {
       record(phase);
       // a run killed at any moment keeps everything up to the last flush, at most flush_interval old
@@ -383,6 +445,7 @@ void Simulation::place_roller() {
   machine_start_ = roller_->record();
   pass_start_ = {0, engine_->time(), 0, 0, 0, engine_->energies().dissipated()};
   roller_t0_ = engine_->time();
+  set_machine_intervals();
   declare_machine_series();
 }
 

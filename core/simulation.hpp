@@ -13,6 +13,7 @@
 #include "core/energy_ledger.hpp"
 #include "core/io/state_file.hpp"
 #include "core/measurements.hpp"
+#include "core/readings.hpp"
 #include "core/roller.hpp"
 #include "core/run_output.hpp"
 #include "core/scene.hpp"
@@ -131,6 +132,11 @@ struct RunSummary {
   // the drum's vertical vibration amplitude while the excitation is on: sqrt(2) RMS(v_z) / (2 pi f) (m), the
   // amplitude of the sinusoid with the same mean square velocity; 0 without a vibrating roller
   double drum_amplitude = 0;
+  // a vibrating drum's readings per pass (core/readings.hpp: CMV, RMV, k_s, operating mode), as /series/readings
+  std::vector<PassReadings> readings;
+  // [[measure]] at the end: every /series/regions column but time (porosity, relative density, coordination,
+  // stress, velocity per circle or sphere), by column name
+  std::vector<std::pair<std::string, double>> regions;
 };
 
 class Simulation {
@@ -178,6 +184,10 @@ class Simulation {
   void place_roller();
   void count_intervals();
   void declare_machine_series();
+  // a vibrating drum: the machine series' and the readings' sampling intervals (steps), from its frequency
+  void set_machine_intervals();
+  void sample_drum();  // one step into the readings' sample (box average over sample_every_ steps)
+  DrumMachine drum_machine() const;
   void declare_settlement_series();
   void append_settlement_row();
   RunSummary finish(RunSummary& sum, const std::string& status);
@@ -221,6 +231,14 @@ class Simulation {
   long long checkpoint_index_ = 0;                   // of the last numbered checkpoint
   double next_checkpoint_time_ = 0, next_checkpoint_wall_ = 0;
   long long series_every_ = 1, snapshot_every_ = 0, check_every_ = 1;
+  // the machine series every machine_every_ steps (at least 20 rows per excitation period); the drum sampled for
+  // its readings every sample_every_ steps (40 per period; 0: no vibrating drum), this pass's samples and the
+  // sums of the sample in progress (count in drum_sum_n_)
+  long long machine_every_ = 1, sample_every_ = 0;
+  std::vector<DrumSample> drum_samples_;
+  DrumSample drum_sum_;
+  long long drum_sum_n_ = 0;
+  std::vector<PassReadings> readings_;
   // the ledger's starts: the bed at generation (carried by prepared specimens and checkpoints), at the start of
   // the run phase, and the machine's record at placement
   EnergyReport energy_start_, energy_run_;

@@ -23,6 +23,7 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
   sum.complete = !stopped_;
   sum.passes = passes_done_;
   sum.pass_wall_seconds = pass_wall_;
+  sum.readings = readings_;
   if (run_wall_mark_ > 0.0) {  // the run phase was reached
     sum.run_steps = engine_->steps_done() - run_step_mark_;
     sum.run_wall_seconds = wall_seconds_now() - run_wall_mark_;
@@ -38,6 +39,15 @@ RunSummary Simulation::finish(RunSummary& sum, const std::string& status) {
       r.insert(r.end(), row.begin() + 2, row.end());
       sum.settlement_by_pass.push_back(r);
     }
+  }
+  if (!scene_.measures.empty()) {
+    const std::vector<RegionStats> stats = measure_regions(*engine_, scene_.measures);
+    auto fill = [&](Row& r) { series::regions(r, engine_->time(), scene_.engine.dim, scene_.measures, stats, engine_->num_bodies() > 0); };
+    Row names(true);
+    fill(names);
+    const std::vector<double> values = row_values(fill);
+    for (std::size_t k = 0; k < values.size(); ++k)
+      if (names.columns()[k].name != "time") sum.regions.emplace_back(names.columns()[k].name, values[k]);
   }
   if (scene_.layers) {
     const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "apps/sweep.hpp"
 #include "core/io/h5_export.hpp"
 #include "core/io/state_file.hpp"
 #include "core/scene.hpp"
@@ -255,6 +256,8 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
   CHECK(header.rfind("case,status,roller.frequency,", 0) == 0);
   CHECK(header.find("final_band0_porosity") != std::string::npos);
   CHECK(header.find("settlement_0mm") != std::string::npos);
+  CHECK(header.find("row_1_porosity") != std::string::npos);  // [[measure]] at the end
+  CHECK(header.find(",cmv,rmv,k_s,operating_mode,") != std::string::npos);  // the drum's readings
   CHECK(r0.rfind("0,complete,10,", 0) == 0);
   CHECK(r1.rfind("1,complete,20,", 0) == 0);
   CHECK(fs::exists(dir / "summary.h5"));
@@ -280,6 +283,38 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
   CHECK(slurp(dir / "bad.txt").find("roller.frequency") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "bad" / "summary.csv"));
   fs::remove_all(dir);
+}
+
+TEST_CASE("sweep axes: crossed and zipped; every preset's keys and values are its scene's", "[sweep][scene]") {
+  using rd::app::parse_axis;
+  const std::vector<rd::app::SweepAxis> axes = {parse_axis("a=1,2,3"), parse_axis("b=10,20", true), parse_axis("c=x,y", true), parse_axis("d=7,8")};
+  const auto cases = rd::app::sweep_cases(axes);
+  REQUIRE(cases.size() == 3 * 2 * 2);
+  for (const auto& c : cases) CHECK(c[1] == c[2]);  // b and c advance together
+  CHECK(cases[0] == std::vector<std::size_t>{0, 0, 0, 0});
+  CHECK(cases[1] == std::vector<std::size_t>{0, 0, 0, 1});  // the last crossed axis fastest
+  CHECK(cases[2] == std::vector<std::size_t>{0, 1, 1, 0});
+  CHECK(cases.back() == std::vector<std::size_t>{2, 1, 1, 1});
+  const std::vector<rd::app::SweepAxis> unequal = {parse_axis("b=10,20", true), parse_axis("c=x,y,z", true)};
+  CHECK_THROWS_WITH(rd::app::sweep_cases(unequal), Catch::Contains("b (2 values), c (3 values)"));
+  // the presets: their scenes parse with the first and the last case's values (the keys exist, the values are in
+  // range), seed 001's frequencies are the paper's eleven, seed 003's grid is ten frequencies x five fractions
+  for (const std::string& name : rd::app::sweep_preset_names()) {
+    INFO("preset " << name);
+    const rd::app::SweepPreset p = rd::app::sweep_preset(name, std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes");
+    REQUIRE_FALSE(p.scene.empty());
+    const auto pc = rd::app::sweep_cases(p.axes);
+    const std::string text = slurp(p.scene);
+    for (const auto& c : {pc.front(), pc.back()}) {
+      std::string t = text;
+      for (std::size_t a = 0; a < p.axes.size(); ++a) t = set_scene_key(t, p.scene, p.axes[a].key, p.axes[a].values[c[a]]);
+      CHECK_NOTHROW(parse_scene(t, p.scene));
+    }
+    if (name == "seed001-frequency") CHECK(pc.size() == 11);
+    if (name == "seed003-frequency") CHECK(pc.size() == 50);
+    if (name == "seed003-frequency-ci") CHECK(pc.size() == 12);
+  }
+  CHECK(rd::app::sweep_preset("nonsense", ".").scene.empty());
 }
 
 TEST_CASE("sweep: a case that fails is reported and the others complete", "[restart][sweep]") {

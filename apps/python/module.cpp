@@ -151,8 +151,14 @@ template <class T> py::array_t<T> array_of(const std::vector<T>& v, long long ro
   return a;
 }
 
-py::dict summary_dict(const rd::RunSummary& s) {
+py::dict summary_dict(const rd::RunSummary& s, int dim) {
   py::dict d;
+  py::list readings;  // per pass, as /series/readings rows
+  for (const rd::PassReadings& p : s.readings) readings.append(row_dict([&](rd::Row& r) { rd::series::readings(r, dim, p); }));
+  d["readings"] = readings;
+  py::dict regions;  // [[measure]] at the end, by /series/regions column
+  for (const auto& [name, v] : s.regions) regions[py::str(name)] = v;
+  d["regions"] = regions;
   d["steps"] = s.steps;
   d["particles"] = s.particles;
   d["contacts"] = s.contacts;
@@ -298,7 +304,7 @@ class PySimulation {
       py::gil_scoped_release nogil;
       sim_->finish_run();
     }
-    return summary_dict(sim().summary());
+    return summary_dict(sim().summary(), sim().scene().engine.dim);
   }
 
   // read-only NumPy view of one engine array, no copy (host spaces only)

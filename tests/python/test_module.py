@@ -39,6 +39,8 @@ def test_a_scene_from_a_dict_runs_bitwise_like_its_toml(reference):
     sim.run()
     assert sim.finish()["state_hash"] == reference["state_hash"]
     assert reference["passes"] == 2 and reference["complete"]
+    # a vibrating drum's readings per pass (core/readings.hpp), as /series/readings rows
+    assert len(reference["readings"]) == 2 and all(r["cycles"] >= 4 and r["cmv"] >= 0 for r in reference["readings"])
 
 
 def test_a_run_in_steps_with_callbacks_ends_where_the_whole_run_does(reference):
@@ -172,6 +174,7 @@ def test_contacts_machine_measurements_and_series():
     meas = sim.measurements()
     assert set(meas) == {"regions", "layers", "walls"}
     assert set(sim.series_names) >= {"energy", "machine", "layers", "regions", "walls", "settlement"}
+    assert np.max(np.diff(sim.series("machine")["time"])) <= 1 / (20 * 15.0) + 1e-12  # 20 rows per period
     energy = sim.series("energy")
     assert len(energy["time"]) >= 2 and np.all(np.diff(energy["time"]) > 0)
     assert sim.series_units("energy")["time"] == "s"
@@ -240,5 +243,6 @@ def test_a_sweep_from_python(tmp_path, reference):
     # the command line's case at the scene's own frequency ends where this process's run of it did
     assert int(table["state_hash"][0], 16) == reference["state_hash"]
     assert table["state_hash"][1] != table["state_hash"][0]
+    assert table["cmv"][0] == pytest.approx(reference["readings"][-1]["cmv"], rel=1e-9)  # the readings in the summary
     again = rollerdem.sweep(SCENE, axes={"roller.frequency": [15.0, 20.0]}, out=tmp_path / "sw", jobs=2, case_threads=1)
     assert again["state_hash"] == table["state_hash"]
