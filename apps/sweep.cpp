@@ -166,9 +166,16 @@ SweepAxis parse_axis(const std::string& spec, bool zipped) {
       throw SceneError(fmt::format("sweep axis '{}': a range is lo:hi:n with numbers lo, hi and 1 <= n <= 1000", spec));
     }
   } else {
+    // split at the commas outside brackets and quotes: array values ("[0.5, 2.0]") and strings with commas
     std::string cur;
+    int depth = 0;
+    bool quoted = false;
     for (char c : v + ",") {
-      if (c == ',') {
+      if (c == '"') quoted = !quoted;
+      if (!quoted && (c == '[' || c == '{')) ++depth;
+      if (!quoted && (c == ']' || c == '}')) --depth;
+      if (depth < 0) break;
+      if (c == ',' && depth == 0 && !quoted) {
         if (cur.empty()) throw SceneError(fmt::format("sweep axis '{}': empty value", spec));
         a.values.push_back(cur);
         cur.clear();
@@ -176,6 +183,7 @@ SweepAxis parse_axis(const std::string& spec, bool zipped) {
         cur += c;
       }
     }
+    if (depth != 0 || quoted) throw SceneError(fmt::format("sweep axis '{}': unbalanced brackets or quotes", spec));
   }
   return a;
 }
@@ -200,14 +208,20 @@ std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s
   num("sinkage", s.sinkage);
   num("drum_amplitude", s.drum_amplitude);
   for (const auto& [name, v] : s.regions) num(name, v);  // [[measure]] at the end
-  // a vibrating drum's readings (core/readings.hpp) over its last pass with a whole number of cycles
-  for (auto it = s.readings.rbegin(); it != s.readings.rend(); ++it) {
-    if (it->readings.cycles == 0) continue;
-    num("cmv", it->readings.cmv);
-    num("rmv", it->readings.rmv);
-    num("k_s", it->readings.k_s);
-    num("operating_mode", static_cast<double>(it->readings.mode));
-    break;
+  // a vibrating drum's readings (core/readings.hpp) over its last pass with a whole number of cycles; empty cells for
+  // a roller without them, so that every case of a sweep has the same columns in the same order
+  if (s.passes > 0) {
+    const PassReadings* last = nullptr;
+    for (const PassReadings& p : s.readings)
+      if (p.readings.cycles > 0) last = &p;
+    if (last) {
+      num("cmv", last->readings.cmv);
+      num("rmv", last->readings.rmv);
+      num("k_s", last->readings.k_s);
+      num("operating_mode", static_cast<double>(last->readings.mode));
+    } else {
+      for (const char* k : {"cmv", "rmv", "k_s", "operating_mode"}) r.emplace_back(k, "");
+    }
   }
   num("bed_dissipated", s.energy.dissipated());
   if (s.bonds > 0) {  // breakable grains (issue 16)

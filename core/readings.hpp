@@ -5,7 +5,9 @@
 // 2009, seed 000 refs. [12] and [10]), and the operating mode. z_d is measured from the drum's mean position (an
 // accelerometer's doubly integrated signal has no other zero), so k_s is the dynamic part of F_s over it,
 // k_s = (F_s - (m_d + m_f) g) / z_d, which is Anderegg & Kaufmann's k_B = w^2 (m_d + m_0 e_0 cos(phi) / z_d) and
-// gives a linear soil's spring stiffness. A_q is the amplitude of the drum's vertical
+// gives a linear soil's spring stiffness. Like the roller makers' values it means something in continuous contact
+// and periodic loss of contact; in double jump and chaotic motion (the mode says which) it is reported but not a
+// soil property (it can even come out negative). A_q is the amplitude of the drum's vertical
 // acceleration at q times the excitation frequency, from a least-squares fit of a mean, a linear drift and the
 // harmonics of f/2 up to 3f over the window, which needs no whole number of samples per period.
 //

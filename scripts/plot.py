@@ -19,7 +19,8 @@ Draws what the file holds, each figure only when its series exist:
   fragments_psd.png  (bonds) % passing by mass against size (log axis) of the grains as meshed and of the fragments
                   at the end, sized by the smallest width (solid) and the equal-area diameter (dashed), with B_g
                   (seed 000 Figs. 16 and 20); one triangle is the smallest fragment
-  sweep.png       (--sweep) final porosity per layer vs the swept parameter (seed 001 Fig. 11)
+  sweep.png       (--sweep) final porosity per layer (or per value of a second axis) vs the first axis (seed 001
+                  Fig. 11), with CMV and k_s beside it when the cases have a vibrating drum's readings
 Needs Debian's python3-h5py and python3-matplotlib. Prints the files it wrote.
 """
 import argparse
@@ -156,30 +157,66 @@ def plot_snapshot(f, out):
 
 
 def plot_sweep(path, out):
-    """summary.csv of `rollerdem sweep`: columns case, status, the axes, then the results."""
+    """summary.csv of `rollerdem sweep`: columns case, status, the axes, then the results (from `result` on).
+
+    Final porosity against the first axis: per [layers] band, or with a second axis of several values (a preset's
+    grid, e.g. seed 003's frequency x rubber fraction) the bands' mean per value of it; beside it, when the cases
+    have a vibrating drum's readings, CMV and k_s against the first axis, so that a frequency sweep shows how they
+    track porosity."""
     with open(path, newline="") as fh:
         reader = csv.DictReader(fh)
         rows = list(reader)
         header = reader.fieldnames or []
     if not rows or len(header) < 3:
         return None
-    param = header[2]  # the first axis
+    axes = header[2:header.index("result")] if "result" in header else header[2:3]
+    param = axes[0]
     cols = [c for c in header if c.startswith("final_band") and c.endswith("_porosity")]
     ok = [r for r in rows if r["status"] == "complete"]
     if not ok or not cols:
         return None
-    try:
-        xs = np.array([float(r[param]) for r in ok])
-    except ValueError:
+
+    def number(v):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return float("nan")
+
+    xs = np.array([number(r[param]) for r in ok])
+    if np.isnan(xs).any():
         xs = np.arange(len(ok), dtype=float)
-    order = np.argsort(xs)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for c in cols:
-        ax.plot(xs[order], np.array([float(r[c]) for r in ok])[order], marker="o", label="layer " + c[len("final_band"):-len("_porosity")] + " (0 = bottom)")
+    group = next((a for a in axes[1:] if len({r[a] for r in ok}) > 1), None)
+    groups = sorted({r[group] for r in ok}, key=number) if group else [None]
+    readings = "cmv" in header and any(r.get("cmv") for r in ok)
+    fig, axs = plt.subplots(1, 3 if readings else 1, figsize=(15 if readings else 7, 4.5), squeeze=False)
+    ax = axs[0][0]
+    for g in groups:
+        sel = [k for k, r in enumerate(ok) if g is None or r[group] == g]
+        order = sorted(sel, key=lambda k: xs[k])
+        if g is None:
+            for c in cols:
+                ax.plot(xs[order], [number(ok[k][c]) for k in order], marker="o",
+                        label="layer " + c[len("final_band"):-len("_porosity")] + " (0 = bottom)")
+        else:
+            ax.plot(xs[order], [np.mean([number(ok[k][c]) for c in cols]) for k in order], marker="o", label=f"{group} = {g}")
+        if readings:
+            lab = f"{group} = {g}" if g is not None else None
+            axs[0][1].plot(xs[order], [number(ok[k]["cmv"]) for k in order], marker="o", label=lab)
+            axs[0][2].plot(xs[order], [1e-6 * number(ok[k]["k_s"]) for k in order], marker="o", label=lab)
     ax.set_xlabel(param)
-    ax.set_ylabel("final porosity")
+    ax.set_ylabel("final porosity" + (" (mean of the layers)" if group else ""))
     ax.legend(fontsize=8)
-    ax.set_title("final porosity per layer (seed 001 Fig. 11)")
+    ax.set_title("final porosity" + (" per layer (seed 001 Fig. 11)" if not group else f" per {group}"))
+    if readings:
+        axs[0][1].set_xlabel(param)
+        axs[0][1].set_ylabel("CMV = 300 A_2f / A_f (last pass)")
+        axs[0][1].set_title("compaction meter value")
+        axs[0][2].set_xlabel(param)
+        axs[0][2].set_ylabel("k_s (MN/m; 2D: per m of width)")
+        axs[0][2].set_title("roller-measured stiffness (last pass)")
+        if group:
+            axs[0][1].legend(fontsize=8)
+    fig.tight_layout()
     return save(fig, out, "sweep.png")
 
 

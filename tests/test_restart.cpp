@@ -297,6 +297,11 @@ TEST_CASE("sweep axes: crossed and zipped; every preset's keys and values are it
   CHECK(cases.back() == std::vector<std::size_t>{2, 1, 1, 1});
   const std::vector<rd::app::SweepAxis> unequal = {parse_axis("b=10,20", true), parse_axis("c=x,y,z", true)};
   CHECK_THROWS_WITH(rd::app::sweep_cases(unequal), Catch::Contains("b (2 values), c (3 values)"));
+  // values that are arrays or strings with commas (a non-scalar key a series needs)
+  const auto arrays = parse_axis("domain.hi=[1.0,0.5],[2.0,0.5]");
+  CHECK(arrays.values == std::vector<std::string>{"[1.0,0.5]", "[2.0,0.5]"});
+  CHECK(parse_axis("output.file=\"a,b.h5\",\"c.h5\"").values.size() == 2);
+  CHECK_THROWS_WITH(parse_axis("domain.hi=[1.0,0.5"), Catch::Contains("unbalanced"));
   // the presets: their scenes parse with the first and the last case's values (the keys exist, the values are in
   // range), seed 001's frequencies are the paper's eleven, seed 003's grid is ten frequencies x five fractions
   for (const std::string& name : rd::app::sweep_preset_names()) {
