@@ -99,7 +99,7 @@ void regions(Row& r, double t, int dim, const std::vector<MeasureSpec>& measures
       r.add(p + "coordination", "1", "mean particle contacts of the particles whose centre is inside", st.coordination);
       r.add(p + "particles", "1", "particles whose centre is inside", static_cast<double>(st.particles));
       for (const auto& [a, b] : stress_components(dim))
-        r.add(fmt::format("{}s{}{}", p, ax[a], ax[b]), "Pa", "contact stress (1/V) sum f (x) l, compression positive", st.stress[3 * a + b]);
+        r.add(fmt::format("{}s{}{}", p, ax[a], ax[b]), "Pa", "contact stress (1/V) sum f (x) l over the particle and wall contacts inside, compression positive", st.stress[3 * a + b]);
       for (int d = 0; d < dim; ++d) r.add(fmt::format("{}v{}", p, ax[d]), "m/s", "mean velocity of the particles inside", st.velocity[d]);
     }
 }

@@ -317,6 +317,26 @@ void Simulation::pass_summary() {
   const series::PassRow pass_row{pass_start_.pass, pass_start_.t, r.t, r.work_excitation - pass_start_.w_exc, r.work_drive - pass_start_.w_drive,
                                  r.work_gravity - pass_start_.w_grav, diss - pass_start_.dissipated, r.sinkage};
   emit("passes", [&](Row& w) { series::passes(w, pass_row); });
+  // [layers] and [[measure]] at every pass's end (seed 001 Figs. 5-11, seed 003 Figs. 5-8 count in roundtrips), as
+  // /series/pass_layers and /series/pass_regions: the pass that ended, then the columns of /series/layers, /regions
+  const double t = engine_->time();
+  const int dim = scene_.engine.dim;
+  auto at_pass_end = [&](const std::string& name, auto&& columns) {
+    auto fill = [&](Row& w) {
+      w.add("pass", "1", "index of the pass (leg) that ended", static_cast<double>(pass_start_.pass));
+      columns(w);
+    };
+    if (out_ && pass_series_.insert(name).second) declare_series(out_->h5(), name, fill);
+    emit(name, fill);
+  };
+  if (scene_.layers) {
+    const LayerPorosity lp = layer_porosities(*engine_, *scene_.layers);
+    at_pass_end("pass_layers", [&](Row& w) { series::layers(w, t, dim, *scene_.layers, lp); });
+  }
+  if (!scene_.measures.empty()) {
+    const std::vector<RegionStats> stats = measure_regions(*engine_, scene_.measures);
+    at_pass_end("pass_regions", [&](Row& w) { series::regions(w, t, dim, scene_.measures, stats, engine_->num_bodies() > 0); });
+  }
   if (sample_every_ > 0) {
     const PassReadings pr{pass_start_.pass, pass_start_.t, r.t, drum_readings(drum_samples_, drum_machine())};
     drum_samples_.clear();

@@ -5,6 +5,7 @@
 // Everything per particle happens inside the engine's kernels.
 #pragma once
 #include <map>
+#include <set>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -239,6 +240,7 @@ class Simulation {
   DrumSample drum_sum_;
   long long drum_sum_n_ = 0;
   std::vector<PassReadings> readings_;
+  std::set<std::string> pass_series_;  // the per-pass series declared in the output file so far
   // the ledger's starts: the bed at generation (carried by prepared specimens and checkpoints), at the start of
   // the run phase, and the machine's record at placement
   EnergyReport energy_start_, energy_run_;

@@ -68,9 +68,10 @@ struct RegionStats {
   long long particles = 0;     // particles whose centre lies inside
   double coordination = 0.0;   // mean number of particle contacts of those particles
   std::array<double, 3> velocity{};  // their mean velocity (m/s)
-  // average stress from the particle-particle contacts whose contact point lies inside (Pa, compression
-  // positive): sigma = (1/V) sum f (x) l, f the force on the partner, l the branch vector owner -> partner; V the
-  // region's volume (2D: area x thickness). Row-major 3 x 3; in 2D only xx, xy, yx, yy are set.
+  // average stress from the contacts whose contact point lies inside (Pa, compression positive): sigma = (1/V)
+  // sum f (x) l, for particle pairs f the force on the partner and l the branch owner -> partner, for contacts with
+  // walls (the drum, plates, the box) f the force on the wall and l the branch particle centre -> contact point; V
+  // the region's volume (2D: area x thickness). Row-major 3 x 3; in 2D only xx, xy, yx, yy are set.
   std::array<double, 9> stress{};
 };
 

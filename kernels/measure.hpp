@@ -97,6 +97,35 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
         for (int b = 0; b < D; ++b) acc[q * (1 + D * D) + 1 + a * D + b] += fj[a] * l[b];
     }
   });
+  // per particle touching a wall at the last force evaluation (the drum, a plate, the box): the particle's half of the
+  // contact, whose other side is rigid and outside every region: the force on the wall (x) the branch from the
+  // particle's centre (a clump's centre of mass) to the contact point, when that point is inside. So a circle under
+  // the drum holds the drum's load (seed 002's surface circles).
+  auto mask = e.p.wall_mask;
+  auto wf = e.p.wall_f;
+  auto walls = e.walls.dev;
+  const int nw = e.walls.n;
+  const double now = e.time;
+  constexpr int KW = kMaxBoxes * D * D;
+  const auto sw = sum_by_id<KW>(e, "rd::region_wall_contacts", KOKKOS_LAMBDA(const long long i, double* acc) {
+    const unsigned m = mask(i);
+    if (m == 0u) return;
+    const Vec<D> xi = load<D>(x, i);
+    const Vec<D> ci = clumps && body(i) >= 0 ? load<D>(bx, body(i)) : xi;
+    for (int iw = 0; iw < nw; ++iw) {
+      if (!(m & (1u << iw))) continue;
+      const WallDev& wall = walls(iw);
+      const WallHit<D> hit = wall_hit<D>(wall, xi, now - wall.t_ref);
+      const double overlap = rad(i) - hit.dist;
+      const Vec<D> xc = xi + (rad(i) - 0.5 * overlap) * hit.n;
+      const Vec<D> l = xc - ci;
+      for (int q = 0; q < nr; ++q) {
+        if (dist2(q, xc) >= rs.r[q] * rs.r[q]) continue;
+        for (int a = 0; a < D; ++a)
+          for (int b = 0; b < D; ++b) acc[q * D * D + a * D + b] += wf(i, iw, a) * l[b];
+      }
+    }
+  });
   // with clumps, the coordination is per grain: a body (at its centre of mass) or a free particle counts the distinct
   // grains it touches, several pebble contacts with one of them once
   std::array<double, 2 * kMaxBoxes> grains{};
@@ -150,7 +179,7 @@ template <int D, class Space, class F> std::vector<RegionStats> region_stats(Eng
     o.coordination = o.particles > 0 ? sc[q * (1 + D * D)] / o.particles : 0.0;
     if (clumps) o.coordination = grains[2 * q + 1] > 0 ? grains[2 * q] / grains[2 * q + 1] : 0.0;
     for (int a = 0; a < D; ++a)
-      for (int b = 0; b < D; ++b) o.stress[3 * a + b] = sc[q * (1 + D * D) + 1 + a * D + b] / volume;
+      for (int b = 0; b < D; ++b) o.stress[3 * a + b] = (sc[q * (1 + D * D) + 1 + a * D + b] + sw[q * D * D + a * D + b]) / volume;
   }
   return out;
 }

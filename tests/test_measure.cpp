@@ -228,3 +228,37 @@ TEST_CASE("grid fields: particles per cell, mean displacement and velocity", "[m
     }
   }
 }
+
+TEST_CASE("measurement region: a wall contact inside adds the particle's half, f on the wall (x) centre -> contact point", "[measure]") {
+  for (const int dim : {2, 3}) {
+    EngineConfig c = lattice_config(dim, 1e5);
+    const double r = 0.01, delta = 1e-5;
+    c.walls.push_back(test::plane({0, 0, 0}, dim == 2 ? std::array<double, 3>{0, 1, 0} : std::array<double, 3>{0, 0, 1}));
+    ParticleInput in;
+    in.x.assign(dim, 0.0);
+    in.x[dim - 1] = r - delta;  // pressed delta into the floor
+    in.v.assign(dim, 0.0);
+    in.w.assign(dim == 2 ? 1 : 3, 0.0);
+    in.radius = {r};
+    in.material = {0};
+    in.flags = {kFlagFixed | kFlagNoRotation};
+    auto e = test::engine(c);
+    e->set_particles(in);
+    e->set_record_wall_forces(true);
+    e->run(0);
+    const double f = -e->wall_forces()[dim - 1];  // the particle pushes the floor down
+    REQUIRE(f > 0.0);
+    const double R = 2 * r;
+    const RegionStats st = e->region_stats({Region{{0, 0, 0}, R}})[0];  // about the contact point
+    const double volume = dim == 2 ? M_PI * R * R * c.thickness : 4.0 / 3.0 * M_PI * R * R * R;
+    const int vv = (dim - 1) * 3 + (dim - 1);  // the vertical component
+    INFO("dim " << dim << ": s_vv " << st.stress[vv] << ", expected " << f * (r - 0.5 * delta) / volume);
+    CHECK(st.stress[vv] == Approx(f * (r - 0.5 * delta) / volume).epsilon(1e-9));
+    CHECK(st.stress[0] == Approx(0.0).margin(1e-12 * st.stress[vv]));
+    // a region that holds the particle's centre but not the contact point: nothing from the wall
+    std::array<double, 3> high{0, 0, 0};
+    high[dim - 1] = 1.6 * r;
+    const RegionStats above = e->region_stats({Region{high, 0.9 * r}})[0];
+    CHECK(above.stress[vv] == 0.0);
+  }
+}

@@ -211,4 +211,16 @@ TEST_CASE("readings of a vibrating drum on a bed: per pass, F_s both ways within
   CHECK(fsum / n == Approx(sp.mass * 9.81).epsilon(0.1));
   // and kept as /series/readings rows, one per pass
   CHECK(sim.series_kept().at("readings").rows.size() == sum.readings.size());
+  // [layers] and [[measure]] at every pass's end; the last pass ends with the run
+  const SeriesTable& pl = sim.series_kept().at("pass_layers");
+  REQUIRE(pl.rows.size() == static_cast<std::size_t>(sum.passes));
+  REQUIRE(pl.columns[0].name == "pass");
+  for (std::size_t k = 0; k < sum.layer_porosity.size(); ++k) {
+    const std::string band = "band" + std::to_string(k) + "_porosity";
+    std::size_t c = 0;
+    while (c < pl.columns.size() && pl.columns[c].name != band) ++c;
+    REQUIRE(c < pl.columns.size());
+    CHECK(pl.rows.back()[c] == sum.layer_porosity[k]);
+  }
+  CHECK(sim.series_kept().at("pass_regions").rows.size() == static_cast<std::size_t>(sum.passes));
 }
