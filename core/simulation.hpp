@@ -194,6 +194,8 @@ class Simulation {
   RunSummary finish(RunSummary& sum, const std::string& status);
   // one row of /series/<name> to the output file (declared there) and, with keep_series, to memory
   template <class Fill> void emit(const std::string& name, Fill&& fill);
+  // the [layers] and [[measure]] rows now, as each(name, fill) (core/simulation_rows.hpp)
+  template <class Each> void measures_now(Each&& each);
   PhaseSeconds phases_now() const;
   // restarts (core/restart.cpp): the run values a checkpoint holds, in one list for writing and reading
   template <class Fn> void visit_run_values(Fn&& fn);

@@ -346,15 +346,6 @@ class PySimulation {
       d["angle"] = array_of(s.angle, n, 1);
       d["vertices"] = array_of(s.vertices, n, 2 * rd::kMaxPolygonVertices);
     }
-    // flags in id order, from the engine's array
-    rd::ParticleArray ids = engine().particle_array("id"), flags = engine().particle_array("flags");
-    if (ids.host) {
-      py::array_t<unsigned> f(n);
-      const auto* id = static_cast<const long long*>(ids.data);
-      const auto* fl = static_cast<const unsigned*>(flags.data);
-      for (long long i = 0; i < n; ++i) f.mutable_data()[id[i]] = fl[i];
-      d["flags"] = f;
-    }
     return d;
   }
 
@@ -377,14 +368,13 @@ class PySimulation {
     d["point"] = array_of(c.point, c.n, D);
     d["force"] = array_of(c.force, c.n, D);
     d["normal_force"] = array_of(c.normal_force, c.n, 1);
-    std::vector<double> normal(static_cast<std::size_t>(c.n * D), 0.0);
-    for (long long k = 0; k < c.n; ++k) {
-      double len = 0.0;
-      for (int q = 0; q < D; ++q) len += std::pow(c.endpoints[(2 * k + 1) * D + q] - c.endpoints[2 * k * D + q], 2);
-      len = std::sqrt(len);
-      for (int q = 0; q < D; ++q) normal[k * D + q] = len > 0 ? (c.endpoints[(2 * k + 1) * D + q] - c.endpoints[2 * k * D + q]) / len : 0.0;
-    }
-    d["normal"] = array_of(normal, c.n, D);
+    // the unit branch i -> j, by NumPy from the pairs' centres (no loop over contacts here)
+    py::module_ np = py::module_::import("numpy");
+    py::array ends = array_of(c.endpoints, 2 * c.n, D).attr("reshape")(c.n, 2, D);
+    py::object branch = ends.attr("__getitem__")(py::make_tuple(py::slice(py::none(), py::none(), py::none()), 1)) -
+                        ends.attr("__getitem__")(py::make_tuple(py::slice(py::none(), py::none(), py::none()), 0));
+    py::object len = np.attr("linalg").attr("norm")(branch, py::arg("axis") = 1, py::arg("keepdims") = true);
+    d["normal"] = branch / np.attr("where")(len.attr("__gt__")(0.0), len, 1.0);
     return d;
   }
 

@@ -142,7 +142,7 @@ def test_velocities_and_flags_set_between_steps():
     sim.set_velocities([top], [[0.5, 2.0]])
     sim.step(1)
     q = sim.particles()
-    assert q["flags"][low] == 3
+    assert sim.view("flags")[list(sim.view("id")).index(low)] == 3  # (flags: the engine's array, rows by id)
     assert np.array_equal(q["w"][low], 0.0)
     assert abs(q["v"][top, 0] - 0.5) < 0.05 and abs(q["v"][top, 1] - 2.0) < 0.05
     sim.step(200)
