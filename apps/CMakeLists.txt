@@ -1,5 +1,5 @@
 # The command line's sweep and planner as a library, so that tests call them too.
-add_library(rollerdem_apps STATIC sweep.cpp plan.cpp mpi_world.cpp)
+add_library(rollerdem_apps STATIC sweep.cpp plan.cpp mpi_world.cpp reproduce.cpp)
 target_link_libraries(rollerdem_apps PUBLIC rollerdem_core)
 # sweeps over MPI ranks (apps/mpi_world.hpp) when an MPI is installed (Debian: libopenmpi-dev); without, a world of one
 find_package(MPI COMPONENTS C QUIET)

@@ -5,7 +5,7 @@
 //   rollerdem verify energy    a scene's energy balance at dt, dt/2, dt/4 over an ensemble of beds
 //   rollerdem verify chung-ooi Chung & Ooi (2011)'s eight impact benchmarks, linear and Hertz-Mindlin, against analytic values
 //   rollerdem verify two-dof   the roller (drum + frame) on a spring-dashpot soil against the Yoo-Selig 2-DOF solution
-//   rollerdem reproduce seed004 [--passes N] [--max-hours H] [--out DIR]   seed 004 Table 3 / Fig. 6 side by side
+//   rollerdem reproduce seedNNN [--ci] [--beds N] [--jobs N] [--max-hours H] [--out DIR]   a seed's cases, figures, REPORT.md (apps/reproduce.hpp)
 //   rollerdem calibrate SCENE [--out DIR] [--set KEY=VALUE]   biaxial / triaxial test of the scene's [calibration]
 //   rollerdem plot RUN.h5 [--out DIR] [--sweep SUMMARY.csv]   PNG plots (scripts/plot.py)
 //   rollerdem export RUN.h5 [--series a,b] [--snapshot N|last] [--out DIR]   series and a snapshot as CSV
@@ -38,63 +38,11 @@
 #include "core/simulation.hpp"
 #include "apps/mpi_world.hpp"
 #include "apps/plan.hpp"
+#include "apps/reproduce.hpp"
 #include "apps/sweep.hpp"
 #include "rollerdem_version.hpp"
 
 namespace {
-
-// Seed 004 Table 3 (3.64 kg module, 299 mm/s, after 40 passes): displacement (mm) at depth (mm).
-struct Table3Row {
-  double depth, experiment, lsdyna;
-};
-constexpr Table3Row kTable3[] = {{0, 15.83, 15.51}, {50, 3.06, 2.59}, {100, 0.59, 0.56}, {150, 0.29, 0.32}, {200, 0.15, 0.11}};
-
-int reproduce_seed004(const std::string& path, int passes, double max_hours, rd::RunOptions opt) {
-  rd::Scene scene = rd::load_scene(path);
-  if (!scene.roller || !scene.settlement) {
-    fmt::print(stderr, "error: {}: the seed 004 scene needs [roller] and [settlement]\n", path);
-    return 2;
-  }
-  if (passes < 1) {
-    fmt::print(stderr, "error: --passes must be >= 1\n");
-    return 2;
-  }
-  scene.roller->passes = passes;
-  opt.max_wall_seconds = max_hours * 3600.0;
-  opt.out_dir += "/seed004";
-  rd::Simulation sim(scene, opt);
-  fmt::print("seed 004 reproduction: {} passes of the {:g} kg module at {:g} m/s, dt {:.4g} s, output in {}\n", passes, scene.roller->mass,
-             scene.roller->velocity, sim.dt(), opt.out_dir);
-  const rd::RunSummary s = sim.run();
-  // from the end of the last completed pass, so that a pass cut short by --max-hours does not count
-  const double per_pass = s.passes > 0 ? (s.pass_wall_seconds.back() - s.deposition_wall_seconds) / s.passes : 0.0;
-  fmt::print("\nwall time {:.0f} s on this machine ({:.0f} s preparing the bed, {:.0f} s per pass); {} of {} passes done{}\n", s.wall_seconds,
-             s.deposition_wall_seconds, per_pass, s.passes, passes, s.complete ? "" : " (stopped at --max-hours)");
-  if (s.passes > 0)
-    fmt::print("projected wall time for 40 passes: {:.1f} h (seed 004: about 25 days on two Xeon Gold 6248 in LS-DYNA)\n",
-               (s.deposition_wall_seconds + 40 * per_pass) / 3600.0);
-  // Fig. 6: surface settlement every 10 passes (and the last)
-  fmt::print("\nsettlement (mm) by pass, rollerdem:\n{:>6}", "pass");
-  for (double d : s.settlement_depths) fmt::print(" {:>9}", fmt::format("{:g} mm", 1e3 * d));
-  fmt::print("\n");
-  for (const auto& row : s.settlement_by_pass) {
-    const int p = static_cast<int>(row[0]);
-    if (s.passes > 10 && p % 10 != 0 && p != s.passes && p != 1) continue;
-    fmt::print("{:>6}", p);
-    for (std::size_t k = 1; k < row.size(); ++k) fmt::print(" {:>9.3f}", 1e3 * row[k]);
-    fmt::print("\n");
-  }
-  fmt::print("\nTable 3, displacement (mm) after 40 passes (experiment, LS-DYNA) and rollerdem after {} passes:\n", s.passes);
-  fmt::print("{:>10} {:>11} {:>9} {:>10}\n", "depth mm", "experiment", "LS-DYNA", "rollerdem");
-  for (const auto& r : kTable3) {
-    std::string ours = "n/a";
-    for (std::size_t k = 0; k < s.settlement_depths.size(); ++k)
-      if (std::fabs(1e3 * s.settlement_depths[k] - r.depth) < 1e-6) ours = fmt::format("{:.3f}", 1e3 * s.settlement[k]);
-    fmt::print("{:>10g} {:>11.2f} {:>9.2f} {:>10}\n", r.depth, r.experiment, r.lsdyna, ours);
-  }
-  if (!s.h5_path.empty()) fmt::print("\noutput: {} (series /series/settlement per pass, /series/machine)\n", s.h5_path);
-  return 0;
-}
 
 // Runs scripts/plot.py, or another script of scripts/ (its PNG list goes to stdout); returns its exit status.
 int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep, const std::string& script = "plot.py") {
@@ -318,18 +266,19 @@ int main(int argc, char** argv) {
   two_dof->add_option("--dt", vdt, "time step of the DEM model and the RK4 reference (s)")->capture_default_str();
   two_dof->add_option("--csv", csv, "write the time series (reference, drum + frame, drum alone) to this CSV file");
 
-  auto* reproduce = app.add_subcommand("reproduce", "run a published case and print its table beside the paper's");
-  auto* seed004 = reproduce->add_subcommand("seed004", "impact roller chamber, 3.64 kg module, 40 passes at 299 mm/s (seed 004 Table 3, Fig. 6)");
-  reproduce->require_subcommand(1);
-  int rep_passes = 40;
-  double max_hours = 0.0;
-  std::string rep_scene = std::string(ROLLERDEM_SCENES_DIR) + "/seed004_impact_roller.toml";
-  opt.out_dir = "out";
-  seed004->add_option("--passes", rep_passes, "passes to run (the paper's table is after 40)")->capture_default_str();
-  seed004->add_option("--max-hours", max_hours, "stop after this wall time; the passes done so far are reported (0: no limit)");
-  seed004->add_option("--scene", rep_scene, "scene file")->capture_default_str()->check(CLI::ExistingFile);
-  seed004->add_option("--out", opt.out_dir, "output folder")->capture_default_str();
-  seed004->add_option("--threads", threads, "OpenMP threads");
+  auto* reproduce = app.add_subcommand("reproduce", "run a seed study's cases, draw its figures and write REPORT.md beside the paper's numbers");
+  rd::app::ReproduceOptions rep;
+  rep.scenes_dir = ROLLERDEM_SCENES_DIR;
+  reproduce->add_option("seed", rep.seed, "seed000, seed001, seed002, seed003 or seed004")->required()->check(CLI::IsMember(rd::app::reproduce_seeds()));
+  reproduce->add_flag("--ci", rep.ci, "the CI-sized variant: checks the paper's trends (exit 3 when one does not hold)");
+  reproduce->add_option("--beds", rep.beds, "random beds per setting (default: the seed's plan, 3 where cheap)");
+  reproduce->add_option("--jobs", rep.jobs, "cases at once")->capture_default_str();
+  reproduce->add_option("--case-threads", rep.threads, "OpenMP threads per case (default: cores / jobs)");
+  reproduce->add_option("--passes", rep.passes, "seed 004: passes instead of the paper's 40");
+  reproduce->add_option("--max-hours", rep.max_hours, "stop each case's run phase after this wall time; a rerun resumes it from its checkpoint");
+  reproduce->add_option("--checkpoint-minutes", rep.checkpoint_minutes, "each case's checkpoint interval (default 10 for the full cases, none in CI)");
+  reproduce->add_option("--out", rep.out_dir, "output folder (OUT/seedNNN[-ci])")->capture_default_str();
+  reproduce->add_option("--scenes", rep.scenes_dir, "folder of the shipped scenes")->capture_default_str();
 
   std::string summary_file;
   run->add_option("--save-prepared", opt.save_prepared, "save the state at the end of deposition to this file (a prepared specimen)");
@@ -338,6 +287,9 @@ int main(int argc, char** argv) {
   run->add_flag("--prepare-only", opt.prepare_only, "stop at the end of deposition");
   run->add_option("--save-packing", opt.save_packing, "write the bed at the end of deposition as a packing file ([[particles]] file = ...)");
   run->add_option("--summary", summary_file, "write the run's results as a one-row CSV file (sweeps)");
+  double run_max_hours = 0.0;
+  run->add_option("--max-hours", run_max_hours, "stop the run phase after this wall time, writing a checkpoint first when periodic ones are on "
+                  "(the output stays complete so far; --resume continues it)")->check(CLI::NonNegativeNumber);
   run->add_option("--checkpoint-at", opt.checkpoint_at, "write a checkpoint at the first series row at or after this simulated time (s)");
   run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at), or the base name FILE of numbered ones FILE.N "
                                                      "(with --checkpoint-every or --checkpoint-every-minutes)");
@@ -375,6 +327,9 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", sw.jobs, "cases at once")->capture_default_str();
   sweep->add_option("--case-threads", sw.threads, "OpenMP threads per case (default: cores / jobs)");
   sweep->add_flag("--no-plot", no_plot, "no sweep.png");
+  sweep->add_option("--max-hours", sw.max_hours, "stop each case's run phase after this wall time (a rerun resumes it with --checkpoint-minutes)");
+  sweep->add_option("--checkpoint-minutes", sw.checkpoint_minutes, "each case writes a checkpoint every this many minutes of wall time and at "
+                    "--max-hours; a rerun resumes the cases that did not complete (0: none)");
 
   auto* plan = app.add_subcommand("plan", "error-budget planner: pilot ensembles of the settings that trade accuracy for time, each judged "
                                           "against a reference ensemble at half the step (apps/plan.hpp)");
@@ -415,6 +370,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   opt.checkpoint_every_wall = 60.0 * ckpt_minutes;
+  if (run->parsed()) opt.max_wall_seconds = 3600.0 * run_max_hours;
   const bool periodic = opt.checkpoint_every > 0.0 || opt.checkpoint_every_wall > 0.0;
   if (run->parsed() && (opt.checkpoint_at >= 0.0 || periodic) != !opt.checkpoint_file.empty()) {
     fmt::print(stderr, "error: run: --checkpoint goes with --checkpoint-at, --checkpoint-every or --checkpoint-every-minutes\n");
@@ -600,7 +556,7 @@ int main(int argc, char** argv) {
       fmt::print("\n");
       return 0;
     }
-    if (seed004->parsed()) return reproduce_seed004(rep_scene, rep_passes, max_hours, opt);
+    if (reproduce->parsed()) return rd::app::run_reproduce(rep);
     if (chung_ooi->parsed()) return verify_chung_ooi(co_out, co_only, co_quick, !co_no_plot);
     if (stability->parsed()) return verify_stability(stability_out, stability_only, stability_skip, stability_iterations, stability_growth);
     if (energy->parsed()) return verify_energy(energy_scene, dt_scales, energy_seeds, energy_members, energy_kernel, energy_out);

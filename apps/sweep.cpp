@@ -59,7 +59,19 @@ struct Job {
   std::vector<std::string> args;
   std::string log;
   int* status = nullptr;
+  bool append_log = false;  // a resumed case adds to its log
 };
+
+// The "result" cell of a case's summary.csv: "complete", "stopped" (at the wall-clock limit), or "" (none yet).
+std::string case_result(const fs::path& summary) {
+  std::ifstream f(summary);
+  std::string h, v;
+  if (!std::getline(f, h) || !std::getline(f, v)) return "";
+  const auto hs = split_csv_line(h), vs = split_csv_line(v);
+  for (std::size_t q = 0; q < hs.size() && q < vs.size(); ++q)
+    if (hs[q] == "result") return vs[q];
+  return "";
+}
 
 // Runs the jobs with at most `width` child processes of `program` (empty: this program) at once; each job's status
 // is its exit code (128 + signal when killed).
@@ -76,7 +88,7 @@ void run_jobs(std::vector<Job>& jobs, int width, const std::string& program) {
         // a case dies with the sweep (or the rank) that started it: a killed rank leaves no case running on, which
         // a rerun would find still writing its folder
         prctl(PR_SET_PDEATHSIG, SIGKILL);
-        const int fd = open(j.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int fd = open(j.log.c_str(), O_WRONLY | O_CREAT | (j.append_log ? O_APPEND : O_TRUNC), 0644);
         if (fd >= 0) {
           dup2(fd, 1);
           dup2(fd, 2);
@@ -429,10 +441,16 @@ int run_sweep(const SweepOptions& opt) {
   std::vector<int> run_status(cases.size(), -1);
   int skipped = 0;
   std::size_t to_run = 0;
+  int resumed = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     Case& c = cases[k];
-    if (fs::exists(c.dir / "summary.csv")) {
-      c.status = "complete";
+    // a case stopped at the wall-clock limit (or killed) resumes from its newest periodic checkpoint, when the
+    // sweep writes them; one without checkpoints starts again
+    const std::string result = case_result(c.dir / "summary.csv");
+    const std::string ckpt = (c.dir / "checkpoint").string();
+    const bool resume = opt.checkpoint_minutes > 0 && result != "complete" && !latest_checkpoint(ckpt).empty();
+    if (result == "complete" || (result == "stopped" && opt.checkpoint_minutes <= 0)) {
+      c.status = result;
       ++skipped;
       continue;
     }
@@ -444,11 +462,21 @@ int run_sweep(const SweepOptions& opt) {
     if (static_cast<int>(to_run++ % static_cast<std::size_t>(nranks)) != rank) continue;  // another rank's
     fs::create_directories(c.dir);
     write_atomically((c.dir / "scene.toml").string(), c.text);
-    runs.push_back({{"--threads", std::to_string(threads), "run", (c.dir / "scene.toml").string(), "--out", c.dir.string(), "--load-prepared",
-                     (fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")).string(), "--summary", (c.dir / "summary.csv").string()},
-                    (c.dir / "log.txt").string(),
-                    &run_status[k]});
+    fs::remove(c.dir / "summary.csv");
+    std::vector<std::string> args = {"--threads", std::to_string(threads), "run", (c.dir / "scene.toml").string(), "--out", c.dir.string()};
+    if (resume) {
+      args.insert(args.end(), {"--resume", ckpt});
+      ++resumed;
+    } else {
+      args.insert(args.end(), {"--load-prepared", (fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")).string()});
+    }
+    args.insert(args.end(), {"--summary", (c.dir / "summary.csv").string()});
+    if (opt.checkpoint_minutes > 0)
+      args.insert(args.end(), {"--checkpoint", ckpt, "--checkpoint-every-minutes", fmt::format("{:g}", opt.checkpoint_minutes)});
+    if (opt.max_hours > 0) args.insert(args.end(), {"--max-hours", fmt::format("{:g}", opt.max_hours)});
+    runs.push_back({args, (c.dir / "log.txt").string(), &run_status[k], resume});
   }
+  if (resumed > 0) fmt::print("sweep: {} case(s) resume from their newest checkpoint\n", resumed);
   if (nranks == 1)
     fmt::print("sweep: {} case(s), {} already complete, running {} ({} at once, {} thread(s) each)\n", cases.size(), skipped, runs.size(), jobs,
                threads);
@@ -465,14 +493,18 @@ int run_sweep(const SweepOptions& opt) {
   // collect
   std::vector<std::string> columns;
   std::set<std::string> seen;
-  int failed = 0;
+  int failed = 0, stopped = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     Case& c = cases[k];
     if (run_status[k] > 0 || (run_status[k] == 0 && !fs::exists(c.dir / "summary.csv")))
       c.status = fmt::format("failed: exit {}: {}", run_status[k], csv_cell(case_error((c.dir / "log.txt").string())));
     else if (run_status[k] == 0)
-      c.status = "complete";
-    if (c.status != "complete") {
+      c.status = case_result(c.dir / "summary.csv");
+    if (c.status == "stopped") {
+      ++stopped;
+      if (rank == 0) fmt::print("sweep: case {} ({}) stopped at the wall-clock limit{}\n", k, c.hash,
+                                opt.checkpoint_minutes > 0 ? ": rerun the sweep to resume it from its checkpoint" : "");
+    } else if (c.status != "complete") {
       ++failed;
       if (rank == 0) fmt::print("sweep: case {} ({}) {}\n", k, c.hash, c.status);
       continue;
@@ -487,7 +519,7 @@ int run_sweep(const SweepOptions& opt) {
       if (seen.insert(hs[q]).second) columns.push_back(hs[q]);
     }
   }
-  if (rank != 0) return failed > 0 ? 1 : 0;  // every rank read the same shared folder: the same verdict
+  if (rank != 0) return failed > 0 ? 1 : stopped > 0 ? 4 : 0;  // every rank read the same shared folder: the same verdict
   std::string csv = "case,status";
   for (const auto& a : opt.axes) csv += "," + a.key;
   for (const auto& col : columns) csv += "," + col;
@@ -526,13 +558,14 @@ int run_sweep(const SweepOptions& opt) {
     for (std::size_t a = 0; a < opt.axes.size(); ++a) h5.set_attr("/series/cases", "axis_" + std::to_string(a), opt.axes[a].key);
     h5.close();
   }
-  fmt::print("sweep: {} complete, {} failed; summary {} and summary.h5\n", cases.size() - failed, failed, csv_path);
-  if (opt.plot && cases.size() - failed > 0) {
+  fmt::print("sweep: {} complete, {} failed{}; summary {} and summary.h5\n", cases.size() - failed - stopped, failed,
+             stopped > 0 ? fmt::format(", {} stopped at --max-hours", stopped) : "", csv_path);
+  if (opt.plot && cases.size() - failed - stopped > 0) {
     const std::string cmd = fmt::format("{} '{}/plot.py' --sweep '{}'", python(), ROLLERDEM_SCRIPTS_DIR, csv_path);
     std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "sweep: the plot failed ({})\n", cmd);
   }
-  return failed > 0 ? 1 : 0;
+  return failed > 0 ? 1 : stopped > 0 ? 4 : 0;
 }
 
 }  // namespace rd::app

@@ -42,6 +42,10 @@ struct SweepOptions {
   int threads = 0;  // OpenMP threads per case (0: cores / jobs)
   bool plot = true;
   std::string program;  // the rollerdem that runs the cases (empty: this one), e.g. a float-pair build's
+  // long cases: each stops its run phase after max_hours of wall time (0: no limit), and with checkpoint_minutes > 0
+  // writes a checkpoint every that many minutes (and at the stop); a rerun of the sweep resumes every case that
+  // did not complete from its newest checkpoint, ending bitwise as an uninterrupted run would
+  double max_hours = 0.0, checkpoint_minutes = 0.0;
 };
 
 // Parses "key=v1,v2,v3" or "key=lo:hi:n" (n values evenly spaced, both ends included). Throws SceneError.
@@ -49,7 +53,7 @@ SweepAxis parse_axis(const std::string& spec, bool zipped = false);
 // The cases of the axes: each a value index per axis, the last crossed axis fastest; the zipped axes (equal
 // lengths, else SceneError naming them) as one axis at the place of the first of them.
 std::vector<std::vector<std::size_t>> sweep_cases(const std::vector<SweepAxis>& axes);
-// Returns 0 when every case completed, 1 when some failed; throws SceneError for bad input before any case runs.
+// Returns 0 when every case completed, 1 when some failed, 4 when none failed but some stopped at max_hours; throws SceneError for bad input before any case runs.
 int run_sweep(const SweepOptions& opt);
 
 // One row of results of a run: header and values in the same order (the case summary file of a sweep).

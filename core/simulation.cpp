@@ -295,6 +295,11 @@ void Simulation::advance_to(long long target, double t_end, const char* phase, b
     }
     progress(phase, t_end, false);
     if (!deposition && opt_.max_wall_seconds > 0.0 && wall_seconds_now() - wall_start_ > opt_.max_wall_seconds) {
+      // with periodic checkpoints, stop at the next series row with one written there, so that a resume loses
+      // nothing (a checkpoint resumes bitwise only from a series row)
+      const bool periodic = opt_.checkpoint_every > 0 || opt_.checkpoint_every_wall > 0;
+      if (periodic && now % series_every_ != 0) continue;
+      if (periodic) periodic_checkpoint(target);
       stopped_ = true;
       return;
     }

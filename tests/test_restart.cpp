@@ -4,6 +4,7 @@
 // complete cases on a rerun and writes its summary; the plot command draws a run.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -335,6 +336,34 @@ TEST_CASE("sweep: a case that fails is reported and the others complete", "[rest
   CHECK(r1.rfind("1,failed: exit 1", 0) == 0);
   CHECK(r1.find("failed: exit 1: error: ") != std::string::npos);  // the case's diagnosis, not its last log line
   CHECK(slurp(dir / "log.txt").find("1 complete, 1 failed") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("sweep: a case stopped at --max-hours resumes from its checkpoint on a rerun and ends bitwise as the uninterrupted run",
+          "[restart][sweep][checkpoint]") {
+  const fs::path dir = fresh_dir("sweep_resume");
+  auto state_hash = [](const fs::path& summary) {
+    const auto rows = lines(summary);
+    if (rows.size() < 2) return std::string("(no row)");
+    const auto h = rd::app::split_csv_line(rows[0]), v = rd::app::split_csv_line(rows[1]);
+    for (std::size_t k = 0; k < h.size() && k < v.size(); ++k)
+      if (h[k] == "state_hash") return v[k];
+    return std::string("(no state_hash)");
+  };
+  const std::string args = kScene + " --axis roller.frequency=20 --jobs 1 --case-threads 1 --no-plot";
+  fs::create_directories(dir / "whole");
+  REQUIRE(sweep(args, dir / "whole") == 0);
+  const std::string whole = state_hash(dir / "whole" / "summary.csv");
+  // stopped after 0.36 s of wall time (a checkpoint written there, at a series row), then resumed by a rerun
+  fs::create_directories(dir / "cut");
+  const std::string ckpt = " --checkpoint-minutes 0.002";
+  CHECK(WEXITSTATUS(sweep(args + ckpt + " --max-hours 0.0001", dir / "cut")) == 4);
+  INFO(slurp(dir / "cut" / "log.txt") << slurp(dir / "cut" / "summary.csv"));
+  CHECK(lines(dir / "cut" / "summary.csv").at(1).find(",stopped,") != std::string::npos);
+  REQUIRE(sweep(args + ckpt, dir / "cut", "log2.txt") == 0);
+  CHECK(slurp(dir / "cut" / "log2.txt").find("1 case(s) resume from their newest checkpoint") != std::string::npos);
+  CHECK(lines(dir / "cut" / "summary.csv").at(1).rfind("0,complete,", 0) == 0);
+  CHECK(state_hash(dir / "cut" / "summary.csv") == whole);
   fs::remove_all(dir);
 }
 
