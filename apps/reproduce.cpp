@@ -41,7 +41,7 @@ const std::vector<Plan>& plans() {
        {{"case_a", "seed000_breakable_case_a.toml", "case A: YZT16, 800 mm lift, 8 passes", {}, {}},
         {"case_b", "seed000_breakable_case_b.toml", "case B: YZT18, 800 mm lift, 8 passes", {}, {}},
         {"case_c", "seed000_breakable_case_c.toml", "case C: YZT16, 600 mm lift, 8 passes", {}, {}}},
-       {{"case_a", "seed000_rockfill_yzt16_ci.toml", "case A's roller at CI size on disc rockfill (no breakage yet), two passes over 1.5 m", {}, {}}},
+       {{"case_a", "seed000_breakable_ci.toml", "case A's roller at CI size on breakable rockfill (51 grains), two passes over 0.6 m", {}, {}}},
        1,
        1,
        {}},

@@ -583,6 +583,11 @@ def seed000(r):
             r.trend(f"{name}: more cracks in the upper half than in the lower", up > lo, f"{up} upper, {lo} lower (during the passes)")
             fig, ax = plt.subplots(figsize=(8.0, 3.0))
             ax.scatter(cracks["x"][run], cracks["y"][run], s=4, c=np.where(cracks["mode"][run] > 0.5, "tab:red", "tab:blue"))
+            dom = _scene(c)["domain"]
+            ax.set_xlim(dom["lo"][0], dom["hi"][0])
+            ax.set_ylim(0.0, 1.1 * float(np.max(lay["top"])) if lay else None)
+            if lay:
+                ax.axhline(mid, color="gray", ls=":", lw=0.8)
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)")
             ax.set_aspect("equal")
@@ -592,14 +597,31 @@ def seed000(r):
             counts = [int(np.sum(run & (cracks["time"] <= te))) for te in p["t_end"]]
             r.trend(f"{name}: breakage grows with passes (bonds broken by each pass's end)", all(a < b for a, b in zip(counts, counts[1:])),
                     ", ".join(str(n) for n in counts))
+            frag = c.series("fragments")
+            if frag and len(frag.get("stage", [])):
+                fig, ax = plt.subplots(figsize=(5.8, 3.8))
+                for stage, label in ((0, "before (grains as meshed)"), (1, "after the passes")):
+                    w = frag["stage"] == stage
+                    order = np.argsort(frag["feret_min"][w])
+                    size, mass = frag["feret_min"][w][order], frag["mass"][w][order]
+                    ax.step(1e3 * size, 100 * np.cumsum(mass) / np.sum(mass), where="post", label=label)
+                ax.set_xscale("log")
+                ax.set_xlabel("fragment size, least caliper width (mm)")
+                ax.set_ylabel("% passing by mass")
+                ax.legend(fontsize=8)
+                r.figure(fig, f"fig16_20_psd_{name}.png", f"Figs. 16/20 ({name}): particle size distribution by mass before and after the passes (one triangle is the smallest "
+                         "possible fragment)")
+            bg_mean = mean_sd(bg)[0]
+            r.trend(f"{name}: B_g after the passes within (0, 20) %", 0.0 < bg_mean < 20.0, f"B_g {bg_mean:.2f} %")
         elif r.ci:
             r.text(f"{name}: this CI bed has no bonds, so its cracks, PSD and B_g (Figs. 15, 16, 20) are not evaluated here.")
             r.text("")
     r.text("## Marsal's breakage ratio B_g (sieves 800, 400, 200, 100, 60, 40, 20, 10, 5 mm and the pan; fragments by smallest width)")
     r.text("")
     r.table(["case", "seed 000 simulated (%)", "seed 000 field (%)", "rollerdem (%)"], rows_bg)
-    if r.ci:
-        r.simplify("CI variant: the disc bed of seed000_rockfill_yzt16_ci.toml (159 discs, no polygons or bonds: a breakable CI bed is "
-                   "still to build), two passes over 1.5 m; the settlement and porosity trends only.")
+    r.text("The seed: case A 11.34 % simulated, 10.6 % field; case B 13.02 % and 9.3 %; case C 13.7 % simulated.")
+    r.text("")
+    r.simplify("Breakage per pass is counted as the bonds broken by each pass's end (the fragments' PSD and B_g are written at the "
+               "run's end only).")
     r.simplify("The drum-rockfill contact is Table 7's linear model (the seed gives none).")
     return "seed 000: rockfill under a vibratory roller, settlement, porosity, cracks and B_g"

@@ -138,25 +138,33 @@ TEST_CASE("reproduce seed002 --ci: the circles' stress amplitude and lag under t
   fs::remove_all(r.dir.parent_path());
 }
 
-TEST_CASE("reproduce seed001 and seed000 --ci: every trend evaluated and reported", "[reproduce]") {
-  // not shown yet at CI size (the CI beds, placed denser than the paper's, dilate under the drum): the porosity
-  // maximum at the bed's resonance, faster compacting more at equal time, slower more per roundtrip (seed 001);
-  // seed 000's disc bed has no bonds (cracks, B_g) and too few grains for its halves' porosity
-  for (const char* seed : {"seed001", "seed000"}) {
-    const Reproduction r = reproduce(seed);
-    INFO(seed << "\n" << r.log);
-    CHECK((r.rc == 0 || r.rc == 3));
-    figures_exist(r);
-    if (std::string(seed) == "seed001") {
-      evaluated(r, "the porosity maximum sits at the CI bed's own drum-bed resonance");
-      evaluated(r, "at equal time, faster rolling compacts more");
-      evaluated(r, "per roundtrip, slower rolling compacts more");
-      for (const char* paper : {"best 0.171 at 22 Hz", "0.153", "1.2 cm"}) CHECK(r.report.find(paper) != std::string::npos);
-    } else {
-      evaluated(r, "case_a: each pass settles less than the one before");
-      evaluated(r, "case_a: the upper half's porosity falls more than the lower half's");
-      CHECK(r.report.find("11.34") != std::string::npos);
-    }
-    fs::remove_all(r.dir.parent_path());
-  }
+TEST_CASE("reproduce seed001 --ci: the frequency and velocity series evaluated and reported", "[reproduce]") {
+  // not shown yet at CI size (the CI bed, placed denser than the paper's, dilates under the drum): the porosity
+  // maximum at the bed's resonance, faster compacting more at equal time, slower more per roundtrip
+  const Reproduction r = reproduce("seed001");
+  INFO(r.log);
+  CHECK((r.rc == 0 || r.rc == 3));
+  figures_exist(r);
+  evaluated(r, "the porosity maximum sits at the CI bed's own drum-bed resonance");
+  evaluated(r, "at equal time, faster rolling compacts more");
+  evaluated(r, "per roundtrip, slower rolling compacts more");
+  for (const char* paper : {"best 0.171 at 22 Hz", "0.153", "1.2 cm"}) CHECK(r.report.find(paper) != std::string::npos);
+  fs::remove_all(r.dir.parent_path());
+}
+
+TEST_CASE("reproduce seed000 --ci: breakable rockfill cracks more in the upper half, breaks more with each pass, settles less each pass",
+          "[reproduce][polygon]") {
+  // not shown yet at CI size: the upper half's porosity falling more than the lower half's (the drum's rut and
+  // heave loosen the upper half of this 51-grain lift)
+  const Reproduction r = reproduce("seed000");
+  INFO(r.log);
+  CHECK((r.rc == 0 || r.rc == 3));
+  figures_exist(r);
+  holds(r, "case_a: each pass settles less than the one before");
+  holds(r, "case_a: more cracks in the upper half than in the lower");
+  holds(r, "case_a: breakage grows with passes (bonds broken by each pass's end)");
+  holds(r, "case_a: B_g after the passes within (0, 20) %");
+  evaluated(r, "case_a: the upper half's porosity falls more than the lower half's");
+  for (const char* paper : {"11.34", "10.6", "13.02"}) CHECK(r.report.find(paper) != std::string::npos);
+  fs::remove_all(r.dir.parent_path());
 }
