@@ -23,6 +23,7 @@ namespace {
 struct Study {
   const char *name, *scene, *about;
   std::vector<const char*> axes, zipped;
+  int beds = 0;  // beds per setting for this study (0: the plan's)
 };
 
 struct Plan {
@@ -50,10 +51,20 @@ const std::vector<Plan>& plans() {
        {{"roundtrips", "seed001_roundtrip.toml", "Figs. 5, 6: 8 roundtrips at 15 Hz, 1 m/s", {"roller.passes=16"}, {}},
         {"frequency", "seed001_roundtrip.toml", "Figs. 7-11: one roundtrip per frequency at 1 m/s", {"roller.frequency=11,13,15,17,18,20,22,25,28,31,35"}, {}},
         {"velocity", "seed001_roundtrip.toml", "Figs. 12-14: 10 s of operation at 15 Hz", {"roller.velocity=0.5,1.0,2.0,4.0", "roller.operating_time=10.0"}, {}}},
-       {{"frequency", "seed001_roundtrip_ci.toml", "one roundtrip over 0.5 m per frequency, around the CI bed's resonance",
-         {"roller.frequency=6,9,12,16,20,25,32", "roller.x_end=1.1"}, {}},
-        {"velocity_time", "seed001_roundtrip_ci.toml", "1 s of operation at 15 Hz, 0.5 and 2 m/s", {"roller.velocity=0.5,2.0", "roller.operating_time=1.0", "roller.x_end=1.1"}, {}},
-        {"velocity_pass", "seed001_roundtrip_ci.toml", "one roundtrip over 0.5 m at 15 Hz, 0.5 and 2 m/s", {"roller.velocity=0.5,2.0", "roller.x_end=1.1"}, {}}},
+       // the CI bed placed looser than the scene's (0.6 in 0.4 m, deposited at friction 0.8: porosity about 0.28 under
+       // the lane) so that the drum compacts it; the dense one (0.8 in 0.3 m) dilates under the drum
+       {{"frequency", "seed001_roundtrip_ci.toml", "one roundtrip over 0.5 m per frequency, around the CI bed's resonance, loose bed",
+         {"roller.frequency=3,5,8,12,20,30", "roller.x_end=1.1", "particles[0].region_hi=[2.0,0.4]", "particles[0].fill=0.6", "deposition.friction=0.8"},
+         {}},
+        {"velocity_time", "seed001_roundtrip_ci.toml", "1 s of operation at 15 Hz, 0.5 and 2 m/s, loose bed",
+         {"roller.velocity=0.5,2.0", "roller.operating_time=1.0", "roller.x_end=1.1", "particles[0].region_hi=[2.0,0.4]", "particles[0].fill=0.6",
+          "deposition.friction=0.8"},
+         {},
+         3},
+        {"velocity_pass", "seed001_roundtrip_ci.toml", "one roundtrip over 0.5 m at 15 Hz, 0.5 and 2 m/s, loose bed",
+         {"roller.velocity=0.5,2.0", "roller.x_end=1.1", "particles[0].region_hi=[2.0,0.4]", "particles[0].fill=0.6", "deposition.friction=0.8"},
+         {},
+         3}},
        1,
        1,
        {}},
@@ -162,8 +173,9 @@ int run_reproduce(const ReproduceOptions& opt) {
     }
     // the beds: the scene's own seed (the one its tests run) and the next ones
     const long long seed0 = static_cast<long long>(parse_scene(read_text_file(sw.base_scene), sw.base_scene).engine.seed);
+    const int study_beds = opt.beds > 0 ? opt.beds : (st.beds > 0 ? st.beds : beds);
     std::string seeds;
-    for (int b = 0; b < beds; ++b) seeds += fmt::format("{}{}", b ? "," : "", seed0 + b);
+    for (int b = 0; b < study_beds; ++b) seeds += fmt::format("{}{}", b ? "," : "", seed0 + b);
     sw.axes.push_back(parse_axis("scene.seed=" + seeds));
     fmt::print("\n[{}] {}: {}\n", st.name, st.scene, st.about);
     std::fflush(stdout);
@@ -171,8 +183,9 @@ int run_reproduce(const ReproduceOptions& opt) {
     const int rc = run_sweep(sw);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     worst = std::max(worst, rc == 1 ? 10 : rc);  // a failure outranks a stop
-    json += fmt::format("{}\n    {{\"name\": {}, \"scene\": {}, \"about\": {}, \"axes\": [{}], \"dir\": {}, \"exit\": {}, \"wall_seconds\": {:.1f}}}",
-                        k ? "," : "", json_string(st.name), json_string(sw.base_scene), json_string(st.about), axes_json, json_string(st.name), rc, wall);
+    json += fmt::format("{}\n    {{\"name\": {}, \"scene\": {}, \"about\": {}, \"axes\": [{}], \"beds\": {}, \"dir\": {}, \"exit\": {}, \"wall_seconds\": {:.1f}}}",
+                        k ? "," : "", json_string(st.name), json_string(sw.base_scene), json_string(st.about), axes_json, study_beds, json_string(st.name), rc,
+                        wall);
   }
   json += "\n  ],\n  \"commands\": [";
   if (!opt.ci) {

@@ -75,6 +75,7 @@ class Study:
         self.scene = entry["scene"]
         self.exit = entry["exit"]
         self.wall = entry["wall_seconds"]
+        self.beds = entry.get("beds", "")
         self.folder = os.path.join(root, entry["dir"])
         self.cases = []
         path = os.path.join(self.folder, "summary.csv")
@@ -182,13 +183,13 @@ class Report:
         out = [f"# {title}", ""]
         m = self.meta
         out.append(f"rollerdem {m['version']}; {'CI variant (trends; the paper numbers need the full cases)' if self.ci else 'full cases'}; "
-                   f"{m['beds']} bed(s) per setting (scene.seed from the scene's own on).")
+                   "the beds per setting in the table (scene.seed from the scene's own on).")
         out.append("")
-        out.append("| study | scene | what | cases complete | wall time (s) |")
-        out.append("|---|---|---|---|---|")
+        out.append("| study | scene | what | beds | cases complete | wall time (s) |")
+        out.append("|---|---|---|---|---|---|")
         for s in self.studies.values():
             done = sum(c.complete for c in s.cases)
-            out.append(f"| {s.name} | {os.path.basename(s.scene)} | {s.about} | {done} of {len(s.cases)} | {s.wall:.0f} |")
+            out.append(f"| {s.name} | {os.path.basename(s.scene)} | {s.about} | {s.beds} | {done} of {len(s.cases)} | {s.wall:.0f} |")
         out.append("")
         if self.trends:
             out.append("## Trends")

@@ -144,6 +144,10 @@ def seed004(r):
                "5.46 kg, which contradict its own statement that the heavier module densifies more; rollerdem's below)")
         r.text("")
         r.table(["module (kg)", "spheres", "relative density at the end (%)"], rd_rows)
+        if r.ci:
+            r.text("The CI chamber's bed is looser than e_max's porosity (0.853 / 1.853 = 0.46): its relative densities are negative, "
+                   "and the seed's e_max / e_min belong to its own 6-10 mm spheres.")
+            r.text("")
     else:
         r.text("The scene has no measurement spheres: no Table 4.")
         r.text("")
@@ -156,7 +160,12 @@ def seed004(r):
                 ", ".join(f"{d:g} mm: {1e3 * v:.2f} mm" for (d, _), v in zip(depths, means)))
     if 3.64 in surface and 5.46 in surface:
         a, b = mean_sd(surface[3.64])[0], mean_sd(surface[5.46])[0]
-        r.trend("the heavier module (5.46 kg) settles more than the 3.64 kg one", b > a, f"surface {1e3 * b:.2f} mm against {1e3 * a:.2f} mm")
+        # paired by bed (scene.seed): the heavier module settles more on every bed
+        by_seed = {float(m): {c.value("scene.seed"): c[depths[0][1]] for c in cs} for (m,), cs in groups}
+        pairs = [by_seed[5.46][k] - by_seed[3.64][k] for k in by_seed[5.46] if k in by_seed[3.64]]
+        agree = sum(d > 0 for d in pairs)
+        r.trend("the heavier module (5.46 kg) settles more than the 3.64 kg one", bool(pairs) and agree == len(pairs),
+                f"surface {fmt_ms(surface[5.46], 1e3)} mm against {fmt_ms(surface[3.64], 1e3)} mm; {agree} of {len(pairs)} beds agree")
     r.simplify("The measurement spheres average the porosity of the particles' volume inside each sphere (core/measurements.hpp); the "
                "paper's 60 spheres M1-M60 are placed in its Fig. 5 only, so rollerdem's sit in rows on the lane's centre line.")
     walls = [c["wall_seconds"] for _, cs in groups for c in cs]
@@ -450,21 +459,23 @@ def seed001(r):
         if kv:
             k_med = float(np.median(kv))
             f_res = math.sqrt(k_med / m_drum) / (2 * math.pi)
-            worst = freqs[int(np.argmax(finals.mean(axis=1)))]
-            step = max(b - a for a, b in zip(freqs, freqs[1:])) if len(freqs) > 1 else 0
-            near = abs(worst - f_res) <= step
+            i_worst = int(np.argmax(finals.mean(axis=1)))
+            worst = freqs[i_worst]
+            i_res = int(np.argmin([abs(f - f_res) for f in freqs]))
+            near = abs(i_worst - i_res) <= 1  # at the sampled frequency nearest the resonance, or its neighbour
             r.trend("the porosity maximum sits at the CI bed's own drum-bed resonance", near,
-                    f"worst {worst:g} Hz; resonance sqrt(k_s / m_drum) / 2 pi = {f_res:.1f} Hz (median k_s {k_med:.3g} N/m per m, drum "
+                    f"worst {worst:g} Hz, nearest sample to the resonance {freqs[i_res]:g} Hz; resonance sqrt(k_s / m_drum) / 2 pi = {f_res:.1f} Hz (median k_s {k_med:.3g} N/m per m, drum "
                     f"{m_drum:g} kg per m); the paper's 17 Hz belongs to its bed")
     for name, what in (("velocity_time", "within the same operation time"), ("velocity_pass", "after one roundtrip"), ("velocity", "over 10 s")):
         st = r.study(name)
         if not st or not st.cases:
             continue
         groups = sorted(((float(v[0]), cs) for v, cs in st.groups("roller.velocity")), key=lambda g: g[0])
-        comp = [(v, mean_sd([_compaction(c) for c in cs])[0], np.mean([_layers_by_pass(c)[2][-1] for c in cs], axis=0)) for v, cs in groups]
+        comp = [(v, mean_sd([_compaction(c) for c in cs])[0], np.mean([_layers_by_pass(c)[2][-1] for c in cs], axis=0),
+                 fmt_ms([_compaction(c) for c in cs])) for v, cs in groups]
         names = _band_names(len(comp[0][2]))
-        rows = [[f"{v:g}", f"{c:.4f}"] + [f"{p:.4f}" for p in fin] + [f"{SEED001_VELOCITY_MIDDLE.get(v, math.nan):.3f}" if name != "velocity_pass" else "-"]
-                for v, c, fin in comp]
+        rows = [[f"{v:g}", spread] + [f"{p:.4f}" for p in fin] + [f"{SEED001_VELOCITY_MIDDLE.get(v, math.nan):.3f}" if name != "velocity_pass" else "-"]
+                for v, c, fin, spread in comp]
         r.text(f"## Velocity, {what}")
         r.text("")
         r.table(["v (m/s)", "porosity decrease"] + [f"{n} porosity" for n in names] + ["paper, middle layer"], rows)
@@ -479,12 +490,18 @@ def seed001(r):
         r.figure(fig, f"figs12-14_{name}.png", f"Figs. 12-14: compaction against velocity, {what} (rollerdem)")
         if len(comp) >= 2:
             slow, fast = comp[0], comp[-1]
+            # paired by bed (scene.seed): the trend holds when the better setting compacts more on every bed, and
+            # compacts at all
+            by_seed = {v: {c.value("scene.seed"): _compaction(c) for c in cs} for v, cs in groups}
+            better, worse = (slow[0], fast[0]) if name == "velocity_pass" else (fast[0], slow[0])
+            pairs = [by_seed[better][k] - by_seed[worse][k] for k in by_seed[better] if k in by_seed[worse]]
+            agree = sum(d > 0 for d in pairs)
+            ok = bool(pairs) and agree == len(pairs) and mean_sd([by_seed[better][k] for k in by_seed[better]])[0] > 0
+            detail = f"decrease {slow[3]} at {slow[0]:g} m/s, {fast[3]} at {fast[0]:g} m/s; {agree} of {len(pairs)} beds agree"
             if name == "velocity_pass":
-                r.trend("per roundtrip, slower rolling compacts more", slow[1] > max(fast[1], 0.0),
-                        f"decrease {slow[1]:.4f} at {slow[0]:g} m/s, {fast[1]:.4f} at {fast[0]:g} m/s")
+                r.trend("per roundtrip, slower rolling compacts more", ok, detail)
             else:
-                r.trend("at equal time, faster rolling compacts more", fast[1] > max(slow[1], 0.0),
-                        f"decrease {fast[1]:.4f} at {fast[0]:g} m/s, {slow[1]:.4f} at {slow[0]:g} m/s")
+                r.trend("at equal time, faster rolling compacts more", ok, detail)
     rt = r.study("roundtrips")
     if rt and rt.cases:
         cs = [c for c in rt.cases if c.complete]
@@ -511,8 +528,9 @@ def seed001(r):
     r.simplify("Porosities are those of the scene's three [layers] bands (bottom, middle, upper) under the lane's middle, with the moving "
                "top; the paper's come from its circles' rows.")
     if r.ci:
-        r.simplify("CI variant: 492 clump grains of 16-48 mm, E* softened to 10 MPa, a 0.5 m drum scaled by area; roundtrips over 0.5 m; one "
-                   "bed per setting; the sweep's rolling speed 1 m/s (the paper does not state its own).")
+        r.simplify("CI variant: clump grains of 16-48 mm, E* softened to 10 MPa, a 0.5 m drum scaled by area; roundtrips over 0.5 m; the bed "
+                   "placed looser than the scene's (porosity about 0.28 under the lane, the paper's 0.18: the scene's dense bed dilates under "
+                   "the drum); the frequency sweep rolls at 1 m/s (the paper does not state its speed).")
     else:
         r.simplify("The frequency sweep rolls at 1 m/s (the paper does not state its speed).")
     return "seed 001: vibratory roller on gravel, frequency and velocity series"

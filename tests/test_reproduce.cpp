@@ -138,16 +138,17 @@ TEST_CASE("reproduce seed002 --ci: the circles' stress amplitude and lag under t
   fs::remove_all(r.dir.parent_path());
 }
 
-TEST_CASE("reproduce seed001 --ci: the frequency and velocity series evaluated and reported", "[reproduce]") {
-  // not shown yet at CI size (the CI bed, placed denser than the paper's, dilates under the drum): the porosity
-  // maximum at the bed's resonance, faster compacting more at equal time, slower more per roundtrip
+TEST_CASE("reproduce seed001 --ci: slower rolling compacts more per roundtrip; the frequency series evaluated and reported", "[reproduce]") {
+  // shown: slower rolling compacts more per roundtrip, on each of the 3 beds. Not shown yet at CI size: the
+  // porosity maximum at the bed's resonance (one bed per frequency: the differences are within a bed's noise), and
+  // faster rolling compacting more at equal time (on 2 of the 3 beds)
   const Reproduction r = reproduce("seed001");
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
+  holds(r, "per roundtrip, slower rolling compacts more");
   evaluated(r, "the porosity maximum sits at the CI bed's own drum-bed resonance");
   evaluated(r, "at equal time, faster rolling compacts more");
-  evaluated(r, "per roundtrip, slower rolling compacts more");
   for (const char* paper : {"best 0.171 at 22 Hz", "0.153", "1.2 cm"}) CHECK(r.report.find(paper) != std::string::npos);
   fs::remove_all(r.dir.parent_path());
 }
