@@ -69,6 +69,7 @@ void settle(IEngine& e, const Scene& s, const std::string& what, bool quiet) {
     if (!quiet && wall_seconds_now() >= next_print) {
       next_print = wall_seconds_now() + s.progress_interval;
       fmt::print("[{}] t = {:.4f} / {:g} s, mean kinetic energy {:.3g} J per particle\n", what, e.time() - t0, dep.max_time, ke);
+      std::fflush(stdout);  // a sweep's case log is a file: show progress as it comes
     }
     const Diagnosis dg = e.diagnose();
     if (!dg.ok) throw SimulationError(fmt::format("{}: {} became unstable at t = {:.4g} s (particle id {})", s.path, what, e.time(), dg.worst_id));
@@ -424,6 +425,7 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         if (!quiet && wall_seconds_now() >= next_print) {
           next_print = wall_seconds_now() + s.progress_interval;
           fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
+          std::fflush(stdout);  // a sweep's case log is a file: show progress as it comes
         }
       };
       eng->scale_radii(P.initial_scale);

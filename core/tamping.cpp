@@ -101,6 +101,7 @@ TampingReport tamp_layer(IEngine& e, const Scene& s, int plate, const Box& footp
         next_print = wall_seconds_now() + s.progress_interval;
         fmt::print("[{}] t = {:.3f} / {:g} s, stroke {}, plate {:.2f} mm below the start, pressure {:.4g} kPa\n", what, e.time() - t0, T.duration,
                    r.strokes + 1, 1e3 * (r.top_before - z), 1e-3 * p);
+        std::fflush(stdout);
       }
     }
   }

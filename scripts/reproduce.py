@@ -38,7 +38,9 @@ class Case:
         self.row = row
         self.axes = axes
         self.dir = os.path.join(folder, "cases", row["hash"])
-        self.complete = row["status"] == "complete"
+        # a case stopped at --max-hours counts with what it ran (its passes so far); the report says so
+        self.stopped = row["status"] == "stopped"
+        self.complete = row["status"] == "complete" or self.stopped
 
     def __getitem__(self, key):
         return number(self.row.get(key))
@@ -188,8 +190,10 @@ class Report:
         out.append("| study | scene | what | beds | cases complete | wall time (s) |")
         out.append("|---|---|---|---|---|---|")
         for s in self.studies.values():
-            done = sum(c.complete for c in s.cases)
-            out.append(f"| {s.name} | {os.path.basename(s.scene)} | {s.about} | {s.beds} | {done} of {len(s.cases)} | {s.wall:.0f} |")
+            done = sum(c.complete and not c.stopped for c in s.cases)
+            stopped = sum(c.stopped for c in s.cases)
+            state = f"{done} of {len(s.cases)}" + (f" ({stopped} stopped at --max-hours: rerun to resume)" if stopped else "")
+            out.append(f"| {s.name} | {os.path.basename(s.scene)} | {s.about} | {s.beds} | {state} | {s.wall:.0f} |")
         out.append("")
         if self.trends:
             out.append("## Trends")
@@ -235,8 +239,8 @@ def main():
         return 1
     title = analyse(r)
     r.write(title)
-    if any(not s.cases or not all(c.complete for c in s.cases) for s in r.studies.values()):
-        print("reproduce.py: some cases did not complete: the report covers those that did", file=sys.stderr)
+    if any(not s.cases or not all(c.complete and not c.stopped for c in s.cases) for s in r.studies.values()):
+        print("reproduce.py: some cases did not complete: the report covers what they ran", file=sys.stderr)
     return 0 if all(h for _, h, _ in r.trends) else 3
 
 

@@ -70,7 +70,7 @@ def seed004(r):
         r.text("No case of the modules study completed.")
         return "seed 004: impact roller (no results)"
     depths = _depth_columns(groups[0][1][0])
-    passes = int(groups[0][1][0]["passes"])
+    passes = int(min(c["passes"] for _, cs in groups for c in cs))  # passes completed (a stopped case: so far)
     r.text(f"## Table 3: displacement by depth, 3.64 kg module at 299 mm/s (rollerdem after {passes} passes, the paper after 40)")
     r.text("")
     light = [cs for (m,), cs in groups if abs(float(m) - 3.64) < 1e-9]

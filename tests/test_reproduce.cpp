@@ -36,9 +36,15 @@ struct Reproduction {
   fs::path dir;
 };
 
-// Runs the CI variant on one core (ctest -j2 runs two of these side by side).
+// Runs the CI variant on one core (ctest -j2 runs two of these side by side). rc -2: the report's Python
+// (numpy, h5py, matplotlib: Debian packages the README's set-up installs) is missing, and the test is skipped.
 Reproduction reproduce(const std::string& seed) {
   Reproduction r;
+  if (std::system((rd::app::python() + " -c 'import numpy, h5py, matplotlib, tomllib' > /dev/null 2>&1").c_str()) != 0) {
+    WARN("skipped: " << rd::app::python() << " lacks numpy, h5py, matplotlib or tomllib");
+    r.rc = -2;
+    return r;
+  }
   const fs::path out = fs::temp_directory_path() / ("rd_reproduce_" + seed + "_" + std::to_string(getpid()));
   fs::remove_all(out);
   fs::create_directories(out);
@@ -101,6 +107,7 @@ void evaluated(const Reproduction& r, const std::string& trend) {
 
 TEST_CASE("reproduce seed004 --ci: displacement falls with depth and the heavier module settles more, over 3 beds", "[reproduce]") {
   const Reproduction r = reproduce("seed004");
+  if (r.rc == -2) return;
   INFO(r.log);
   CHECK(r.rc == 0);  // every trend holds
   figures_exist(r);
@@ -115,6 +122,7 @@ TEST_CASE("reproduce seed003 --ci: the surface settles with every roundtrip by s
   // not shown yet at CI size: the [layers] porosity falling with the roundtrips (the drum's rut and heave, under a
   // top taken at the highest grain, raise it)
   const Reproduction r = reproduce("seed003");
+  if (r.rc == -2) return;
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
@@ -129,6 +137,7 @@ TEST_CASE("reproduce seed002 --ci: the circles' stress amplitude and lag under t
   // not shown yet at CI size: the lag growing and the vertical amplitude falling with depth (the circle nearest
   // the drum is barely loaded in this 2-4-grain-wide column)
   const Reproduction r = reproduce("seed002");
+  if (r.rc == -2) return;
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
@@ -143,6 +152,7 @@ TEST_CASE("reproduce seed001 --ci: slower rolling compacts more per roundtrip; t
   // porosity maximum at the bed's resonance (one bed per frequency: the differences are within a bed's noise), and
   // faster rolling compacting more at equal time (on 2 of the 3 beds)
   const Reproduction r = reproduce("seed001");
+  if (r.rc == -2) return;
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
@@ -158,6 +168,7 @@ TEST_CASE("reproduce seed000 --ci: breakable rockfill cracks more in the upper h
   // not shown yet at CI size: the upper half's porosity falling more than the lower half's (the drum's rut and
   // heave loosen the upper half of this 51-grain lift)
   const Reproduction r = reproduce("seed000");
+  if (r.rc == -2) return;
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
