@@ -133,15 +133,16 @@ TEST_CASE("reproduce seed003 --ci: the surface settles with every roundtrip by s
   fs::remove_all(r.dir.parent_path());
 }
 
-TEST_CASE("reproduce seed002 --ci: the circles' stress amplitude and lag under the vibrating drum, evaluated and reported", "[reproduce]") {
-  // not shown yet at CI size: the lag growing and the vertical amplitude falling with depth (the circle nearest
-  // the drum is barely loaded in this 2-4-grain-wide column)
+TEST_CASE("reproduce seed002 --ci: the stress peak's lag grows with depth under the vibrating drum", "[reproduce]") {
+  // not shown yet at CI size: the vertical amplitude falling with depth (this 0.5 m layer on a rigid base carries
+  // a nearly uniform amplitude: 3.0 / 3.4 / 3.7 kPa at 0.36 / 0.24 / 0.12 m); one bed (the dense placement of these
+  // stones diverges for other seeds: see the plan)
   const Reproduction r = reproduce("seed002");
   if (r.rc == -2) return;
   INFO(r.log);
   CHECK((r.rc == 0 || r.rc == 3));
   figures_exist(r);
-  evaluated(r, "vibration: the peak's lag grows with depth");
+  holds(r, "vibration: the peak's lag grows with depth");
   evaluated(r, "vibration: the vertical amplitude falls with depth");
   CHECK(r.report.find("vertical amplitude (kPa)") != std::string::npos);
   fs::remove_all(r.dir.parent_path());
