@@ -102,12 +102,6 @@ const std::vector<Plan>& plans() {
   return p;
 }
 
-std::string quote(const std::string& a) {
-  std::string q = "'";
-  for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string json_string(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
@@ -194,7 +188,7 @@ int run_reproduce(const ReproduceOptions& opt) {
     for (std::size_t k = 0; k < plan->full_commands.size(); ++k) {
       const auto& c = plan->full_commands[k];
       const std::string dir = (out / c[0]).string();
-      const std::string cmd = fmt::format("{} {} {} --out {} > {}/log.txt 2>&1", quote(self), c[0], quote(opt.scenes_dir + "/" + c[1]), quote(dir), quote(dir));
+      const std::string cmd = fmt::format("{} {} {} --out {} > {}/log.txt 2>&1", shell_quote(self), c[0], shell_quote(opt.scenes_dir + "/" + c[1]), shell_quote(dir), shell_quote(dir));
       fs::create_directories(dir);
       fmt::print("\n[{}] {}\n", c[0], cmd);
       std::fflush(stdout);
@@ -208,7 +202,7 @@ int run_reproduce(const ReproduceOptions& opt) {
     std::ofstream f(out / "reproduce.json");
     f << json;
   }
-  const std::string cmd = fmt::format("{} {} {}", python(), quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/reproduce.py"), quote(out.string()));
+  const std::string cmd = fmt::format("{} {} {}", python(), shell_quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/reproduce.py"), shell_quote(out.string()));
   fmt::print("\nreport: {}\n", cmd);
   std::fflush(stdout);
   const int st = std::system(cmd.c_str());

@@ -46,11 +46,7 @@ namespace {
 
 // Runs scripts/plot.py, or another script of scripts/ (its PNG list goes to stdout); returns its exit status.
 int run_plot_script(const std::string& h5, const std::string& out, const std::string& sweep, const std::string& script = "plot.py") {
-  auto quote = [](const std::string& a) {
-    std::string q = "'";
-    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
+  const auto quote = rd::app::shell_quote;
   std::string cmd = rd::app::python() + " " + quote(std::string(ROLLERDEM_SCRIPTS_DIR) + "/" + script);
   if (!h5.empty()) cmd += " " + quote(h5);
   if (!out.empty()) cmd += " --out " + quote(out);

@@ -568,4 +568,10 @@ int run_sweep(const SweepOptions& opt) {
   return failed > 0 ? 1 : stopped > 0 ? 4 : 0;
 }
 
+std::string shell_quote(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace rd::app

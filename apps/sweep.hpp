@@ -70,4 +70,7 @@ std::vector<std::string> split_csv_line(const std::string& line);
 // e.g. pyenv's, may lack them), else python3.
 std::string python();
 
+// A word for /bin/sh: single-quoted, a quote inside as '\''.
+std::string shell_quote(const std::string& word);
+
 }  // namespace rd::app

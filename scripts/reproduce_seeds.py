@@ -42,13 +42,15 @@ def _run_start(case):
     return float(p["t_start"][0]) if p and len(p.get("t_start", [])) else 0.0
 
 
-def _layers_by_pass(case):
+def _layers_by_pass(case, top=False):
     """Mean porosity of the [layers] bands when the roller is placed (pass 0) and at every pass's end:
-    (passes, mean porosity, per-band array [pass][band])."""
+    (passes, mean porosity, per-band array [pass][band]); with top=True the moving top (m) at those times."""
     lay = case.series("layers")
     end = case.series("pass_layers")
-    bands = sorted(k for k in lay if re.fullmatch(r"band[0-9]+_porosity", k))
     i0 = _row_at(lay, _run_start(case))
+    if top:
+        return np.concatenate([[lay["top"][i0]], end.get("top", [])])
+    bands = sorted(k for k in lay if re.fullmatch(r"band[0-9]+_porosity", k))
     first = np.array([lay[b][i0] for b in bands])
     rows = [first] + [np.array([end[b][k] for b in bands]) for k in range(len(end.get("pass", [])))]
     per_band = np.array(rows)
@@ -226,7 +228,7 @@ def seed003(r):
                     "porosity " + " -> ".join(f"{v:.4f}" for v in mean))
             r.trend(f"VF {100 * float(vf):g} %: by shrinking increments", all(a > b for a, b in zip(drops, drops[1:])),
                     "decrease per roundtrip " + ", ".join(f"{d:.4f}" for d in drops))
-        tops = [np.concatenate([[_layers_by_pass_top0(c)], c.series("pass_layers")["top"]])[::2] for c in cs]
+        tops = [_layers_by_pass(c, top=True)[::2] for c in cs]
         n = min(len(t) for t in tops)
         top = np.mean([t[:n] for t in tops], axis=0)
         drops = top[:-1] - top[1:]
@@ -431,7 +433,7 @@ def seed001(r):
         ax.legend(fontsize=8)
         r.figure(fig, "figs8-11_porosity_by_frequency.png", "Figs. 8-11: porosity per layer after one roundtrip against frequency (rollerdem; "
                  "the paper's curves are captions only)")
-        settle = [mean_sd([-(c["final_top"] - _layers_by_pass_top0(c)) for c in cs])[0] for f, cs in groups]
+        settle = [mean_sd([-(c["final_top"] - _layers_by_pass(c, top=True)[0]) for c in cs])[0] for f, cs in groups]
         fig, ax = plt.subplots(figsize=(6.0, 3.8))
         ax.plot(freqs, [1e3 * s for s in settle], marker="o", label="rollerdem")
         ax.axhline(20, color="gray", ls="--", label="seed 001 simulated (about 2 cm)")
@@ -509,7 +511,7 @@ def seed001(r):
             c = cs[0]
             pl = c.series("pass_layers")
             fig, ax = plt.subplots(figsize=(6.0, 3.8))
-            ax.plot(np.arange(1, len(pl["top"]) + 1) / 2, 1e3 * (pl["top"] - _layers_by_pass_top0(c)), marker="o")
+            ax.plot(np.arange(1, len(pl["top"]) + 1) / 2, 1e3 * (pl["top"] - _layers_by_pass(c, top=True)[0]), marker="o")
             ax.set_xlabel("roundtrips")
             ax.set_ylabel("surface change (mm)")
             r.figure(fig, "fig5_surface_by_roundtrip.png", "Fig. 5: the [layers] top over the roundtrips (rollerdem)")
@@ -535,10 +537,6 @@ def seed001(r):
         r.simplify("The frequency sweep rolls at 1 m/s (the paper does not state its speed).")
     return "seed 001: vibratory roller on gravel, frequency and velocity series"
 
-
-def _layers_by_pass_top0(case):
-    lay = case.series("layers")
-    return float(lay["top"][_row_at(lay, _run_start(case))])
 
 
 # ---------------------------------------------------------------------------------------------------- seed 000
