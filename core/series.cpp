@@ -220,6 +220,7 @@ void placement(Row& r, int block, const PlacementReport& p) {
   r.add("solid_fraction", "1", "1 - porosity of the block's region at the end of the placement (every particle in it)", p.solid_fraction);
   r.add("max_overlap", "1", "largest overlap at the end of the placement / smallest radius of the stage", p.max_overlap);
   r.add("steps", "1", "steps of growth and relaxation", static_cast<double>(p.cycles));
+  r.add("dt", "s", "time step of the placement (the scene's, halved after each instability)", p.dt);
 }
 
 void tamping(Row& r, const TampingReport& t) {

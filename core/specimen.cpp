@@ -23,6 +23,12 @@ using namespace specimen_detail;
 
 namespace {
 
+// A dense placement that went non-finite: placed again at half the step (prepare_specimen), kPlacementRetries times.
+struct UnstablePlacement : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+constexpr int kPlacementRetries = 3;
+
 // The volume of a grain of diameter d (2D: area x thickness): the mass of unit density.
 double grain_volume(double d, int dim, double thickness) {
   double v, inertia;
@@ -366,103 +372,121 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       }
     }
     if (any_dense) {
-      EngineConfig pe = ec;
-      pe.walls.clear();
-      pe.gravity = {0.0, 0.0, 0.0};
-      pe.track_energy = false;
-      pe.local_damping = s.placement.local_damping;
-      for (auto& c : pe.table) {
-        c.mu = 0.0;
-        c.mu_r = 0.0;
-      }
-      for (std::size_t m = 0; m < members.size(); ++m)  // a mixture's second part shares its block's box
-        if (s.prep[members[m]].dense && s.prep[members[m]].mixed_with < 0) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
-      pe.blocks = gen.blocks;
-      pe.kernel = "auto";
-      auto eng = make_engine(pe, needs_of(pe));
-      eng->set_particles(placed);
-      double rmin = std::numeric_limits<double>::infinity();  // the smallest disc, or pebble at the smallest grain size
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        double f = 1.0;
-        for (const auto& sh : s.prep[members[m]].shapes)
-          for (int k : sh.templates) f = std::min(f, 2.0 * s.templates[k].min_radius);
-        rmin = std::min(rmin, f * gen.blocks[m].rmin());
-      }
-      const PlacementSpec& P = s.placement;
-      if (n_old > 0 || placed.flags.end() != std::find(placed.flags.begin(), placed.flags.end(), kFlagFixed)) {
-        // centres drawn inside a fixed grain, or in a pore between fixed grains too small for the grown radius, could
-        // never get out: draw those again (at the full radius) until none is left
-        std::vector<Box> regions;
-        std::vector<long long> id_end;
-        long long end = n_old;
-        for (std::size_t m = 0; m < members.size(); ++m) {
-          end += gen.blocks[m].count;
-          Box b;
-          b.lo = gen.blocks[m].lo;
-          b.hi = gen.blocks[m].hi;
-          regions.push_back(b);
-          id_end.push_back(end);
-        }
-        long long left = 1;
-        for (int round = 0; round < 1000 && left > 0; ++round) left = eng->redraw_blocked(regions, id_end, seed, round);
-        if (left > 0)
-          throw SimulationError(fmt::format("{}: stage {}: {} grains find no free place beside the fixed ones after 1000 draws: the space left "
-                                            "free is too small for the stage's fill",
-                                            s.path, stage, left));
-      }
-      auto worst = [&] { return eng->max_free_overlap() / rmin; };
-      // P.cycles steps, checked for instability, with a progress line every scene progress interval
-      double next_print = wall_seconds_now() + s.progress_interval;
-      auto cycle = [&](const char* what) {
-        eng->run(P.cycles);
-        // a grain shot out of the region while the radii grow is pushed back by its planes (the end's overlap
-        // criterion holds only with every grain inside), so only non-finite values are an instability here
-        const Diagnosis dg = eng->diagnose();
-        if (dg.non_finite > 0)
-          throw SimulationError(fmt::format("{}: stage {}: the dense placement became unstable while {} ({} particles non-finite; particle id "
-                                            "{}): raise placement.initial_scale (smaller initial overlaps) or lower the time step",
-                                            s.path, stage, what, dg.non_finite, dg.worst_id));
-        if (!quiet && wall_seconds_now() >= next_print) {
-          next_print = wall_seconds_now() + s.progress_interval;
-          fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
-          std::fflush(stdout);  // a sweep's case log is a file: show progress as it comes
-        }
-      };
-      eng->scale_radii(P.initial_scale);
-      const double f = std::pow(1.0 / P.initial_scale, 1.0 / P.increments);
-      for (int k = 0; k < P.increments; ++k) {
-        cycle("growing");
-        // the last increment sets the scale to 1 up to rounding; the radii handed on are the generated ones
-        eng->scale_radii(f);
-      }
+      // The placement's grains overlap far more than a bed's at the scene's step (growth packs several partners onto
+      // each pebble of a clump), so a step fit for the run can be unstable here: then the stage's placement is started
+      // again at half the step, up to three times.
+      std::unique_ptr<IEngine> eng;
       long long cycles = 0;
-      double ov = worst();
-      while (ov >= P.overlap) {
-        if (cycles >= P.max_cycles) {
-          double fill = 0.0;
-          for (std::size_t m = 0; m < members.size(); ++m) fill = std::max(fill, s.prep[members[m]].fill_volume / region_volume(gen.blocks[m], D, ec.thickness));
-          // the densest state that does relax: shrink every radius by 0.5 % at a time (a radius servo) until it does
-          const double ov_end = ov;
-          double scale = 1.0;
-          for (int k = 0; k < 100 && ov >= P.overlap; ++k) {
-            eng->scale_radii(0.995);
-            scale *= 0.995;
-            cycle("shrinking");
-            ov = worst() / scale;
+      double ov = 0.0, rmin = std::numeric_limits<double>::infinity(), placement_dt = ec.dt;
+      const PlacementSpec& P = s.placement;
+      for (int attempt = 0;; ++attempt) {
+        try {
+          EngineConfig pe = ec;
+          pe.dt = placement_dt = ec.dt / static_cast<double>(1 << attempt);
+          pe.walls.clear();
+          pe.gravity = {0.0, 0.0, 0.0};
+          pe.track_energy = false;
+          pe.local_damping = s.placement.local_damping;
+          for (auto& c : pe.table) {
+            c.mu = 0.0;
+            c.mu_r = 0.0;
           }
-          const std::string reached =
-              ov < P.overlap ? fmt::format("the lowest porosity reached with the criterion met is {:.4f} (solid fraction {:.4f}, radii shrunk by {:.1f} %)",
-                                           1.0 - fill * std::pow(scale, D), fill * std::pow(scale, D), 100.0 * (1.0 - scale))
-                             : std::string("shrinking the radii by 40 % did not relax it either");
-          throw SimulationError(fmt::format(
-              "{}: stage {}: the dense placement did not relax within placement.max_cycles = {} steps: largest overlap {:.3g} of the smallest "
-              "radius ({:.3g} m), criterion placement.overlap = {:g}, at the solid fraction asked, up to {:.4f} (porosity {:.4f}); {}: lower "
-              "`fill` or raise placement.max_cycles",
-              s.path, stage, P.max_cycles, ov_end, rmin, P.overlap, fill, 1.0 - fill, reached));
+          for (std::size_t m = 0; m < members.size(); ++m)  // a mixture's second part shares its block's box
+            if (s.prep[members[m]].dense && s.prep[members[m]].mixed_with < 0) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
+          pe.blocks = gen.blocks;
+          pe.kernel = "auto";
+          eng = make_engine(pe, needs_of(pe));
+          eng->set_particles(placed);
+          rmin = std::numeric_limits<double>::infinity();  // the smallest disc, or pebble at the smallest grain size
+          for (std::size_t m = 0; m < members.size(); ++m) {
+            double f = 1.0;
+            for (const auto& sh : s.prep[members[m]].shapes)
+              for (int k : sh.templates) f = std::min(f, 2.0 * s.templates[k].min_radius);
+            rmin = std::min(rmin, f * gen.blocks[m].rmin());
+          }
+          if (n_old > 0 || placed.flags.end() != std::find(placed.flags.begin(), placed.flags.end(), kFlagFixed)) {
+            // centres drawn inside a fixed grain, or in a pore between fixed grains too small for the grown radius, could
+            // never get out: draw those again (at the full radius) until none is left
+            std::vector<Box> regions;
+            std::vector<long long> id_end;
+            long long end = n_old;
+            for (std::size_t m = 0; m < members.size(); ++m) {
+              end += gen.blocks[m].count;
+              Box b;
+              b.lo = gen.blocks[m].lo;
+              b.hi = gen.blocks[m].hi;
+              regions.push_back(b);
+              id_end.push_back(end);
+            }
+            long long left = 1;
+            for (int round = 0; round < 1000 && left > 0; ++round) left = eng->redraw_blocked(regions, id_end, seed, round);
+            if (left > 0)
+              throw SimulationError(fmt::format("{}: stage {}: {} grains find no free place beside the fixed ones after 1000 draws: the space left "
+                                                "free is too small for the stage's fill",
+                                                s.path, stage, left));
+          }
+          auto worst = [&] { return eng->max_free_overlap() / rmin; };
+          // P.cycles steps, checked for instability, with a progress line every scene progress interval
+          double next_print = wall_seconds_now() + s.progress_interval;
+          auto cycle = [&](const char* what) {
+            eng->run(P.cycles);
+            // a grain shot out of the region while the radii grow is pushed back by its planes (the end's overlap
+            // criterion holds only with every grain inside), so only non-finite values are an instability here
+            const Diagnosis dg = eng->diagnose();
+            if (dg.non_finite > 0)
+              throw UnstablePlacement(fmt::format(
+                  "{}: stage {}: the dense placement became unstable while {} at a step of {:.4g} s ({} particles non-finite; particle id {}){}", s.path,
+                  stage, what, pe.dt, dg.non_finite, dg.worst_id,
+                  attempt < kPlacementRetries ? "" : ": raise placement.initial_scale (smaller initial overlaps) or lower the time step"));
+            if (!quiet && wall_seconds_now() >= next_print) {
+              next_print = wall_seconds_now() + s.progress_interval;
+              fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
+              std::fflush(stdout);  // a sweep's case log is a file: show progress as it comes
+            }
+          };
+          eng->scale_radii(P.initial_scale);
+          const double f = std::pow(1.0 / P.initial_scale, 1.0 / P.increments);
+          for (int k = 0; k < P.increments; ++k) {
+            cycle("growing");
+            // the last increment sets the scale to 1 up to rounding; the radii handed on are the generated ones
+            eng->scale_radii(f);
+          }
+          cycles = 0;
+          ov = worst();
+          while (ov >= P.overlap) {
+            if (cycles >= P.max_cycles) {
+              double fill = 0.0;
+              for (std::size_t m = 0; m < members.size(); ++m)
+                fill = std::max(fill, s.prep[members[m]].fill_volume / region_volume(gen.blocks[m], D, ec.thickness));
+              // the densest state that does relax: shrink every radius by 0.5 % at a time (a radius servo) until it does
+              const double ov_end = ov;
+              double scale = 1.0;
+              for (int k = 0; k < 100 && ov >= P.overlap; ++k) {
+                eng->scale_radii(0.995);
+                scale *= 0.995;
+                cycle("shrinking");
+                ov = worst() / scale;
+              }
+              const std::string reached =
+                  ov < P.overlap
+                      ? fmt::format("the lowest porosity reached with the criterion met is {:.4f} (solid fraction {:.4f}, radii shrunk by {:.1f} %)",
+                                    1.0 - fill * std::pow(scale, D), fill * std::pow(scale, D), 100.0 * (1.0 - scale))
+                      : std::string("shrinking the radii by 40 % did not relax it either");
+              throw SimulationError(fmt::format(
+                  "{}: stage {}: the dense placement did not relax within placement.max_cycles = {} steps: largest overlap {:.3g} of the smallest "
+                  "radius ({:.3g} m), criterion placement.overlap = {:g}, at the solid fraction asked, up to {:.4f} (porosity {:.4f}); {}: lower "
+                  "`fill` or raise placement.max_cycles",
+                  s.path, stage, P.max_cycles, ov_end, rmin, P.overlap, fill, 1.0 - fill, reached));
+            }
+            cycle("relaxing");
+            cycles += P.cycles;
+            ov = worst();
+          }
+          break;
+        } catch (const UnstablePlacement& u) {
+          if (attempt >= kPlacementRetries) throw SimulationError(u.what());
+          if (!quiet) fmt::print("{}: placed again at half the step\n", u.what());
         }
-        cycle("relaxing");
-        cycles += P.cycles;
-        ov = worst();
       }
       const HostSnapshot done = eng->snapshot();
       for (long long i = n_old; i < done.n; ++i)
@@ -496,10 +520,11 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         r.solid_fraction = 1.0 - eng->layer_porosity({box})[0];
         r.max_overlap = ov;
         r.cycles = cycles + static_cast<long long>(P.increments) * P.cycles;
+        r.dt = placement_dt;
         out.placements.push_back(r);
         if (!quiet)
-          fmt::print("placement: {} (stage {}): {} particles at solid fraction {:.4f}, largest overlap {:.2g} of r_min after {} steps\n",
-                     r.block, stage, r.particles, r.solid_fraction, r.max_overlap, r.cycles);
+          fmt::print("placement: {} (stage {}): {} particles at solid fraction {:.4f}, largest overlap {:.2g} of r_min after {} steps of {:.4g} s\n",
+                     r.block, stage, r.particles, r.solid_fraction, r.max_overlap, r.cycles, r.dt);
       }
     }
     std::fill(placed.flags.begin(), placed.flags.end(), 0u);

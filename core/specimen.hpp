@@ -119,6 +119,7 @@ struct PlacementReport {
   double solid_fraction = 0;  // 1 - porosity of the block's region at the end (every particle in it)
   double max_overlap = 0;     // largest overlap / smallest radius of the stage at the end
   long long cycles = 0;
+  double dt = 0;  // s: the step it ran at (the scene's, halved after each instability)
 };
 
 // [tamping]: seed 004's plate compaction of every deposited layer (sec. 3.1; its triaxial specimens' cap, sec. 2.2).

@@ -79,7 +79,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void run(long long steps) override {
     if (!e_.has_particles) throw std::runtime_error("engine: call generate() or set_particles() before run()");
     if (!e_.forces_valid) {
-      rebuild(false);
+      // re-sorted at the very first build: generated or loaded particles come in no spatial order
+      rebuild(e_.pairs.rebuilds == 0 && e_.cfg.resort_every > 0);
       compute_forces(0.0);  // no history increment at the first evaluation
       e_.forces_valid = true;
     }

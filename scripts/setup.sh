@@ -18,7 +18,8 @@
 #   ROLLERDEM_NVCC                         nvcc for --cuda (default: nvcc on PATH, else
 #                                          /usr/local/cuda/bin/nvcc); "none" skips the CUDA check
 #   ROLLERDEM_CUDA_TARGETS                 targets the --cuda check compiles (default "rollerdem
-#                                          rollerdem_bench": kernels, core, program, benchmark; the
+#                                          rollerdem_bench rollerdem_floor": kernels, core, program,
+#                                          benchmark, the peer run's floor kernel; the
 #                                          tests hold no device code; "rollerdem_tests" is the whole tree)
 #   ROLLERDEM_JOBS                         parallel build jobs (default 2)
 #   ROLLERDEM_SETUP_REPORT                 file to which one "phase<TAB>seconds<TAB>status" line per
@@ -509,7 +510,7 @@ build_cuda_kernels() {
         -DCMAKE_CXX_FLAGS=-DKOKKOS_IMPL_HALF_TYPE_DEFINED \
         "${extra[@]}"
     local targets="" want
-    read -r -a want <<<"${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench}"
+    read -r -a want <<<"${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench rollerdem_floor}"
     [[ ! -f "$ROOT/build-cuda/Makefile" ]] || targets="$(make -s -C "$ROOT/build-cuda" help 2>/dev/null || true)"
     local t
     for t in "${want[@]}"; do

@@ -70,7 +70,7 @@ echo "  build:        ${build_status}"
 echo "  tests:        ${tests_status}"
 echo "  sanitize:     ${san_status}"
 case "$cuda_status" in
-    ok | cached) echo "  cuda-compile: ok (${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench} compiled with nvcc: kernels, core, program, benchmark; not run, no GPU needed)" ;;
+    ok | cached) echo "  cuda-compile: ok (${ROLLERDEM_CUDA_TARGETS:-rollerdem rollerdem_bench rollerdem_floor} compiled with nvcc: kernels, core, program, benchmark, floor kernel; not run, no GPU needed)" ;;
     "skipped: nvcc not found") echo "  cuda-compile: *** CUDA compile check SKIPPED: nvcc not found ***" ;;
     *) echo "  cuda-compile: ${cuda_status}" ;;
 esac

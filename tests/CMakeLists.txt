@@ -20,7 +20,9 @@ target_compile_definitions(rollerdem_tests PRIVATE ROLLERDEM_FUZZ="$<TARGET_FILE
 if(NOT ROLLERDEM_DISCOVER_TESTS)  # a device build without its device: compiled, not registered (tests/main.cpp)
   return()
 endif()
-catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default
+# -w NoTests: a CTest entry whose name matches no TEST_CASE fails instead of passing with nothing run (a ';' in a
+# test's name once split it into two such entries, and the test never ran)
+catch_discover_tests(rollerdem_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TEST_LIST rd_tests_default EXTRA_ARGS -w NoTests
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false")
 # The Python module's tests (tests/python, pytest from Debian's python3-pytest), one CTest test per file
 if(TARGET _rollerdem)
@@ -40,7 +42,7 @@ endif()
 set(ROLLERDEM_PHYSICS_TAGS "[body],[clump],[contact],[energy],[friction],[measure],[neighbor]")
 if("SERIAL" IN_LIST ROLLERDEM_BACKENDS AND NOT ROLLERDEM_BACKENDS STREQUAL "SERIAL")
   catch_discover_tests(rollerdem_tests TEST_SPEC "${ROLLERDEM_PHYSICS_TAGS}" TEST_PREFIX "serial: " TEST_LIST rd_tests_serial
-                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} EXTRA_ARGS -w NoTests
                        PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;ROLLERDEM_TEST_SPACE=serial")
 endif()
 

@@ -180,7 +180,7 @@ TEST_CASE("triaxial specimen pluviated and tamped by the cap (seed 004 sec. 2.2)
   CHECK(t.lateral_error_mean <= 0.02);
 }
 
-TEST_CASE("calibration: bad input is named before anything runs; a pressure the walls cannot reach in time stops with a diagnosis, the tests done kept",
+TEST_CASE("calibration: bad input is named before anything runs, a pressure the walls cannot reach in time stops with a diagnosis, the tests done kept",
           "[calibration]") {
   auto refused = [](const std::string& name, const std::vector<std::pair<std::string, std::string>>& keys, const std::string& key) {
     try {

@@ -385,7 +385,7 @@ TEST_CASE("clump coordination: two bodies touching at two pebble pairs count one
   CHECK(e->region_stats({reg})[0].coordination == 1.0);
 }
 
-TEST_CASE("clump time step: the estimate is a flat two-disc clump's limit on a wall; sandwiched it turns unstable just above its modes' limit",
+TEST_CASE("clump time step: the estimate is a flat two-disc clump's limit on a wall, sandwiched it turns unstable just above its modes' limit",
           "[template][scene]") {
   // one elongated pair (spacing 0.8: aspect 1.8) lying flat; no gravity, damping or friction. On one wall its highest
   // mode is the vertical one, 2 k / m, or the rocking one, 2 k l^2 / I, l the pebbles' lever arm

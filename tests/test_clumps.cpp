@@ -131,7 +131,7 @@ double angular_momentum(const BodySnapshot& b) {  // |L| = |I w_body|
 
 }  // namespace
 
-TEST_CASE("a torque-free asymmetric clump follows Euler's solution near its major and minor axes; near the intermediate one it flips",
+TEST_CASE("a torque-free asymmetric clump follows Euler's solution near its major and minor axes, near the intermediate one it flips",
           "[clump][body]") {
   const double I[3] = {1e-3, 2e-3, 3e-3};
   double q0[4] = {0.9, 0.1, 0.3, -0.2};

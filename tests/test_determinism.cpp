@@ -169,6 +169,7 @@ TEST_CASE("results do not depend on the skin or the re-sort (a drum on a clump b
   const std::uint64_t h = hash("");
   CHECK(hash("\n[neighbor]\nskin = 0.008\n") == h);  // 1 r_min against the default 0.2 r_min
   CHECK(hash("\n[neighbor]\nresort_every = 1\n") == h);
+  CHECK(hash("\n[neighbor]\nresort_every = 0\n") == h);  // never re-sorted, not even at an engine's first build
   CHECK(hash("\n[neighbor]\ncheck_max = 1\n") == h);  // the displacement checked every step
 }
 

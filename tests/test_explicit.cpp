@@ -57,7 +57,7 @@ using rd::test::error_of;
 
 }  // namespace
 
-TEST_CASE("explicit particles: a head-on elastic collision exchanges the listed velocities; fixed and locked flags hold", "[scene][explicit]") {
+TEST_CASE("explicit particles: a head-on elastic collision exchanges the listed velocities, fixed and locked flags hold", "[scene][explicit]") {
   // 1 m/s against -0.5 m/s, 2 mm apart: they meet, and equal masses on an undamped spring exchange velocities
   auto sim = run(two_discs(R"([[particles]]
 material = "glass"

@@ -148,7 +148,7 @@ TEST_CASE("reproduce seed002 --ci: the stress peak's lag grows with depth under 
   fs::remove_all(r.dir.parent_path());
 }
 
-TEST_CASE("reproduce seed001 --ci: slower rolling compacts more per roundtrip; the frequency series evaluated and reported", "[reproduce]") {
+TEST_CASE("reproduce seed001 --ci: slower rolling compacts more per roundtrip, the frequency series evaluated and reported", "[reproduce]") {
   // shown: slower rolling compacts more per roundtrip, on each of the 3 beds. Not shown yet at CI size: the
   // porosity maximum at the bed's resonance (one bed per frequency: the differences are within a bed's noise), and
   // faster rolling compacting more at equal time (on 2 of the 3 beds)

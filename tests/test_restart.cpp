@@ -286,7 +286,7 @@ TEST_CASE("sweep: one specimen for a frequency axis, a summary row per case, com
   fs::remove_all(dir);
 }
 
-TEST_CASE("sweep axes: crossed and zipped; every preset's keys and values are its scene's", "[sweep][scene]") {
+TEST_CASE("sweep axes: crossed and zipped, every preset's keys and values are its scene's", "[sweep][scene]") {
   using rd::app::parse_axis;
   const std::vector<rd::app::SweepAxis> axes = {parse_axis("a=1,2,3"), parse_axis("b=10,20", true), parse_axis("c=x,y", true), parse_axis("d=7,8")};
   const auto cases = rd::app::sweep_cases(axes);

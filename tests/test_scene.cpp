@@ -103,7 +103,7 @@ std::string with_packing(const std::string& lines, const std::string& name = "pa
 }
 }  // namespace
 
-TEST_CASE("a packing file gives the particles, their radius range and count; bad lines are named", "[scene]") {
+TEST_CASE("a packing file gives the particles, their radius range and count, bad lines are named", "[scene]") {
   const Scene s = parse_scene(with_packing("# x y r\n0.2 0.1 0.01\n\n0.4 0.1 0.02  # big\n0.6 0.1 0.015\n"), "good.toml");
   REQUIRE(s.packing);
   CHECK(s.packing->radius == std::vector<double>{0.01, 0.02, 0.015});
@@ -150,7 +150,7 @@ TEST_CASE("set_scene_key with an empty value removes the key", "[scene]") {
   CHECK(parse_scene(kGood, "good.toml").engine.table[0].beta_n == 0.1);
 }
 
-TEST_CASE("a plate placed at the bed's top oscillates as A sin(2 pi f t); a profiled run times its phases", "[scene]") {
+TEST_CASE("a plate placed at the bed's top oscillates as A sin(2 pi f t), a profiled run times its phases", "[scene]") {
   const std::string plate =
       "[[wall]]\ntype = \"plane\"\npoint = [0.0, 0.95]\nnormal = [0.0, -1.0]\nmaterial = \"sand\"\namplitude = 0.002\nfrequency = 25.0\n"
       "at_bed_top = true\n";

@@ -405,6 +405,31 @@ TEST_CASE("segregated class-by-class deposition (seed 000 sec. 2.2): the lower h
   CHECK(lo >= 2.0 * up);
 }
 
+// Seed 002's CI bed of six-pebble clumps, placed with its scene.seed 1 or 3, went non-finite at the run's step (growth
+// packs several partners onto each pebble); the placement is started again at half the step.
+TEST_CASE("a dense placement unstable at the scene's step is placed again at half the step", "[specimen]") {
+  const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/seed002_single_point_ci.toml";
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto placed = [&](const std::string& seed) {
+    Scene s = with_dt(parse_scene(set_scene_key(text, path, "scene.seed", seed), path));  // the run's "auto" step
+    const double dt = s.engine.dt;
+    const PreparedSpecimen ps = prepare_specimen(s, true);
+    REQUIRE(ps.placements.size() == 1);
+    for (double v : ps.particles.x) REQUIRE(std::isfinite(v));
+    return std::make_pair(ps.placements[0], dt);
+  };
+  const auto [shipped, dt2] = placed("2");
+  CHECK(shipped.dt == dt2);  // stable at the scene's step: not retried
+  const auto [retried, dt1] = placed("1");
+  INFO("placement at " << retried.dt << " s against the scene's " << dt1 << " s; overlap " << retried.max_overlap << ", solid fraction "
+                       << retried.solid_fraction);
+  CHECK(retried.dt < dt1);
+  CHECK(retried.dt >= dt1 / 8.0);
+  CHECK(retried.max_overlap < 0.01);
+  CHECK(retried.solid_fraction == Approx(shipped.solid_fraction).margin(0.05));
+}
+
 TEST_CASE("seed 003's mixture: Table 1's counts, and the rubber fraction even over depth", "[specimen]") {
   const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/apps/scenes/seed003_rubber_sand_vf20.toml";
   auto counts = [&](const std::string& vf) {
@@ -654,7 +679,7 @@ TEST_CASE("tamping in 2D by displacement alone: the plate's strokes between the 
   CHECK(std::abs(r.bed_height - r.top_before) < 1e-12);  // the floor of box_scene is at 0
 }
 
-TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, deposited; weak bonds break on landing", "[specimen][grain]") {
+TEST_CASE("breakable grains (seed 000): bonded triangles of random outlines, deposited, weak bonds break on landing", "[specimen][grain]") {
   const double w = 0.3, h = 0.2;
   const std::string grains = "count = 8\nradius_min = 0.02\nradius_max = 0.03\n[particles.breakable]\ncorners = [4, 6]\nirregularity = 0.5\n"
                              "bond_kn = 1e5\nbond_ks = 1e5\ncohesion = 2e6\n";

@@ -48,12 +48,14 @@ def pct(a, b):
 cache = sys.argv[1]
 peers = read(cache + '/peers.tsv', lambda r: (r['case'], int(r['ranks'])))
 rd = read(cache + '/rollerdem.tsv', lambda r: (r['scene'], int(r['threads'])))
+# the floor kernel (perf/floor.cpp): the least a step on these beds costs, timed in the same run
+floor = read(cache + '/floor.tsv', lambda r: (r['scene'], int(r['threads'])))
 ns = sorted({n for _, n in peers} | {n for _, n in rd})
 
 print('## Speed: particle-steps/s (ratio = rollerdem / peer; > 1: rollerdem faster)\n')
 print('n = OpenMP threads for rollerdem and YADE, MPI ranks for LAMMPS and LIGGGHTS. Source: `%s`.\n' % cache)
-print('| scene | n | rollerdem | ' + ' | '.join('%s | rollerdem/%s' % (c, c) for c in CODES) + ' |')
-print('|---|---|---|' + '---|---|' * len(CODES))
+print('| scene | n | rollerdem | ' + ' | '.join('%s | rollerdem/%s' % (c, c) for c in CODES) + ' | floor | rollerdem/floor |')
+print('|---|---|---|' + '---|---|' * (len(CODES) + 1))
 for name, scene, cases in SCENES:
     for n in ns:
         r = rd.get((scene, n))
@@ -71,6 +73,8 @@ for name, scene, cases in SCENES:
             else:
                 ps = num(p, 'psteps_per_s')
                 cells += [g(ps), g(mine / ps, '%.2f') if mine else '-']
+        fr = num(floor.get((scene, n)), 'psteps_per_s') if (scene, n) in floor else None
+        cells += [g(fr) if fr else 'not run', g(mine / fr, '%.2f') if mine and fr else '-']
         print('| %s | %d | %s | %s |' % (name, n, g(mine) if r else 'not run', ' | '.join(cells)))
 
 print('\n## Physics check: rollerdem vs LAMMPS after the timed run\n')
@@ -102,6 +106,19 @@ for name, scene, cases in SCENES:
             name, n, r['particles'], p['particles'], r['steps'], p['steps'],
             g(num(r, 'contacts_per_particle_start'), '%.4f'), g(num(p, 'contacts_per_particle_start'), '%.4f'),
             g(c1, '%.4f'), g(c0, '%.4f'), g(dc, '%+.2f'), g(k1, '%.4g'), g(k0, '%.4g'), g(dk, '%+.1f'), check))
+
+if floor:
+    print('\n## The floor kernel against LAMMPS (printed, not checked: the floor is timed, not compared)\n')
+    print('| scene | n | contacts/p end floor / LAMMPS | KE end floor / LAMMPS (J) |')
+    print('|---|---|---|---|')
+    for name, scene, cases in SCENES:
+        lmp = {n: p for (c, n), p in peers.items() if c == cases[0] and num(p, 'psteps_per_s')}
+        for n in ns:
+            f, p = floor.get((scene, n)), lmp.get(n) or next(iter(lmp.values()), None)
+            if f is None or p is None:
+                continue
+            print('| %s | %d | %s / %s | %s / %s |' % (name, n, g(num(f, 'contacts_per_particle_end'), '%.4f'),
+                  g(num(p, 'contacts_per_particle_end'), '%.4f'), g(num(f, 'ke_end_J'), '%.4g'), g(num(p, 'ke_end_J'), '%.4g')))
 
 print('\n## Rows used\n')
 print('| code | case | n | wall s | date | host | note |')
