@@ -74,7 +74,7 @@ const std::vector<Plan>& plans() {
         {"table2", "seed002_single_point_table2.toml", "Figs. 7-13 on Table 2 as sec. 2.1 uses it (about 1.24 million grains)", {}, {}}},
        {{"vibration", "seed002_single_point_ci.toml", "static rolling, then 0.4 s of vibration at 29 Hz above a column of circles", {}, {}}},
        1,
-       1,  // the dense placement of this bed's stones diverges for seeds 1 and 3 (a known fault): its own seed only
+       3,
        {{"calibrate", "seed002_biaxial.toml"}}},
       {"seed003",
        "rubber-sand mixtures under a vibratory roller: porosity over roundtrips, frequency x rubber fraction, velocity, mass",

@@ -134,9 +134,9 @@ TEST_CASE("reproduce seed003 --ci: the surface settles with every roundtrip by s
 }
 
 TEST_CASE("reproduce seed002 --ci: the stress peak's lag grows with depth under the vibrating drum", "[reproduce]") {
-  // not shown yet at CI size: the vertical amplitude falling with depth (this 0.5 m layer on a rigid base carries
-  // a nearly uniform amplitude: 3.0 / 3.4 / 3.7 kPa at 0.36 / 0.24 / 0.12 m); one bed (the dense placement of these
-  // stones diverges for other seeds: see the plan)
+  // shown over 3 beds: the lag (32.1 +- 0.3 / 33.2 +- 0.5 / 33.9 +- 0.3 ms at 0.36 / 0.24 / 0.12 m, 2026-12-24). Not
+  // shown yet at CI size: the vertical amplitude falling with depth (this 0.5 m layer on a rigid base carries a
+  // nearly uniform amplitude, rising slightly with depth: 5.5 / 5.9 / 6.7 kPa, each +- 2.2-2.6 over the beds)
   const Reproduction r = reproduce("seed002");
   if (r.rc == -2) return;
   INFO(r.log);
@@ -145,6 +145,7 @@ TEST_CASE("reproduce seed002 --ci: the stress peak's lag grows with depth under 
   holds(r, "vibration: the peak's lag grows with depth");
   evaluated(r, "vibration: the vertical amplitude falls with depth");
   CHECK(r.report.find("vertical amplitude (kPa)") != std::string::npos);
+  CHECK(r.report.find("(3 beds)") != std::string::npos);
   fs::remove_all(r.dir.parent_path());
 }
 
