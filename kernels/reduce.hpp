@@ -1,6 +1,6 @@
 // Deterministic sums: the result does not depend on the thread count or backend. Values are summed in
 // fixed blocks of kBlock indices (in parallel over blocks, in order inside a block), then the block sums are
-// added in order on the host. Kokkos' own parallel_reduce combines per-thread partial sums and would change
+// added in order (on the host, or on a device, one thread per value, so that only the K sums are copied). Kokkos' own parallel_reduce combines per-thread partial sums and would change
 // the last bits with the number of threads.
 #pragma once
 #include <vector>
@@ -13,8 +13,10 @@ constexpr int kBlock = 1024;
 
 template <class Space> struct BlockSum {
   using Scratch = Kokkos::View<double**, Kokkos::LayoutRight, typename Space::memory_space>;
+  using Total = Kokkos::View<double*, typename Space::memory_space>;
   Scratch scratch;
-  long long round_trips = 0, bytes = 0;  // the block sums copied to the host (HostTraffic)
+  Total total;                           // a device's sum of the block sums (K values)
+  long long round_trips = 0, bytes = 0;  // the sums copied to the host (HostTraffic: K doubles each, as a device copies)
 
   // f(i, double* out) adds index i's K values to out[0..K-1].
   template <int K, class F> std::vector<double> sum(const char* label, long long n, const F& f) { return blocks<K, false>(label, n, f); }
@@ -36,13 +38,28 @@ template <class Space> struct BlockSum {
           for (long long i = b * kBlock; i < end; ++i) f(i, acc);
           for (int c = 0; c < K; ++c) s(b, c) = acc[c];
         });
-    auto h = Kokkos::create_mirror_view(s);
-    Kokkos::deep_copy(h, s);
     ++round_trips;
-    bytes += nb * K * static_cast<long long>(sizeof(double));
+    bytes += K * static_cast<long long>(sizeof(double));
     std::vector<double> out(K, init);
-    for (long long b = 0; b < nb; ++b)
-      for (int c = 0; c < K; ++c) out[c] = Max ? (h(b, c) > out[c] ? h(b, c) : out[c]) : out[c] + h(b, c);
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible) {
+      Space().fence();
+      for (long long b = 0; b < nb; ++b)
+        for (int c = 0; c < K; ++c) out[c] = Max ? (s(b, c) > out[c] ? s(b, c) : out[c]) : out[c] + s(b, c);
+    } else {
+      // On a device the block sums are added there, in the same order as the host loop above (bitwise the same
+      // sum), so K values cross instead of one row per 1024 indices (issue 15 item 5: a drum's load every step).
+      if (static_cast<int>(total.extent(0)) < K) total = Total("rd::BlockSum_total", K);
+      auto tt = total;
+      Kokkos::parallel_for(
+          label, Kokkos::RangePolicy<Space>(0, K), KOKKOS_LAMBDA(const int c) {
+            double a = init;
+            for (long long b = 0; b < nb; ++b) a = Max ? (s(b, c) > a ? s(b, c) : a) : a + s(b, c);
+            tt(c) = a;
+          });
+      auto h = Kokkos::create_mirror_view(tt);
+      Kokkos::deep_copy(h, tt);
+      for (int c = 0; c < K; ++c) out[c] = h(c);
+    }
     return out;
   }
 };
