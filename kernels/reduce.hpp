@@ -1,7 +1,8 @@
 // Deterministic sums: the result does not depend on the thread count or backend. Values are summed in
 // fixed blocks of kBlock indices (in parallel over blocks, in order inside a block), then the block sums are
-// added in order (on the host, or on a device, one thread per value, so that only the K sums are copied). Kokkos' own parallel_reduce combines per-thread partial sums and would change
-// the last bits with the number of threads.
+// added in order (on the host, or on a device, one thread per value, so that only the K sums are copied).
+// Kokkos' own parallel_reduce combines per-thread partial sums and would change the last bits with the number
+// of threads.
 #pragma once
 #include <vector>
 

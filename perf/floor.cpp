@@ -9,8 +9,8 @@
 // without keeping its length, Coulomb limit on the total normal force, no tangential damping) with rotation;
 // per-pair results summed per particle in a fixed order (by the other particle's index), so a run is the same on
 // any thread count; planar walls with the same law (LAMMPS's wall/gran, a spring per particle and wall: the issue's
-// floor had frictionless walls, under which these beds, settled against friction, slump and rebuild their list
-// every few steps); velocity Verlet. No re-sorting, no rolling resistance, no energy terms, no measurements. Its
+// floor had frictionless walls, under which these beds, settled against friction, slump, and its contacts and
+// kinetic energy cannot be checked against the peers'); velocity Verlet. No re-sorting, no rolling resistance, no energy terms, no measurements. Its
 // contacts and kinetic energy are printed beside LAMMPS's (perf/peers/compare.py).
 #include <fmt/format.h>
 
