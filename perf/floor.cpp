@@ -1,7 +1,8 @@
 // The floor kernel of issue 15 item 1: the least a DEM step on the peers' beds has to do, written only to be
 // timed beside rollerdem's full kernel and the peers (perf/peers/run.sh). It shares no code with the engine.
 //
-//   build/perf/rollerdem_floor --scene s2d-gravity|s2d-plate|s3d --bed FILE [--steps N] [--threads N] [--tsv FILE]
+//   build/perf/rollerdem_floor --scene s2d-gravity|s2d-plate|s3d --bed FILE [--steps N] [--threads N] [--batch W]
+//                              [--tsv FILE]
 //
 // What it does, and nothing more: a half Verlet list (pairs within r_i + r_j + skin, owner the lower index, rows
 // sorted by partner) rebuilt when a particle has moved half the skin; LAMMPS's gran/hooke/history contact (normal
@@ -11,7 +12,9 @@
 // any thread count; planar walls with the same law (LAMMPS's wall/gran, a spring per particle and wall: the issue's
 // floor had frictionless walls, under which these beds, settled against friction, slump, and its contacts and
 // kinetic energy cannot be checked against the peers'); velocity Verlet. No re-sorting, no rolling resistance, no energy terms, no measurements. Its
-// contacts and kinetic energy are printed beside LAMMPS's (perf/peers/compare.py).
+// contacts and kinetic energy are printed beside LAMMPS's (perf/peers/compare.py). `--batch 2` (or 4) runs the same
+// pair law in packed SSE2 lanes (pairs_batched), bitwise the same results: how much a vectorised pair kernel gains
+// on this CPU with the portable instruction set.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +36,27 @@ using Policy = Kokkos::RangePolicy<Exec, Kokkos::IndexType<int>>;
 using V1 = Kokkos::View<double*>;
 using V2 = Kokkos::View<double**>;
 using I1 = Kokkos::View<int*>;
+
+#if defined(__SSE2__) && !defined(__CUDACC__) && !defined(__HIPCC__)
+#define ROLLERDEM_FLOOR_SIMD 1
+#include <emmintrin.h>
+// W doubles in packed registers (GCC's and Clang's vector extension: arithmetic, comparisons giving lane masks, and
+// `mask ? a : b` lane by lane)
+template <int W> struct LanesOf {
+  typedef double type __attribute__((vector_size(8 * W)));
+};
+template <int W> using Lanes = typename LanesOf<W>::type;
+// sqrtpd on each pair of lanes (the extension has no square root); by reference, so no function passes a 32-byte
+// vector in registers the portable ABI lacks
+template <int W> KOKKOS_FORCEINLINE_FUNCTION void lanes_sqrt(const Lanes<W>& a, Lanes<W>& out) {
+  for (int l = 0; l < W; l += 2) {
+    const __m128d h = _mm_sqrt_pd(__m128d{a[l], a[l + 1]});
+    out[l] = h[0], out[l + 1] = h[1];
+  }
+}
+#else
+#define ROLLERDEM_FLOOR_SIMD 0
+#endif
 
 struct Physics {
   double kn, kt, gn, mu, dt, density, g = 9.81, skin = 0.001;
@@ -128,8 +152,9 @@ template <int D> struct Floor {
   int nc[D];
   double plate_y0 = 0, time = 0;
   long long builds = 1;
+  int batch = 1;  // pairs per pair-kernel thread: 1 scalar, 2 or 4 in SIMD lanes
 
-  explicit Floor(const Physics& p, const std::vector<double>& rows) : ph(p) {
+  explicit Floor(const Physics& p, const std::vector<double>& rows, int batch_width) : ph(p), batch(batch_width) {
     n = static_cast<int>(rows.size() / (D + 1));
     x = V2("x", n, D), v = V2("v", n, D), f = V2("f", n, D), x0 = V2("x0", n, D);
     w = V2("w", n, R), t = V2("t", n, R), r = V1("r", n), mass = V1("m", n), inertia = V1("I", n);
@@ -264,6 +289,94 @@ template <int D> struct Floor {
     Kokkos::deep_copy(x0, x);
   }
 
+#if ROLLERDEM_FLOOR_SIMD
+  // The pair kernel in packed SSE2 lanes (--batch W, W = 2 or 4 lanes per vector; GCC's vector extension: divpd,
+  // sqrtpd, a 4-lane vector as two). A thread takes a chunk of kChunk pairs: the distance test per pair (a pair
+  // not touching stores its zeros at once), the touching ones packed into lanes, then the law in stages, each a
+  // loop over the chunk's vectors, so that the square roots and divisions of successive vectors overlap instead
+  // of forming one chain per pair. The same operations in the same order per pair as hooke(), so the results are
+  // bitwise those of --batch 1 (SSE2 has no fused multiply-add to change them).
+  static constexpr int kChunk = 32;
+  template <int W> void pairs_batched() const {
+    using V = Lanes<W>;
+    constexpr int NV = kChunk / W;
+    const Physics p = ph;
+    auto xx = x, vv = v, ww = w, sh = shear, rs = res;
+    auto rr = r, ms = mass;
+    auto pr = par, ow = own;
+    const int mm = m;
+    Kokkos::parallel_for("floor::pair_batched", Policy(0, (mm + kChunk - 1) / kChunk), KOKKOS_LAMBDA(int b) {
+      // (not zeroed: only the lanes filled below are read)
+      V del[3][NV], vr[3][NV], wsum[3][NV], s[3][NV], rsum[NV], mi[NV], mj[NV], ri[NV], rj[NV];
+      int slot[kChunk], idle[kChunk], nt = 0, ni = 0;
+      const int e = (b + 1) * kChunk < mm ? (b + 1) * kChunk : mm;
+      for (int k = b * kChunk; k < e; ++k) {  // the distance test; touching pairs packed into lanes, without a branch
+        const int i = ow(k), j = pr(k), q = nt / W, l = nt % W;
+        double r2 = 0;
+        for (int d = 0; d < D; ++d) del[d][q][l] = xx(i, d) - xx(j, d), r2 += del[d][q][l] * del[d][q][l];
+        for (int d = 0; d < D; ++d) vr[d][q][l] = vv(i, d) - vv(j, d), s[d][q][l] = sh(k, d);
+        for (int c = 0; c < R; ++c) wsum[D == 3 ? c : 2][q][l] = rr(i) * ww(i, c) + rr(j) * ww(j, c);
+        ri[q][l] = rr(i), rj[q][l] = rr(j), mi[q][l] = ms(i), mj[q][l] = ms(j), rsum[q][l] = rr(i) + rr(j);
+        const int on = r2 < rsum[q][l] * rsum[q][l];
+        slot[nt] = k, idle[ni] = k, nt += on, ni += 1 - on;
+      }
+      for (int u = 0; u < ni; ++u) {  // pairs not touching: no force, no spring
+        for (int d = 0; d < D; ++d) sh(idle[u], d) = 0.0;
+        for (int c = 0; c < C; ++c) rs(idle[u], c) = 0.0;
+      }
+      const int nv = (nt + W - 1) / W;
+      for (int u = nt; u < nv * W; ++u) {  // the last vector's empty lanes: lane 0's geometry at rest, not stored
+        const int q = u / W, l = u % W;
+        for (int d = 0; d < D; ++d) del[d][q][l] = del[d][0][0], vr[d][q][l] = 0, s[d][q][l] = 0;
+        for (int c = 0; c < R; ++c) wsum[D == 3 ? c : 2][q][l] = 0;
+        ri[q][l] = ri[0][0], rj[q][l] = rj[0][0], mi[q][l] = mi[0][0], mj[q][l] = mj[0][0], rsum[q][l] = rsum[0][0];
+      }
+      for (int q = 0; D == 2 && q < nv; ++q)  // 2D: the components the 3D formulas read as zero
+        del[2][q] = vr[2][q] = s[2][q] = wsum[0][q] = wsum[1][q] = V{};
+      V dist[NV], rinv[NV], rsqinv[NV], ccel[NV], fn[NV], fs[3][NV], fs2[NV];
+      for (int q = 0; q < nv; ++q) {  // the divider's first work: distance, 1/d, effective mass
+        V r2 = del[0][q] * del[0][q];
+        for (int d = 1; d < D; ++d) r2 += del[d][q] * del[d][q];
+        lanes_sqrt<W>(r2, dist[q]);
+        rinv[q] = 1.0 / dist[q], rsqinv[q] = rinv[q] * rinv[q];
+        mi[q] = mi[q] * mj[q] / (mi[q] + mj[q]);  // now the effective mass
+      }
+      for (int q = 0; q < nv; ++q) {  // normal force, the spring's increment and rotation, Coulomb's test
+        V vnnr = vr[0][q] * del[0][q];
+        for (int d = 1; d < D; ++d) vnnr += vr[d][q] * del[d][q];
+        ccel[q] = p.kn * (rsum[q] - dist[q]) * rinv[q] - mi[q] * p.gn * vnnr * rsqinv[q];
+        V wr[3], vtr[3] = {};
+        for (int c = 0; c < 3; ++c) wr[c] = wsum[c][q] * rinv[q];
+        for (int d = 0; d < D; ++d) vtr[d] = vr[d][q] - del[d][q] * vnnr * rsqinv[q];
+        vtr[0] -= del[2][q] * wr[1] - del[1][q] * wr[2];
+        vtr[1] -= del[0][q] * wr[2] - del[2][q] * wr[0];
+        if (D == 3) vtr[2] -= del[1][q] * wr[0] - del[0][q] * wr[1];
+        V rsht = {};
+        fs2[q] = fs[2][q] = V{};
+        for (int d = 0; d < D; ++d) s[d][q] += vtr[d] * p.dt, rsht += s[d][q] * del[d][q];
+        for (int d = 0; d < D; ++d) s[d][q] -= rsht * rsqinv[q] * del[d][q], fs[d][q] = -p.kt * s[d][q], fs2[q] += fs[d][q] * fs[d][q];
+        const V fnormal = p.mu * (ccel[q] * dist[q]);
+        fn[q] = fnormal < 0.0 ? -fnormal : fnormal;
+      }
+      for (int q = 0; q < nv; ++q) {  // the Coulomb cap (a root and a division), the results
+        const auto sl = fs2[q] > fn[q] * fn[q];
+        V root;
+        lanes_sqrt<W>(sl ? fs2[q] : V{} + 1.0, root);
+        const V scale = fn[q] / root;
+        for (int d = 0; d < D; ++d) s[d][q] = sl ? s[d][q] * scale : s[d][q], fs[d][q] = sl ? fs[d][q] * scale : fs[d][q];
+      }
+      for (int u = 0; u < nt; ++u) {  // store
+        const int q = u / W, l = u % W, k = slot[u];
+        for (int d = 0; d < D; ++d) sh(k, d) = s[d][q][l], rs(k, d) = del[d][q][l] * ccel[q][l] + fs[d][q][l];
+        const double tor[3] = {rinv[q][l] * (del[1][q][l] * fs[2][q][l] - del[2][q][l] * fs[1][q][l]),
+                               rinv[q][l] * (del[2][q][l] * fs[0][q][l] - del[0][q][l] * fs[2][q][l]),
+                               rinv[q][l] * (del[0][q][l] * fs[1][q][l] - del[1][q][l] * fs[0][q][l])};
+        for (int c = 0; c < R; ++c) rs(k, D + c) = -ri[q][l] * tor[D == 3 ? c : 2], rs(k, D + R + c) = -rj[q][l] * tor[D == 3 ? c : 2];
+      }
+    });
+  }
+#endif
+
   // Pair results, then per particle: its pairs in order, the walls, gravity.
   void forces() {
     const Physics p = ph;
@@ -271,7 +384,12 @@ template <int D> struct Floor {
     auto rr = r, ms = mass;
     auto pr = par, ow = own, ip = inc_ptr, ic = inc;
     auto wsh = wall_shear;
-    Kokkos::parallel_for("floor::pair", Policy(0, m), KOKKOS_LAMBDA(int k) {
+#if ROLLERDEM_FLOOR_SIMD
+    if (batch == 2) pairs_batched<2>();
+    else if (batch == 4) pairs_batched<4>();
+    else
+#endif
+      Kokkos::parallel_for("floor::pair", Policy(0, m), KOKKOS_LAMBDA(int k) {
       const int i = ow(k), j = pr(k);
       double del[3] = {0, 0, 0}, r2 = 0;
       for (int d = 0; d < D; ++d) del[d] = xx(i, d) - xx(j, d), r2 += del[d] * del[d];
@@ -367,8 +485,9 @@ template <int D> struct Floor {
   }
 };
 
-template <int D> int run(const Physics& ph, const std::vector<double>& rows, const std::string& scene, long long steps, int threads, const std::string& tsv) {
-  Floor<D> fl(ph, rows);
+template <int D>
+int run(const Physics& ph, const std::vector<double>& rows, const std::string& scene, long long steps, int threads, int batch, const std::string& tsv) {
+  Floor<D> fl(ph, rows, batch);
   const auto start = fl.state();
   Kokkos::fence();
   const auto t0 = std::chrono::steady_clock::now();
@@ -377,14 +496,17 @@ template <int D> int run(const Physics& ph, const std::vector<double>& rows, con
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto end = fl.state();
   const double rate = fl.n * static_cast<double>(steps) / wall;
-  fmt::print("floor {}: {} particles, {} steps, {} threads: {:.3f} s, {:.3g} particle-steps/s; contacts/p {:.4f} -> {:.4f}, KE end {:.4g} J; {} list builds\n",
-             scene, fl.n, steps, threads, wall, rate, start.first, end.first, end.second, fl.builds);
+  fmt::print("floor {}: {} particles, {} steps, {} threads, batch {}: {:.3f} s, {:.3g} particle-steps/s; contacts/p {:.4f} -> {:.4f}, KE end {:.12g} J; {} list builds, {} listed pairs\n",
+             scene, fl.n, steps, threads, batch, wall, rate, start.first, end.first, end.second, fl.builds, fl.m);
   if (!tsv.empty()) {
-    std::ifstream probe(tsv);
-    const bool head = !probe.good() || probe.peek() == std::ifstream::traits_type::eof();
+    // a header when the file has none, or when its last one names other columns (an older floor's)
+    const std::string header = "scene\tthreads\tbatch\tparticles\tsteps\twall_s\tpsteps_per_s\tcontacts_per_particle_end\tke_end_J";
+    std::string line, last;
+    for (std::ifstream probe(tsv); std::getline(probe, line);)
+      if (line.rfind("scene\t", 0) == 0) last = line;
     std::ofstream o(tsv, std::ios::app);
-    if (head) o << "scene\tthreads\tparticles\tsteps\twall_s\tpsteps_per_s\tcontacts_per_particle_end\tke_end_J\n";
-    o << fmt::format("{}\t{}\t{}\t{}\t{:.4f}\t{:.6g}\t{:.6g}\t{:.6g}\n", scene, threads, fl.n, steps, wall, rate, end.first, end.second);
+    if (last != header) o << header << "\n";
+    o << fmt::format("{}\t{}\t{}\t{}\t{}\t{:.4f}\t{:.6g}\t{:.6g}\t{:.12g}\n", scene, threads, batch, fl.n, steps, wall, rate, end.first, end.second);
   }
   return 0;
 }
@@ -395,11 +517,13 @@ int main(int argc, char** argv) {
   CLI::App app{"rollerdem_floor: the floor kernel of the peer benchmark (perf/floor.cpp)"};
   std::string scene, bed, tsv;
   long long steps = 1000;
-  int threads = 1;
+  int threads = 1, batch = 1;
   app.add_option("--scene", scene, "s2d-gravity, s2d-plate or s3d")->required()->check(CLI::IsMember({"s2d-gravity", "s2d-plate", "s3d"}));
   app.add_option("--bed", bed, "x y [z] r per line (the peers' settled bed)")->required()->check(CLI::ExistingFile);
   app.add_option("--steps", steps, "timed steps")->check(CLI::Range(1LL, 100000000LL));
   app.add_option("--threads", threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  app.add_option("--batch", batch, "pairs per pair-kernel thread: 1 scalar; 2 or 4 in packed SSE2 lanes (x86-64 CPU builds)")
+      ->check(CLI::IsMember(ROLLERDEM_FLOOR_SIMD ? std::vector<int>{1, 2, 4} : std::vector<int>{1}));
   app.add_option("--tsv", tsv, "append a row to this TSV file");
   CLI11_PARSE(app, argc, argv);
   const bool three = scene == "s3d";
@@ -423,7 +547,7 @@ int main(int argc, char** argv) {
   compat::initialize(threads);
   int rc = 0;
   {
-    rc = three ? run<3>(ph, rows, scene, steps, threads, tsv) : run<2>(ph, rows, scene, steps, threads, tsv);
+    rc = three ? run<3>(ph, rows, scene, steps, threads, batch, tsv) : run<2>(ph, rows, scene, steps, threads, batch, tsv);
   }
   Kokkos::finalize();
   return rc;

@@ -20,7 +20,8 @@ def read(path, key):
     lines = [l.rstrip('\n').split('\t') for l in open(path) if l.strip()]
     head, out = lines[0], {}
     for l in lines[1:]:
-        if l == head:                       # a header repeated by a later append
+        if l[0] == head[0]:                 # a header written again by a later append (columns may have changed)
+            head = l
             continue
         r = dict(zip(head, l))
         # full-size beds only ('full' or 'full-bed'); rollerdem rows from --peer runs only
@@ -49,13 +50,14 @@ cache = sys.argv[1]
 peers = read(cache + '/peers.tsv', lambda r: (r['case'], int(r['ranks'])))
 rd = read(cache + '/rollerdem.tsv', lambda r: (r['scene'], int(r['threads'])))
 # the floor kernel (perf/floor.cpp): the least a step on these beds costs, timed in the same run
-floor = read(cache + '/floor.tsv', lambda r: (r['scene'], int(r['threads'])))
+# (rows before the floor had --batch are its scalar kernel, batch 1)
+floor = read(cache + '/floor.tsv', lambda r: (r['scene'], int(r['threads']), int(r.get('batch', 1))))
 ns = sorted({n for _, n in peers} | {n for _, n in rd})
 
 print('## Speed: particle-steps/s (ratio = rollerdem / peer; > 1: rollerdem faster)\n')
 print('n = OpenMP threads for rollerdem and YADE, MPI ranks for LAMMPS and LIGGGHTS. Source: `%s`.\n' % cache)
-print('| scene | n | rollerdem | ' + ' | '.join('%s | rollerdem/%s' % (c, c) for c in CODES) + ' | floor | rollerdem/floor |')
-print('|---|---|---|' + '---|---|' * (len(CODES) + 1))
+print('| scene | n | rollerdem | ' + ' | '.join('%s | rollerdem/%s' % (c, c) for c in CODES) + ' | floor | rollerdem/floor | floor SIMD | floor SIMD/LAMMPS |')
+print('|---|---|---|' + '---|---|' * (len(CODES) + 2))
 for name, scene, cases in SCENES:
     for n in ns:
         r = rd.get((scene, n))
@@ -73,8 +75,12 @@ for name, scene, cases in SCENES:
             else:
                 ps = num(p, 'psteps_per_s')
                 cells += [g(ps), g(mine / ps, '%.2f') if mine else '-']
-        fr = num(floor.get((scene, n)), 'psteps_per_s') if (scene, n) in floor else None
+        fr = num(floor.get((scene, n, 1)), 'psteps_per_s') if (scene, n, 1) in floor else None
         cells += [g(fr) if fr else 'not run', g(mine / fr, '%.2f') if mine and fr else '-']
+        fv = num(floor.get((scene, n, 2)), 'psteps_per_s') if (scene, n, 2) in floor else None
+        lp = peers.get((cases[0], n))
+        lr = num(lp, 'psteps_per_s') if lp else None
+        cells += [g(fv) if fv else 'not run', g(fv / lr, '%.2f') if fv and lr else '-']
         print('| %s | %d | %s | %s |' % (name, n, g(mine) if r else 'not run', ' | '.join(cells)))
 
 print('\n## Physics check: rollerdem vs LAMMPS after the timed run\n')
@@ -109,16 +115,21 @@ for name, scene, cases in SCENES:
 
 if floor:
     print('\n## The floor kernel against LAMMPS (printed, not checked: the floor is timed, not compared)\n')
-    print('| scene | n | contacts/p end floor / LAMMPS | KE end floor / LAMMPS (J) |')
-    print('|---|---|---|---|')
+    print('The SIMD floor (`--batch 2`) runs the same operations per pair in packed lanes: its contacts and kinetic '
+          'energy must equal the scalar floor\'s to every written digit (last column).\n')
+    print('| scene | n | contacts/p end floor / LAMMPS | KE end floor / LAMMPS (J) | SIMD floor bitwise the same |')
+    print('|---|---|---|---|---|')
     for name, scene, cases in SCENES:
         lmp = {n: p for (c, n), p in peers.items() if c == cases[0] and num(p, 'psteps_per_s')}
         for n in ns:
-            f, p = floor.get((scene, n)), lmp.get(n) or next(iter(lmp.values()), None)
+            f, p = floor.get((scene, n, 1)), lmp.get(n) or next(iter(lmp.values()), None)
             if f is None or p is None:
                 continue
-            print('| %s | %d | %s / %s | %s / %s |' % (name, n, g(num(f, 'contacts_per_particle_end'), '%.4f'),
-                  g(num(p, 'contacts_per_particle_end'), '%.4f'), g(num(f, 'ke_end_J'), '%.4g'), g(num(p, 'ke_end_J'), '%.4g')))
+            v = floor.get((scene, n, 2))
+            keys = ('particles', 'steps', 'contacts_per_particle_end', 'ke_end_J')
+            same = 'not run' if v is None else ('yes' if all(v[k] == f[k] for k in keys) else 'NO: %s / %s J' % (v['ke_end_J'], f['ke_end_J']))
+            print('| %s | %d | %s / %s | %s / %s | %s |' % (name, n, g(num(f, 'contacts_per_particle_end'), '%.4f'),
+                  g(num(p, 'contacts_per_particle_end'), '%.4f'), g(num(f, 'ke_end_J'), '%.4g'), g(num(p, 'ke_end_J'), '%.4g'), same))
 
 print('\n## Rows used\n')
 print('| code | case | n | wall s | date | host | note |')

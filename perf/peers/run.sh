@@ -3,7 +3,8 @@
 # same beds, and prints the ratios (compare.py). Idempotent: the (slow) settled beds are cached.
 # usage: perf/peers/run.sh [--quick]     (--quick: 2 ranks/threads only, no 1-rank runs)
 # env:   ROLLERDEM_PEERS_CACHE (default /tmp/rollerdem-peers), ROLLERDEM_BENCH (default build/perf/rollerdem_bench),
-#        ROLLERDEM_FLOOR (default rollerdem_floor beside the bench)
+#        ROLLERDEM_FLOOR (default rollerdem_floor beside the bench), ROLLERDEM_FLOOR_BATCHES (default "1 2": the
+#        floor's scalar pair kernel and its packed SSE2 one, perf/floor.cpp --batch)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cd "$here/../.."                                   # repo root, so a relative ROLLERDEM_BENCH works
@@ -73,9 +74,11 @@ if [[ -x $FLOOR ]]; then
   for t in $NPS; do
     for sc in "s2d-plate s2d 10000" "s2d-gravity s2d 10000" "s3d s3d 5000"; do
       set -- $sc
-      echo "floor $1, $t threads"
-      OMP_NUM_THREADS=$t "$FLOOR" --scene $1 --bed "$CACHE/$2_settled.xyzr" --steps $3 --threads $t \
-        --tsv "$CACHE/floor.tsv" >>"$CACHE/logs/floor.log" 2>&1 || echo "  FAILED (rc $?), see $CACHE/logs/floor.log"
+      for w in ${ROLLERDEM_FLOOR_BATCHES:-1 2}; do
+        echo "floor $1, $t threads, batch $w"
+        OMP_NUM_THREADS=$t "$FLOOR" --scene $1 --bed "$CACHE/$2_settled.xyzr" --steps $3 --threads $t --batch $w \
+          --tsv "$CACHE/floor.tsv" >>"$CACHE/logs/floor.log" 2>&1 || echo "  FAILED (rc $?), see $CACHE/logs/floor.log"
+      done
     done
   done
 fi
