@@ -271,7 +271,8 @@ int main(int argc, char** argv) {
   reproduce->add_option("--jobs", rep.jobs, "cases at once")->capture_default_str();
   reproduce->add_option("--case-threads", rep.threads, "OpenMP threads per case (default: cores / jobs)");
   reproduce->add_option("--passes", rep.passes, "seed 004: passes instead of the paper's 40");
-  reproduce->add_option("--max-hours", rep.max_hours, "stop each case's run phase after this wall time; a rerun resumes it from its checkpoint");
+  reproduce->add_option("--max-hours", rep.max_hours, "stop each case's run phase (and a multi-stage preparation, after a stage) after this wall "
+                        "time; a rerun resumes it from its checkpoint");
   reproduce->add_option("--checkpoint-minutes", rep.checkpoint_minutes, "each case's checkpoint interval (default 10 for the full cases, none in CI)");
   reproduce->add_option("--out", rep.out_dir, "output folder (OUT/seedNNN[-ci])")->capture_default_str();
   reproduce->add_option("--scenes", rep.scenes_dir, "folder of the shipped scenes")->capture_default_str();
@@ -285,10 +286,12 @@ int main(int argc, char** argv) {
   run->add_option("--summary", summary_file, "write the run's results as a one-row CSV file (sweeps)");
   double run_max_hours = 0.0;
   run->add_option("--max-hours", run_max_hours, "stop the run phase after this wall time, writing a checkpoint first when periodic ones are on "
-                  "(the output stays complete so far; --resume continues it)")->check(CLI::NonNegativeNumber);
+                  "(the output stays complete so far; --resume continues it); with --checkpoint, a multi-stage preparation stops after "
+                  "the stage that settles past it (a run with the same --checkpoint goes on from FILE.prep)")->check(CLI::NonNegativeNumber);
   run->add_option("--checkpoint-at", opt.checkpoint_at, "write a checkpoint at the first series row at or after this simulated time (s)");
   run->add_option("--checkpoint", opt.checkpoint_file, "the checkpoint file (with --checkpoint-at), or the base name FILE of numbered ones FILE.N "
-                                                     "(with --checkpoint-every or --checkpoint-every-minutes)");
+                                                     "(with --checkpoint-every or --checkpoint-every-minutes); a multi-stage preparation "
+                                                     "writes FILE.prep after each settled stage and goes on from it when it is there");
   double ckpt_minutes = 0.0;
   run->add_option("--checkpoint-every", opt.checkpoint_every, "a numbered checkpoint every this many simulated seconds of the run phase");
   run->add_option("--checkpoint-every-minutes", ckpt_minutes, "a numbered checkpoint every this many minutes of wall time");
@@ -323,7 +326,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", sw.jobs, "cases at once")->capture_default_str();
   sweep->add_option("--case-threads", sw.threads, "OpenMP threads per case (default: cores / jobs)");
   sweep->add_flag("--no-plot", no_plot, "no sweep.png");
-  sweep->add_option("--max-hours", sw.max_hours, "stop each case's run phase after this wall time (a rerun resumes it with --checkpoint-minutes)");
+  sweep->add_option("--max-hours", sw.max_hours, "stop each case's run phase, and a specimen's multi-stage preparation after a stage, after "
+                    "this wall time (a rerun resumes them with --checkpoint-minutes)");
   sweep->add_option("--checkpoint-minutes", sw.checkpoint_minutes, "each case writes a checkpoint every this many minutes of wall time and at "
                     "--max-hours; a rerun resumes the cases that did not complete (0: none)");
 

@@ -421,10 +421,14 @@ int run_sweep(const SweepOptions& opt) {
     const fs::path dir = fs::path(opt.out_dir) / "specimens" / spec;
     fs::create_directories(dir);
     write_atomically((dir / "scene.toml").string(), cases[k].text);
-    prep.push_back({{"--threads", std::to_string(threads), "run", (dir / "scene.toml").string(), "--out", dir.string(), "--save-prepared",
-                     state.string(), "--prepare-only"},
-                    (dir / "log.txt").string(),
-                    &prep_status[spec]});
+    std::vector<std::string> args = {"--threads", std::to_string(threads), "run", (dir / "scene.toml").string(), "--out", dir.string(), "--save-prepared",
+                                     state.string(), "--prepare-only"};
+    // a multi-stage preparation stops at the wall-clock limit after a stage, and a rerun goes on from that stage
+    // (core/specimen.hpp PreparationCheckpoint); the state file is written only when it has finished
+    if (opt.checkpoint_minutes > 0)
+      args.insert(args.end(), {"--checkpoint", (dir / "checkpoint").string(), "--checkpoint-every-minutes", fmt::format("{:g}", opt.checkpoint_minutes)});
+    if (opt.max_hours > 0) args.insert(args.end(), {"--max-hours", fmt::format("{:g}", opt.max_hours)});
+    prep.push_back({args, (dir / "log.txt").string(), &prep_status[spec]});
   }
   if (!prep.empty()) {
     fmt::print("sweep: {}preparing {} specimen(s) for {} case(s)\n", nranks > 1 ? fmt::format("rank {}: ", rank) : "", prep.size(), cases.size());
@@ -457,6 +461,10 @@ int run_sweep(const SweepOptions& opt) {
     if (prep_status[c.specimen] != 0) {
       c.status = fmt::format("failed: preparing specimen {} exited with {} (see specimens/{}/log.txt)", c.specimen, prep_status[c.specimen],
                              c.specimen);
+      continue;
+    }
+    if (!fs::exists(fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state"))) {  // its preparation stopped at the limit
+      c.status = "stopped";
       continue;
     }
     if (static_cast<int>(to_run++ % static_cast<std::size_t>(nranks)) != rank) continue;  // another rank's
@@ -502,14 +510,19 @@ int run_sweep(const SweepOptions& opt) {
       c.status = case_result(c.dir / "summary.csv");
     if (c.status == "stopped") {
       ++stopped;
-      if (rank == 0) fmt::print("sweep: case {} ({}) stopped at the wall-clock limit{}\n", k, c.hash,
-                                opt.checkpoint_minutes > 0 ? ": rerun the sweep to resume it from its checkpoint" : "");
+      if (rank == 0 && !fs::exists(fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")))
+        fmt::print("sweep: case {} ({}) not run: the preparation of its specimen {} stopped at the wall-clock limit (specimens/{}/log.txt){}\n", k,
+                   c.hash, c.specimen, c.specimen, opt.checkpoint_minutes > 0 ? ": rerun the sweep to go on from its last settled stage" : "");
+      else if (rank == 0)
+        fmt::print("sweep: case {} ({}) stopped at the wall-clock limit{}\n", k, c.hash,
+                   opt.checkpoint_minutes > 0 ? ": rerun the sweep to resume it from its checkpoint" : "");
     } else if (c.status != "complete") {
       ++failed;
       if (rank == 0) fmt::print("sweep: case {} ({}) {}\n", k, c.hash, c.status);
       continue;
     }
     std::ifstream f(c.dir / "summary.csv");
+    if (!f) continue;  // stopped in its specimen's preparation: no results yet
     std::string h, v;
     std::getline(f, h);
     std::getline(f, v);

@@ -16,6 +16,7 @@
 #include "core/series.hpp"
 #include "core/simulation_rows.hpp"
 #include "core/specimen.hpp"
+#include "core/specimen_detail.hpp"  // is_preparation_checkpoint
 #include "rollerdem_version.hpp"
 
 namespace rd {
@@ -354,6 +355,10 @@ bool Simulation::start() {
       fmt::print("note: {} was saved by rollerdem {} ({}); this build ({} {}) reads its state layout and goes on from it (only the build that saved "
                  "it continues bitwise)\n",
                  file, saved.program_version, saved.git_revision, ROLLERDEM_VERSION, ROLLERDEM_GIT_REVISION);
+    if (specimen_detail::is_preparation_checkpoint(saved))
+      throw SceneError(fmt::format("{}: is a preparation's checkpoint (written after one of its stages), not a {}: run the scene again with the same "
+                                   "--checkpoint to go on preparing it",
+                                   file, resumed ? "run's checkpoint" : "prepared specimen"));
     const bool checkpoint = saved.values.count("stage") && saved.values.at("stage") == 1.0;
     if (checkpoint != resumed)
       throw SceneError(fmt::format("{}: {}", file, resumed ? "is a prepared specimen, not a checkpoint: use --load-prepared"
@@ -375,12 +380,30 @@ bool Simulation::start() {
     if (scene_.packing) {
       engine_->set_particles(*scene_.packing);
     } else if (needs_preparation(scene_)) {
-      PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet);
+      // with a checkpoint file, the preparation's own checkpoints beside it, and the wall-clock limit checked
+      // after each stage
+      PreparationCheckpoint ck;
+      if (!opt_.checkpoint_file.empty()) {
+        ck.file = opt_.checkpoint_file + ".prep";
+        ck.specimen = specimen;
+        ck.stop_at_wall = opt_.max_wall_seconds > 0.0 ? wall_start_ + opt_.max_wall_seconds : 0.0;
+        ck.quiet = opt_.quiet;
+      }
+      PreparedSpecimen ps = prepare_specimen(scene_, opt_.quiet, ck);
       take_polygon_step(ps.polygon_step_limit, ps.step_changed);
       engine_->set_particles(ps.particles);
       sum.preparation_wall_seconds = ps.wall_seconds;
       sum.placements = ps.placements;
       sum.tampings = ps.tampings;
+      sum.preparation_stages_loaded = ps.stages_loaded;
+      if (ps.stopped) {
+        stopped_ = true;
+        int stages = 0;
+        for (const auto& b : scene_.prep) stages = std::max(stages, b.stage + 1);
+        preparation_stopped_ = fmt::format("stopped at the wall-clock limit of {:g} s in the preparation, after {} of its {} stages (checkpoint {}: "
+                                           "run again with the same --checkpoint to go on)",
+                                           opt_.max_wall_seconds, ps.stages_done, stages, ck.file);
+      }
     } else {
       engine_->generate();
     }
@@ -417,6 +440,12 @@ bool Simulation::start() {
   }
   snapshot();
   record(resumed ? "run" : "deposition");
+  if (!preparation_stopped_.empty()) {  // the stages settled so far are the output's bed; the rest on a rerun
+    if (!opt_.quiet) fmt::print("{}\n", preparation_stopped_);
+    finish(sum, preparation_stopped_);
+    finished_ = true;
+    return false;
+  }
   if (scene_.deposition.enabled && !loaded) {
     if (scene_.deposition.target_porosity) {
       FrictionSearch fs;

@@ -37,7 +37,11 @@ struct RunOptions {
   std::string kernel;  // overrides run.kernel when not empty
   std::string space;   // overrides run.space when not empty
   int force_rebuild_every = 0;  // tests: extra list rebuild (with re-sort) every N steps
-  double max_wall_seconds = 0.0;  // > 0: stop the run phase after this wall time; the file stays complete so far
+  // > 0: stop the run phase after this wall time; the file stays complete so far. With checkpoint_file, a multi-stage
+  // preparation also stops at this limit, after the stage under way has settled and its checkpoint
+  // (checkpoint_file + ".prep", core/specimen.hpp PreparationCheckpoint) is written; a run with the same
+  // checkpoint_file goes on from it.
+  double max_wall_seconds = 0.0;
   // Prepared specimens (sweeps, restarts): save the state at the end of deposition to this file, and/or stop
   // there; or start from such a file instead of generating and depositing. A run started from a saved state
   // is bitwise identical to the run that saved it from that point on.
@@ -102,6 +106,7 @@ struct RunSummary {
   double preparation_wall_seconds = 0;
   std::vector<PlacementReport> placements;
   std::vector<TampingReport> tampings;  // [tamping]: one per stage
+  int preparation_stages_loaded = 0;     // stages of the preparation read from its checkpoint (RunOptions::checkpoint_file + ".prep")
   double settled_porosity = 0;
   double settled_porosity_pebbles = 0;  // with clumps: from the pebbles' whole discs (spheres), a clump's overlaps twice
   // [deposition] target_porosity: the friction the servo chose and how many depositions it took (0: no servo)
@@ -226,6 +231,7 @@ class Simulation {
   long long run_step_mark_ = 0;
   HostTraffic run_traffic_mark_;
   bool checkpointed_ = false, stopped_ = false, settled_ = false;
+  std::string preparation_stopped_;  // the status of a preparation stopped at max_wall_seconds (empty: not stopped)
   bool started_ = false, finished_ = false;
   RunSummary sum_;
   double run_time_ = 0.0;

@@ -23,32 +23,11 @@ using namespace specimen_detail;
 
 namespace {
 
-// A dense placement that went non-finite: placed again at half the step (prepare_specimen), kPlacementRetries times.
-struct UnstablePlacement : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-constexpr int kPlacementRetries = 3;
-
 // The volume of a grain of diameter d (2D: area x thickness): the mass of unit density.
 double grain_volume(double d, int dim, double thickness) {
   double v, inertia;
   ball_mass_inertia(dim, 1.0, 0.5 * d, thickness, v, inertia);
   return v;
-}
-
-double region_volume(const GenerationSpec& g, int dim, double thickness) {
-  double v = dim == 2 ? thickness : 1.0;
-  for (int d = 0; d < dim; ++d) v *= g.hi[d] - g.lo[d];
-  return v;
-}
-
-// The planes closing a block's region.
-void add_box_walls(std::vector<WallSpec>& walls, const GenerationSpec& g, int dim, const std::string& block) {
-  for (const WallSpec& w : box_planes(g.lo, g.hi, dim, g.material)) walls.push_back(w);
-  if (walls.size() > static_cast<std::size_t>(kMaxWalls))
-    throw SceneError(fmt::format("[[particles]] '{}': the dense placement closes each dense block of a stage by {} planes, at most {} in all: "
-                                 "put dense blocks into fewer stages' blocks or merge their regions",
-                                 block, 2 * dim, kMaxWalls));
 }
 
 }  // namespace
@@ -280,7 +259,34 @@ bool needs_preparation(const Scene& s) {
   return false;
 }
 
-PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
+namespace {
+
+// A stage's deposition engine (empty): the scene's container and step, the deposition's table and damping, and with
+// [tamping] the plate, parked at the domain's top until the stage has settled (its wall index into `plate`).
+std::unique_ptr<IEngine> stage_deposition_engine(const Scene& s, int& plate) {
+  const EngineConfig& ec = s.engine;
+  const int D = ec.dim;
+  EngineConfig de = ec;
+  de.kernel = "auto";
+  de.table = deposition_table(s);
+  de.local_damping = s.deposition.local_damping;
+  de.track_energy = false;
+  plate = static_cast<int>(de.walls.size());
+  if (s.tamping) {
+    WallSpec w;
+    w.type = WallSpec::Type::plane;
+    w.point = {0.5 * (ec.domain_lo[0] + ec.domain_hi[0]), 0.5 * (ec.domain_lo[1] + ec.domain_hi[1]), 0.0};
+    w.point[D - 1] = ec.domain_hi[D - 1];
+    w.normal[D - 1] = -1.0;
+    w.material = s.tamping->material;
+    de.walls.push_back(w);
+  }
+  return make_engine(de, needs_of(de));
+}
+
+}  // namespace
+
+PreparedSpecimen prepare_specimen(Scene& s, bool quiet, const PreparationCheckpoint& ck) {
   const double w0 = wall_seconds_now();
   const EngineConfig& ec = s.engine;
   const int D = ec.dim;
@@ -289,7 +295,26 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
   for (const auto& b : s.prep) nstages = std::max(nstages, b.stage + 1);
   ParticleInput settled;  // every earlier stage, at rest
   count_gradations(s);
-  for (int stage = 0; stage < nstages; ++stage) {
+  int first_stage = 0;       // the first stage to prepare
+  double wall_before = 0.0;  // s spent before the checkpoint went on
+  {
+    EngineState saved;
+    const int done = read_stage_checkpoint(ck, s, nstages, out, saved, wall_before);
+    if (done >= 0) {  // the stage's deposition engine as it was written, s.engine.dt restored first
+      int plate = 0;
+      auto eng = stage_deposition_engine(s, plate);
+      eng->load_state(saved);
+      out.stages_loaded = out.stages_done = done + 1;
+      if (done == nstages - 1) {
+        append(out.particles, *eng, D, 0u);
+        out.wall_seconds = wall_before + wall_seconds_now() - w0;
+        return out;
+      }
+      append(settled, *eng, D, kFlagFixed);
+      first_stage = done + 1;
+    }
+  }
+  for (int stage = first_stage; stage < nstages; ++stage) {
     const std::uint64_t seed = stage_seed(s, stage);
     EngineConfig gen = ec;
     gen.seed = seed;
@@ -372,122 +397,9 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       }
     }
     if (any_dense) {
-      // The placement's grains overlap far more than a bed's at the scene's step (growth packs several partners onto
-      // each pebble of a clump), so a step fit for the run can be unstable here: then the stage's placement is started
-      // again at half the step, up to three times.
-      std::unique_ptr<IEngine> eng;
-      long long cycles = 0;
-      double ov = 0.0, rmin = std::numeric_limits<double>::infinity(), placement_dt = ec.dt;
+      const DensePlacement dp = place_dense(s, gen, members, placed, n_old, seed, stage, quiet);
+      IEngine* eng = dp.engine.get();
       const PlacementSpec& P = s.placement;
-      for (int attempt = 0;; ++attempt) {
-        try {
-          EngineConfig pe = ec;
-          pe.dt = placement_dt = ec.dt / static_cast<double>(1 << attempt);
-          pe.walls.clear();
-          pe.gravity = {0.0, 0.0, 0.0};
-          pe.track_energy = false;
-          pe.local_damping = s.placement.local_damping;
-          for (auto& c : pe.table) {
-            c.mu = 0.0;
-            c.mu_r = 0.0;
-          }
-          for (std::size_t m = 0; m < members.size(); ++m)  // a mixture's second part shares its block's box
-            if (s.prep[members[m]].dense && s.prep[members[m]].mixed_with < 0) add_box_walls(pe.walls, gen.blocks[m], D, s.prep[members[m]].name);
-          pe.blocks = gen.blocks;
-          pe.kernel = "auto";
-          eng = make_engine(pe, needs_of(pe));
-          eng->set_particles(placed);
-          rmin = std::numeric_limits<double>::infinity();  // the smallest disc, or pebble at the smallest grain size
-          for (std::size_t m = 0; m < members.size(); ++m) {
-            double f = 1.0;
-            for (const auto& sh : s.prep[members[m]].shapes)
-              for (int k : sh.templates) f = std::min(f, 2.0 * s.templates[k].min_radius);
-            rmin = std::min(rmin, f * gen.blocks[m].rmin());
-          }
-          if (n_old > 0 || placed.flags.end() != std::find(placed.flags.begin(), placed.flags.end(), kFlagFixed)) {
-            // centres drawn inside a fixed grain, or in a pore between fixed grains too small for the grown radius, could
-            // never get out: draw those again (at the full radius) until none is left
-            std::vector<Box> regions;
-            std::vector<long long> id_end;
-            long long end = n_old;
-            for (std::size_t m = 0; m < members.size(); ++m) {
-              end += gen.blocks[m].count;
-              Box b;
-              b.lo = gen.blocks[m].lo;
-              b.hi = gen.blocks[m].hi;
-              regions.push_back(b);
-              id_end.push_back(end);
-            }
-            long long left = 1;
-            for (int round = 0; round < 1000 && left > 0; ++round) left = eng->redraw_blocked(regions, id_end, seed, round);
-            if (left > 0)
-              throw SimulationError(fmt::format("{}: stage {}: {} grains find no free place beside the fixed ones after 1000 draws: the space left "
-                                                "free is too small for the stage's fill",
-                                                s.path, stage, left));
-          }
-          auto worst = [&] { return eng->max_free_overlap() / rmin; };
-          // P.cycles steps, checked for instability, with a progress line every scene progress interval
-          double next_print = wall_seconds_now() + s.progress_interval;
-          auto cycle = [&](const char* what) {
-            eng->run(P.cycles);
-            // a grain shot out of the region while the radii grow is pushed back by its planes (the end's overlap
-            // criterion holds only with every grain inside), so only non-finite values are an instability here
-            const Diagnosis dg = eng->diagnose();
-            if (dg.non_finite > 0)
-              throw UnstablePlacement(fmt::format(
-                  "{}: stage {}: the dense placement became unstable while {} at a step of {:.4g} s ({} particles non-finite; particle id {}){}", s.path,
-                  stage, what, pe.dt, dg.non_finite, dg.worst_id,
-                  attempt < kPlacementRetries ? "" : ": raise placement.initial_scale (smaller initial overlaps) or lower the time step"));
-            if (!quiet && wall_seconds_now() >= next_print) {
-              next_print = wall_seconds_now() + s.progress_interval;
-              fmt::print("[placement] stage {}: {}, step {}, largest overlap {:.3g} of r_min\n", stage, what, eng->steps_done(), worst());
-              std::fflush(stdout);  // a sweep's case log is a file: show progress as it comes
-            }
-          };
-          eng->scale_radii(P.initial_scale);
-          const double f = std::pow(1.0 / P.initial_scale, 1.0 / P.increments);
-          for (int k = 0; k < P.increments; ++k) {
-            cycle("growing");
-            // the last increment sets the scale to 1 up to rounding; the radii handed on are the generated ones
-            eng->scale_radii(f);
-          }
-          cycles = 0;
-          ov = worst();
-          while (ov >= P.overlap) {
-            if (cycles >= P.max_cycles) {
-              double fill = 0.0;
-              for (std::size_t m = 0; m < members.size(); ++m)
-                fill = std::max(fill, s.prep[members[m]].fill_volume / region_volume(gen.blocks[m], D, ec.thickness));
-              // the densest state that does relax: shrink every radius by 0.5 % at a time (a radius servo) until it does
-              const double ov_end = ov;
-              double scale = 1.0;
-              for (int k = 0; k < 100 && ov >= P.overlap; ++k) {
-                eng->scale_radii(0.995);
-                scale *= 0.995;
-                cycle("shrinking");
-                ov = worst() / scale;
-              }
-              const std::string reached =
-                  ov < P.overlap
-                      ? fmt::format("the lowest porosity reached with the criterion met is {:.4f} (solid fraction {:.4f}, radii shrunk by {:.1f} %)",
-                                    1.0 - fill * std::pow(scale, D), fill * std::pow(scale, D), 100.0 * (1.0 - scale))
-                      : std::string("shrinking the radii by 40 % did not relax it either");
-              throw SimulationError(fmt::format(
-                  "{}: stage {}: the dense placement did not relax within placement.max_cycles = {} steps: largest overlap {:.3g} of the smallest "
-                  "radius ({:.3g} m), criterion placement.overlap = {:g}, at the solid fraction asked, up to {:.4f} (porosity {:.4f}); {}: lower "
-                  "`fill` or raise placement.max_cycles",
-                  s.path, stage, P.max_cycles, ov_end, rmin, P.overlap, fill, 1.0 - fill, reached));
-            }
-            cycle("relaxing");
-            cycles += P.cycles;
-            ov = worst();
-          }
-          break;
-        } catch (const UnstablePlacement& u) {
-          if (attempt >= kPlacementRetries) throw SimulationError(u.what());
-          if (!quiet) fmt::print("{}: placed again at half the step\n", u.what());
-        }
-      }
       const HostSnapshot done = eng->snapshot();
       for (long long i = n_old; i < done.n; ++i)
         for (int d = 0; d < D; ++d) placed.x[i * D + d] = done.x[i * D + d];
@@ -518,9 +430,9 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
         box.lo = gen.blocks[m].lo;
         box.hi = gen.blocks[m].hi;
         r.solid_fraction = 1.0 - eng->layer_porosity({box})[0];
-        r.max_overlap = ov;
-        r.cycles = cycles + static_cast<long long>(P.increments) * P.cycles;
-        r.dt = placement_dt;
+        r.max_overlap = dp.overlap;
+        r.cycles = dp.cycles + static_cast<long long>(P.increments) * P.cycles;
+        r.dt = dp.dt;
         out.placements.push_back(r);
         if (!quiet)
           fmt::print("placement: {} (stage {}): {} particles at solid fraction {:.4f}, largest overlap {:.2g} of r_min after {} steps of {:.4g} s\n",
@@ -533,27 +445,15 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
       break;
     }
     // settle this stage under gravity in the scene's container before the next one fills what it leaves free
-    EngineConfig de = ec;
-    de.kernel = "auto";
-    de.table = deposition_table(s);
-    de.local_damping = s.deposition.local_damping;
-    de.track_energy = false;
-    const int plate = static_cast<int>(de.walls.size());
-    if (s.tamping) {  // parked at the domain's top until the stage has settled
-      WallSpec w;
-      w.type = WallSpec::Type::plane;
-      w.point = {0.5 * (ec.domain_lo[0] + ec.domain_hi[0]), 0.5 * (ec.domain_lo[1] + ec.domain_hi[1]), 0.0};
-      w.point[D - 1] = ec.domain_hi[D - 1];
-      w.normal[D - 1] = -1.0;
-      w.material = s.tamping->material;
-      de.walls.push_back(w);
-    }
-    auto eng = make_engine(de, needs_of(de));
+    int plate = 0;
+    auto eng = stage_deposition_engine(s, plate);
     eng->set_particles(placed);
     settle(*eng, s, fmt::format("stage {} deposition", stage), quiet);
     if (!quiet) fmt::print("stage {} settled at t = {:.4f} s ({} particles)\n", stage, eng->time(), eng->num_particles());
     if (s.tamping) out.tampings.push_back(tamp_layer(*eng, s, plate, tamping_footprint(s), container_floor(ec), stage, quiet));
     out.stage_settle_time.push_back(eng->time());
+    out.stages_done = stage + 1;
+    if (!ck.file.empty()) write_stage_checkpoint(ck, s, stage, out, *eng, wall_before + wall_seconds_now() - w0);
     if (stage == nstages - 1) {  // tamped: the run's deposition only settles it again
       out.particles = ParticleInput{};
       append(out.particles, *eng, D, 0u);
@@ -561,8 +461,14 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet) {
     }
     settled = ParticleInput{};
     append(settled, *eng, D, kFlagFixed);
+    if (!ck.file.empty() && ck.stop_at_wall > 0.0 && wall_seconds_now() >= ck.stop_at_wall) {
+      out.stopped = true;
+      out.particles = ParticleInput{};
+      append(out.particles, *eng, D, 0u);
+      break;
+    }
   }
-  out.wall_seconds = wall_seconds_now() - w0;
+  out.wall_seconds = wall_before + wall_seconds_now() - w0;
   return out;
 }
 

@@ -164,6 +164,22 @@ struct PreparedSpecimen {
   // it (fit_polygon_step): the run's engine is then made again
   double polygon_step_limit = std::numeric_limits<double>::infinity();
   bool step_changed = false;
+  // PreparationCheckpoint: the stages read from its file (0: prepared from the first), and whether the preparation
+  // stopped at its wall-clock limit (`particles` then holds the stages settled so far, at rest)
+  int stages_loaded = 0, stages_done = 0;
+  bool stopped = false;
+};
+
+// Checkpoints of a multi-stage preparation (core/specimen_checkpoint.cpp): after every stage that settles (and is
+// tamped), the settled bed and the reports so far go to `file` (replaced each time); a preparation that finds a
+// readable one of the same specimen goes on after its stage, and ends bitwise as the uninterrupted one does (with the
+// build that wrote it). With stop_at_wall > 0 (a wall_seconds_now() value) the preparation stops after the first
+// stage it settles past that time, its checkpoint written.
+struct PreparationCheckpoint {
+  std::string file;      // empty: none
+  std::string specimen;  // the specimen hash the file must carry (fnv1a64 of specimen_text, as prepared specimens)
+  double stop_at_wall = 0.0;
+  bool quiet = false;
 };
 
 // Polygon grains' step (issue 16): their hard limit in `in`. With an automatic step, s.engine.dt becomes
@@ -207,8 +223,8 @@ bool needs_preparation(const Scene& s);
 // tamped here (the run's deposition then only settles it again). Scene.engine.dt must be set. Fills each
 // BlockPrep's plan.
 // Throws SimulationError with a diagnosis when a placement does not reach its overlap criterion or a stage does
-// not settle.
-PreparedSpecimen prepare_specimen(Scene& s, bool quiet);
+// not settle. `checkpoint`: see PreparationCheckpoint.
+PreparedSpecimen prepare_specimen(Scene& s, bool quiet, const PreparationCheckpoint& checkpoint = {});
 
 // The friction servo of [deposition] target_porosity: deposits the engine's present bed again and again (in an engine
 // of its own, from the engine's saved state) at frictions bisected in friction_range, each until the run's settle

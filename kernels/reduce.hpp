@@ -12,6 +12,10 @@ namespace rd {
 
 constexpr int kBlock = 1024;
 
+// A running block total and the next block's value: their sum, or their larger. The one rule of BlockSum's host
+// and device paths, so that both give the same bits.
+template <bool Max> KOKKOS_INLINE_FUNCTION double block_combine(double a, double x) { return Max ? (x > a ? x : a) : a + x; }
+
 template <class Space> struct BlockSum {
   using Scratch = Kokkos::View<double**, Kokkos::LayoutRight, typename Space::memory_space>;
   using Total = Kokkos::View<double*, typename Space::memory_space>;
@@ -45,7 +49,7 @@ template <class Space> struct BlockSum {
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible) {
       Space().fence();
       for (long long b = 0; b < nb; ++b)
-        for (int c = 0; c < K; ++c) out[c] = Max ? (s(b, c) > out[c] ? s(b, c) : out[c]) : out[c] + s(b, c);
+        for (int c = 0; c < K; ++c) out[c] = block_combine<Max>(out[c], s(b, c));
     } else {
       // On a device the block sums are added there, in the same order as the host loop above (bitwise the same
       // sum), so K values cross instead of one row per 1024 indices (issue 15 item 5: a drum's load every step).
@@ -54,7 +58,7 @@ template <class Space> struct BlockSum {
       Kokkos::parallel_for(
           label, Kokkos::RangePolicy<Space>(0, K), KOKKOS_LAMBDA(const int c) {
             double a = init;
-            for (long long b = 0; b < nb; ++b) a = Max ? (s(b, c) > a ? s(b, c) : a) : a + s(b, c);
+            for (long long b = 0; b < nb; ++b) a = block_combine<Max>(a, s(b, c));
             tt(c) = a;
           });
       auto h = Kokkos::create_mirror_view(tt);
