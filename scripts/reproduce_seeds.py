@@ -114,7 +114,7 @@ def seed004(r):
 
     # Table 4 and Fig. 13: porosity change and relative density from the measurement spheres
     t4 = []
-    rd_rows = []
+    rd_rows, rd_values = [], []
     names = None
     change = {}
     for (m,), cs in groups:
@@ -135,6 +135,7 @@ def seed004(r):
             change[(float(m), name)] = [v[0] for v in vals]
             t4.append([f"{float(m):g}", name, fmt_ms([v[2] for v in vals]), fmt_ms([v[3] for v in vals]), fmt_ms([v[0] for v in vals])])
             rd_rows.append([f"{float(m):g}", name, fmt_ms([100 * v[1] for v in vals])])
+            rd_values += [v[1] for v in vals]
     r.text("## Table 4: porosity change after the passes, by depth (measurement spheres)")
     r.text("")
     r.text("The paper, after 40 passes at 25/75/125/175/225 mm: 3.64 kg " + " / ".join(f"{v:+.2f}" for v in SEED004_TABLE4[3.64]) +
@@ -146,9 +147,11 @@ def seed004(r):
                "5.46 kg, which contradict its own statement that the heavier module densifies more; rollerdem's below)")
         r.text("")
         r.table(["module (kg)", "spheres", "relative density at the end (%)"], rd_rows)
+        if any(d < 0 for d in rd_values):
+            r.text("Some spheres are looser than e_max's porosity (0.853 / 1.853 = 0.46): their relative densities are negative.")
+            r.text("")
         if r.ci:
-            r.text("The CI chamber's bed is looser than e_max's porosity (0.853 / 1.853 = 0.46): its relative densities are negative, "
-                   "and the seed's e_max / e_min belong to its own 6-10 mm spheres.")
+            r.text("The seed's e_max / e_min belong to its own 6-10 mm spheres; the CI chamber's are 10-16 mm.")
             r.text("")
     else:
         r.text("The scene has no measurement spheres: no Table 4.")

@@ -145,6 +145,18 @@ TEST_CASE("seed 004 impact roller (CI size): the module rolls over the bed, disp
   CHECK(sum.settlement[0] > 0.002);
   CHECK(sum.settlement[0] > sum.settlement[1]);
   CHECK(sum.settlement[1] > sum.settlement[2]);
+  // the bed is about as dense as the seed's (porosity 0.426) in every measurement sphere after the passes (0.40-0.48
+  // here: the shallow ones dilate, as seed 004's Table 4 reports at 25 mm), not the stacked columns a straight drop
+  // with rotation locked gives (0.58-0.69)
+  int spheres = 0;
+  for (const auto& [name, value] : sum.regions)
+    if (name.size() > 9 && name.compare(name.size() - 9, 9, "_porosity") == 0) {
+      INFO(name << " = " << value);
+      CHECK(value > 0.38);
+      CHECK(value < 0.50);
+      ++spheres;
+    }
+  CHECK(spheres == 6);
   // the module turned over its corners rather than sliding
   const auto angle = read_series(sum.h5_path, "/series/machine/angle");
   double turned = 0.0;
