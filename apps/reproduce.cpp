@@ -208,7 +208,8 @@ int run_reproduce(const ReproduceOptions& opt) {
   const int st = std::system(cmd.c_str());
   const int rc = WIFEXITED(st) ? WEXITSTATUS(st) : 1;
   if (rc != 0 && rc != 3) {
-    fmt::print(stderr, "error: reproduce: the report script failed ({}): Debian's python3-h5py, python3-matplotlib, python3-numpy needed\n", cmd);
+    fmt::print(stderr, "error: reproduce: the report script failed ({}, exit {}): its message is above (it needs Debian's python3-h5py, "
+               "python3-matplotlib and python3-numpy)\n", cmd, rc);
     return 1;
   }
   if (worst >= 10) return 1;

@@ -38,9 +38,11 @@ class Case:
         self.row = row
         self.axes = axes
         self.dir = os.path.join(folder, "cases", row["hash"])
-        # a case stopped at --max-hours counts with what it ran (its passes so far); the report says so
+        # a case stopped at --max-hours counts with what it ran (its passes so far); the report says so. One whose
+        # specimen's preparation stopped there has no results yet (no steps in its row).
         self.stopped = row["status"] == "stopped"
-        self.complete = row["status"] == "complete" or self.stopped
+        self.unprepared = self.stopped and math.isnan(number(row.get("steps")))
+        self.complete = row["status"] == "complete" or (self.stopped and not self.unprepared)
 
     def __getitem__(self, key):
         return number(self.row.get(key))
@@ -191,8 +193,12 @@ class Report:
         out.append("|---|---|---|---|---|---|")
         for s in self.studies.values():
             done = sum(c.complete and not c.stopped for c in s.cases)
-            stopped = sum(c.stopped for c in s.cases)
+            stopped = sum(c.stopped and not c.unprepared for c in s.cases)
+            waiting = sum(c.unprepared for c in s.cases)
             state = f"{done} of {len(s.cases)}" + (f" ({stopped} stopped at --max-hours: rerun to resume)" if stopped else "")
+            if waiting:
+                state += (f" ({waiting} not run: their specimen's preparation stopped at --max-hours after a stage; rerun to go on "
+                          "from it)")
             out.append(f"| {s.name} | {os.path.basename(s.scene)} | {s.about} | {s.beds} | {state} | {s.wall:.0f} |")
         out.append("")
         if self.trends:
