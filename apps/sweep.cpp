@@ -406,6 +406,8 @@ int run_sweep(const SweepOptions& opt) {
   const int cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = opt.threads > 0 ? opt.threads : std::max(1, cores / (jobs * std::max(1, world.local_size())));
 
+  // a specimen's prepared state, written when its preparation has finished
+  const auto state_of = [&](const std::string& spec) { return fs::path(opt.out_dir) / "specimens" / (spec + ".state"); };
   // prepare each specimen once (over MPI: the k-th missing one by rank k mod N)
   std::map<std::string, std::size_t> first_of;
   for (std::size_t k = 0; k < cases.size(); ++k) first_of.emplace(cases[k].specimen, k);
@@ -413,7 +415,7 @@ int run_sweep(const SweepOptions& opt) {
   std::map<std::string, int> prep_status;
   std::vector<std::string> to_prepare;
   for (const auto& [spec, k] : first_of) {
-    const fs::path state = fs::path(opt.out_dir) / "specimens" / (spec + ".state");
+    const fs::path state = state_of(spec);
     prep_status[spec] = 0;
     if (fs::exists(state)) continue;
     to_prepare.push_back(spec);
@@ -463,7 +465,7 @@ int run_sweep(const SweepOptions& opt) {
                              c.specimen);
       continue;
     }
-    if (!fs::exists(fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state"))) {  // its preparation stopped at the limit
+    if (!fs::exists(state_of(c.specimen))) {  // its preparation stopped at the limit
       c.status = "stopped";
       continue;
     }
@@ -476,7 +478,7 @@ int run_sweep(const SweepOptions& opt) {
       args.insert(args.end(), {"--resume", ckpt});
       ++resumed;
     } else {
-      args.insert(args.end(), {"--load-prepared", (fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")).string()});
+      args.insert(args.end(), {"--load-prepared", state_of(c.specimen).string()});
     }
     args.insert(args.end(), {"--summary", (c.dir / "summary.csv").string()});
     if (opt.checkpoint_minutes > 0)
@@ -510,7 +512,7 @@ int run_sweep(const SweepOptions& opt) {
       c.status = case_result(c.dir / "summary.csv");
     if (c.status == "stopped") {
       ++stopped;
-      if (rank == 0 && !fs::exists(fs::path(opt.out_dir) / "specimens" / (c.specimen + ".state")))
+      if (rank == 0 && !fs::exists(state_of(c.specimen)))
         fmt::print("sweep: case {} ({}) not run: the preparation of its specimen {} stopped at the wall-clock limit (specimens/{}/log.txt){}\n", k,
                    c.hash, c.specimen, c.specimen, opt.checkpoint_minutes > 0 ? ": rerun the sweep to go on from its last settled stage" : "");
       else if (rank == 0)

@@ -398,11 +398,9 @@ bool Simulation::start() {
       sum.preparation_stages_loaded = ps.stages_loaded;
       if (ps.stopped) {
         stopped_ = true;
-        int stages = 0;
-        for (const auto& b : scene_.prep) stages = std::max(stages, b.stage + 1);
         preparation_stopped_ = fmt::format("stopped at the wall-clock limit of {:g} s in the preparation, after {} of its {} stages (checkpoint {}: "
                                            "run again with the same --checkpoint to go on)",
-                                           opt_.max_wall_seconds, ps.stages_done, stages, ck.file);
+                                           opt_.max_wall_seconds, ps.stages_done, stage_count(scene_), ck.file);
       }
     } else {
       engine_->generate();

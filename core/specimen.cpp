@@ -211,9 +211,14 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
                                  s.path, bp.name, g.count, g.capacity(ec.dim), 2.0 * g.rmax() * (1.0 + g.gap)));
 }
 
+int stage_count(const Scene& s) {
+  int n = 0;
+  for (const auto& b : s.prep) n = std::max(n, b.stage + 1);
+  return n;
+}
+
 void count_gradations(Scene& s) {
-  int nstages = 0;
-  for (const auto& b : s.prep) nstages = std::max(nstages, b.stage + 1);
+  const int nstages = stage_count(s);
   for (int stage = 0; stage < nstages; ++stage) {
     long long offset = 0;  // ids in the stage's generation, blocks in scene order (as prepare_specimen generates)
     for (std::size_t k = 0; k < s.prep.size(); ++k) {
@@ -291,8 +296,7 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet, const PreparationCheckpo
   const EngineConfig& ec = s.engine;
   const int D = ec.dim;
   PreparedSpecimen out;
-  int nstages = 0;
-  for (const auto& b : s.prep) nstages = std::max(nstages, b.stage + 1);
+  const int nstages = stage_count(s);
   ParticleInput settled;  // every earlier stage, at rest
   count_gradations(s);
   int first_stage = 0;       // the first stage to prepare
@@ -459,14 +463,13 @@ PreparedSpecimen prepare_specimen(Scene& s, bool quiet, const PreparationCheckpo
       append(out.particles, *eng, D, 0u);
       break;
     }
-    settled = ParticleInput{};
-    append(settled, *eng, D, kFlagFixed);
-    if (!ck.file.empty() && ck.stop_at_wall > 0.0 && wall_seconds_now() >= ck.stop_at_wall) {
+    if (!ck.file.empty() && ck.stop_at_wall > 0.0 && wall_seconds_now() >= ck.stop_at_wall) {  // the stages so far, free
       out.stopped = true;
-      out.particles = ParticleInput{};
       append(out.particles, *eng, D, 0u);
       break;
     }
+    settled = ParticleInput{};
+    append(settled, *eng, D, kFlagFixed);
   }
   out.wall_seconds = wall_before + wall_seconds_now() - w0;
   return out;

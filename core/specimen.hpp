@@ -217,6 +217,9 @@ void count_gradation(Scene& s, std::size_t k, std::uint64_t seed, long long firs
 // count_gradation for every gradation block, stage by stage (what `rollerdem check` prints and a run generates).
 void count_gradations(Scene& s);
 
+// The preparation's stages: one more than the highest `stage` of the scene's blocks (0 without blocks).
+int stage_count(const Scene& s);
+
 // Whether the scene's blocks need prepare_specimen (a gradation, a dense block, more than one stage or [tamping]).
 bool needs_preparation(const Scene& s);
 // Generates, places and (stage by stage) deposits; with [tamping] every stage, the last included, is deposited and
