@@ -116,7 +116,7 @@ long long Simulation::resume_from(const io::SavedState& saved) {
   const EngineConfig& ec = engine_->config();
   if (scene_.roller) {
     roller_ = std::make_unique<Roller>(*scene_.roller, ec.dim, std::fabs(ec.gravity[ec.dim - 1]));
-    roller_->set_state(array("roller"));
+    roller_->set_state(array("roller"), *engine_);
     set_machine_intervals();
     declare_machine_series();
     // the readings' samples of the pass in progress (DrumSample: 6 numbers each) and the sample being summed

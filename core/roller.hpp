@@ -1,7 +1,8 @@
 // A vibratory drum roller on a particle bed: the drum is a machine-driven wall of the engine (contact with
 // particles through the same kernels as everything else); its vertical motion, rotation and the frame are
-// integrated here by velocity Verlet in lockstep with the particles (IEngine::step_begin / step_forces /
-// step_end). Horizontal motion follows the schedule.
+// integrated by velocity Verlet in lockstep with the particles (IEngine::step_begin / step_forces / step_end),
+// by kernels/machine.hpp's equations where the particles are (IEngine::machine_pre / machine_post). Horizontal
+// motion follows the schedule, here on the host, with a one-way pass's set-down and the placement.
 //
 // The same machine carries seed 004's impact roller: a rounded polygon module towed at a prescribed
 // horizontal speed, free to lift and to turn about its corners, which rolls on rigid supports (the timber
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "kernels/engine.hpp"
+#include "kernels/machine.hpp"  // RollerRecord, and the per-step equations
 
 namespace rd {
 
@@ -71,25 +73,6 @@ struct RollerSpec {
   double shape_inertia() const;  // kg m^2: `inertia`, or that of a uniform body of the shape
 };
 
-struct RollerRecord {
-  double t = 0, x = 0, z = 0, vz = 0, az = 0, z_frame = 0, v_frame = 0, omega = 0;
-  double a_frame = 0;  // m/s^2: the frame's vertical acceleration (0 without a frame with inertia)
-  double f_contact_x = 0, f_contact_z = 0, torque = 0, excitation = 0;
-  double work_excitation = 0, work_drive = 0, work_gravity = 0;  // J, cumulative
-  double work_reposition = 0;  // J, cumulative: machine energy added when a one-way pass sets it back at x_start
-  // J, cumulative: energy stored in the machine's contacts with the bed when a one-way pass sets it back (it
-  // vanishes with them)
-  double reposition_released = 0;
-  double work_contact = 0;  // J, cumulative: work of the particles' forces and torques on the machine (core/energy_ledger.hpp)
-  double kinetic = 0, coupling_energy = 0, coupling_dissipated = 0;
-  double sinkage = 0;  // m: drop of the drum centre since placement
-  double angle = 0;    // rad, about the axis
-  double f_support_x = 0, f_support_z = 0;                // N: force of the supports on the machine
-  double support_energy = 0, support_dissipated = 0;      // J: spring energy now, cumulative dissipation
-  double vz2_integral = 0, vibrating_time = 0;  // integral of v_z^2 dt (m^2/s) and its time (s) while the excitation is on
-  int pass = 0;
-};
-
 class Roller {
  public:
   Roller(const RollerSpec& spec, int dim, double gravity);
@@ -109,35 +92,24 @@ class Roller {
     bool vibrating;
   };
   SchedulePoint schedule(double tau) const;
-  const RollerRecord& record() const { return rec_; }
+  const RollerRecord& record() const { return s_.rec; }
   // The machine's state during a run (restarts): every value that changes, including the supports' heights
-  // resolved at placement, as numbers; set_state() takes what state() gave, in the same build.
+  // resolved at placement, as numbers; set_state() takes what state() gave, in the same build, and gives it to the
+  // engine (whose walls came with its own state).
   std::vector<double> state() const;
-  void set_state(const std::vector<double>& s);
+  void set_state(const std::vector<double>& s, IEngine& e);
   const RollerSpec& spec() const { return spec_; }
 
  private:
   double excitation(double t) const;
-  void forces(double t, const std::array<double, 6>& load);
-
-  RollerSpec spec_;
-  int dim_;
-  double g_, dt_ = 0, t0_ = 0;
-  double z_ = 0, vz_ = 0, fz_ = 0, zf_ = 0, vf_ = 0, ff_ = 0, omega_ = 0, torque_ = 0, inertia_ = 0;
-  void support_forces();
   void push_state(IEngine& e);
   void reposition(IEngine& e, double z_old, double zf_old);
-  void book_work_half(double dx, double dz, double dt_rot);
   double rest_on_support(double x) const;  // polygon: centre height resting at the present angle; NaN if no support
 
-  double x_ = 0, vx_ = 0, z_place_ = 0, s0_ = 0, angle_ = 0;
-  double fsx_ = 0, fsz_ = 0, tsup_ = 0;  // support force and torque at the last evaluation
-  std::vector<double> core_;
-  double exc_ = 0, fpx_ = 0, last_dz_ = 0, last_dx_ = 0, last_dt_work_ = 0;
-  // this step's dissipative forces, set by forces(), booked by post_force: the drum-frame damper's force (N), and
-  // the supports' normal and friction sums (N) and moment (N m)
-  double coupling_damper_ = 0, sup_dz_ = 0, sup_dx_ = 0, sup_dt_ = 0;
-  RollerRecord rec_;
+  RollerSpec spec_;
+  double t0_ = 0;
+  MachineParams p_;  // set at construction and placement
+  MachineState s_;   // the step's state: the engine's copy after each machine_post
   template <class Fn> void visit_state(Fn&& fn);
 };
 

@@ -41,6 +41,8 @@ void parse_roller(Node& r, Scene& s) {
     sp.finish();
     rs.supports.push_back(su);
   }
+  if (rs.supports.size() > static_cast<std::size_t>(kMaxSupports))
+    r.fail("support", fmt::format("{} [[roller.support]] blocks; at most {} (kernels/machine.hpp kMaxSupports)", rs.supports.size(), kMaxSupports));
   rs.frame_mass = r.number_or("frame_mass", 0.0, 0.0, kInf, "kg");
   rs.frame_inertia = r.boolean_or("frame_inertia", true);
   if (rs.frame_mass > 0.0 && rs.frame_inertia) {

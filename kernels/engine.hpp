@@ -15,6 +15,9 @@
 
 namespace rd {
 
+struct MachineParams;  // kernels/machine.hpp
+struct MachineState;
+
 constexpr int kMaxSizeClasses = 16;
 constexpr int kMaxWalls = 16;
 constexpr int kMaxBodyVertices = 8;
@@ -130,6 +133,9 @@ struct EngineConfig {
   // Evaluate only the walls near each particle (kernels/wall_contacts.hpp); false tests every particle against
   // every wall each step, with the same results (a diagnostic of the near-wall mask).
   bool wall_culling = true;
+  // Run the machine's step in a one-thread kernel on its own copy, as a device does, on a host space too (a
+  // diagnostic: tests/test_machine.cpp finds the same bits both ways).
+  bool machine_kernel = false;
 };
 
 // Rigid bodies (clumps) of several particles, its pebbles: host arrays, row-major, one row per body. The body
@@ -327,6 +333,15 @@ class IEngine {
   // The angle (drum, polygon: rad about the axis) then advances with the axis component of omega.
   virtual void set_wall_state(int wall, const std::array<double, 3>& pos, const std::array<double, 3>& vel,
                               const std::array<double, 3>& omega, double angle = 0.0) = 0;
+  // The roller machine (kernels/machine.hpp; one case today: docs/architecture.md, "The machine per case"). Its
+  // step runs where the particles are, on its own copy on a device: machine_set gives that copy the host's (after
+  // placement, a set-down or a restart); machine_pre, between step_begin and step_forces, advances the first half
+  // (x, vx, pass: the schedule now) and poses the machine's wall p.wall, on both copies, with no copy between
+  // them; machine_post, after step_forces, sums the wall's load where it was computed, finishes the step (exc: the
+  // excitation now, N; vibrating: it is on) and copies the state back to s: a machine step's one host round trip.
+  virtual void machine_set(const MachineParams& p, const MachineState& s) = 0;
+  virtual void machine_pre(const MachineParams& p, MachineState& s, double x, double vx, int pass) = 0;
+  virtual void machine_post(const MachineParams& p, MachineState& s, double exc, bool vibrating) = 0;
   // Largest overlap of any particle with the wall at its present state (m; <= 0: no contact).
   virtual double wall_max_overlap(int wall) = 0;
   // Measurement reference: the present positions; box_stats() selects particles by these.

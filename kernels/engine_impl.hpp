@@ -16,6 +16,7 @@
 #include "kernels/bodies.hpp"
 #include "kernels/gather.hpp"
 #include "kernels/integrate.hpp"
+#include "kernels/machine_step.hpp"
 #include "kernels/measure.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/pair_list.hpp"
@@ -145,19 +146,16 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // ---- machine-driven walls ----------------------------------------------------------------------------
   void set_wall_state(int w, const std::array<double, 3>& pos, const std::array<double, 3>& vel, const std::array<double, 3>& om,
                       double angle) override {
-    WallDev& d = e_.walls.host(w);
-    for (int c = 0; c < 3; ++c) {
-      d.p[c] = pos[c];
-      d.vel[c] = vel[c];
-      d.omega[c] = om[c];
-    }
-    d.angle = angle;
-    d.cos_a = std::cos(angle);
-    d.sin_a = std::sin(angle);
-    d.t_ref = e_.time;
+    pose_wall(e_.walls.host(w), pos.data(), vel.data(), om.data(), angle, e_.time);
     e_.walls.push(w);
     wall_moved(w);
   }
+  void machine_set(const MachineParams& p, const MachineState& s) override { rd::machine_set(e_, p, s); }
+  void machine_pre(const MachineParams& p, MachineState& s, double x, double vx, int pass) override {
+    rd::machine_pre(e_, p, s, x, vx, pass);
+    wall_moved(p.wall);
+  }
+  void machine_post(const MachineParams& p, MachineState& s, double exc, bool vibrating) override { rd::machine_post(e_, p, s, exc, vibrating); }
   void set_wall_velocity(int w, const std::array<double, 3>& vel) override {
     WallDev& d = e_.walls.host(w);
     for (int c = 0; c < 3; ++c) {
@@ -226,8 +224,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   void set_profiling(bool on) override { e_.profiling = on; }
   HostTraffic host_traffic() const override {
     HostTraffic t = e_.traffic;
-    t.round_trips += e_.bsum.round_trips + e_.walls.pushes;
-    t.bytes += e_.bsum.bytes + e_.walls.pushed_bytes;
+    t.round_trips += e_.bsum.round_trips + e_.walls.pushes + e_.machines.copies;
+    t.bytes += e_.bsum.bytes + e_.walls.pushed_bytes + e_.machines.copied_bytes;
     return t;
   }
   NeighborStats neighbor_stats() const override {

@@ -299,17 +299,26 @@ std::vector<BoxStats> box_stats(EngineData<D, Space, F>& e, const std::vector<Bo
   return out;
 }
 
-// Force (0-2) and torque about the wall point (3-5) of the particles on wall w at the last force evaluation.
-template <int D, class Space, class F> std::array<double, 6> wall_load(EngineData<D, Space, F>& e, int w) {
-  constexpr int R = rot_dim(D);
-  std::array<double, 6> out{};
-  if (!e.record_walls || w < 0 || w >= e.walls.n) return out;
-  auto wf = e.p.wall_f;
-  auto wt = e.p.wall_t;
-  auto s = sum_by_id<6>(e, "rd::wall_load", KOKKOS_LAMBDA(const long long i, double* acc) {
+// Particle i's share of wall w's load, force (0-2) and torque about the wall point (3-5), for sum_by_id.
+template <int D, class VF, class VT> struct WallLoadTerm {
+  VF wf;
+  VT wt;
+  int w;
+  KOKKOS_INLINE_FUNCTION void operator()(const long long i, double* acc) const {
+    constexpr int R = rot_dim(D);
     for (int d = 0; d < D; ++d) acc[d] += wf(i, w, d);
     for (int d = 0; d < R; ++d) acc[3 + (R == 1 ? 2 : d)] += wt(i, w, d);
-  });
+  }
+};
+template <int D, class Space, class F> auto wall_load_term(const EngineData<D, Space, F>& e, int w) {
+  return WallLoadTerm<D, decltype(e.p.wall_f), decltype(e.p.wall_t)>{e.p.wall_f, e.p.wall_t, w};
+}
+
+// Force (0-2) and torque about the wall point (3-5) of the particles on wall w at the last force evaluation.
+template <int D, class Space, class F> std::array<double, 6> wall_load(EngineData<D, Space, F>& e, int w) {
+  std::array<double, 6> out{};
+  if (!e.record_walls || w < 0 || w >= e.walls.n) return out;
+  auto s = sum_by_id<6>(e, "rd::wall_load", wall_load_term(e, w));
   for (int k = 0; k < 6; ++k) out[k] = s[k];
   return out;
 }

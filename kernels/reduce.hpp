@@ -20,7 +20,7 @@ template <class Space> struct BlockSum {
   using Scratch = Kokkos::View<double**, Kokkos::LayoutRight, typename Space::memory_space>;
   using Total = Kokkos::View<double*, typename Space::memory_space>;
   Scratch scratch;
-  Total total;                           // a device's sum of the block sums (K values)
+  Total total;                           // the sum of the block sums (K values) where sum_in_place left it, or a device's
   long long round_trips = 0, bytes = 0;  // the sums copied to the host (HostTraffic: K doubles each, as a device copies)
 
   // f(i, double* out) adds index i's K values to out[0..K-1].
@@ -30,6 +30,48 @@ template <class Space> struct BlockSum {
   template <int K, class F> std::vector<double> max(const char* label, long long n, const F& f) { return blocks<K, true>(label, n, f); }
 
   template <int K, bool Max, class F> std::vector<double> blocks(const char* label, long long n, const F& f) {
+    const long long nb = fill<K, Max>(label, n, f);
+    ++round_trips;
+    bytes += K * static_cast<long long>(sizeof(double));
+    std::vector<double> out(K, Max ? -1e300 : 0.0);
+    if constexpr (host_sums) {
+      Space().fence();
+      for (long long b = 0; b < nb; ++b)
+        for (int c = 0; c < K; ++c) out[c] = block_combine<Max>(out[c], scratch(b, c));
+    } else {
+      // On a device the block sums are added there, in the same order as the host loop above (bitwise the same
+      // sum), so K values cross instead of one row per 1024 indices (issue 15 item 5: a drum's load every step).
+      combine_on_device<K, Max>(label, nb);
+      auto h = Kokkos::create_mirror_view(total);
+      Kokkos::deep_copy(h, total);
+      for (int c = 0; c < K; ++c) out[c] = h(c);
+    }
+    return out;
+  }
+
+  // The sum left where the space computes (`total`, K values, the same bits as sum()), for a kernel to read: no
+  // copy to the host (the machine's load, kernels/machine_step.hpp). On a host space the host adds the blocks.
+  template <int K, class F> Total sum_in_place(const char* label, long long n, const F& f) {
+    const long long nb = fill<K, false>(label, n, f);
+    if (static_cast<int>(total.extent(0)) < K) total = Total("rd::BlockSum_total", K);
+    if constexpr (host_sums) {
+      Space().fence();
+      for (int c = 0; c < K; ++c) {
+        double a = 0.0;
+        for (long long b = 0; b < nb; ++b) a = block_combine<false>(a, scratch(b, c));
+        total(c) = a;
+      }
+    } else {
+      combine_on_device<K, false>(label, nb);
+    }
+    return total;
+  }
+
+  // (public: a CUDA lambda's enclosing member function may not be private)
+  static constexpr bool host_sums = Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
+  // Each block's K values into scratch(b, 0..K-1); the number of blocks.
+  template <int K, bool Max, class F> long long fill(const char* label, long long n, const F& f) {
     const long long nb = (n + kBlock - 1) / kBlock;
     if (static_cast<long long>(scratch.extent(0)) < nb || static_cast<int>(scratch.extent(1)) < K)
       scratch = Scratch("rd::BlockSum", nb > 0 ? nb : 1, K);
@@ -43,29 +85,20 @@ template <class Space> struct BlockSum {
           for (long long i = b * kBlock; i < end; ++i) f(i, acc);
           for (int c = 0; c < K; ++c) s(b, c) = acc[c];
         });
-    ++round_trips;
-    bytes += K * static_cast<long long>(sizeof(double));
-    std::vector<double> out(K, init);
-    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible) {
-      Space().fence();
-      for (long long b = 0; b < nb; ++b)
-        for (int c = 0; c < K; ++c) out[c] = block_combine<Max>(out[c], s(b, c));
-    } else {
-      // On a device the block sums are added there, in the same order as the host loop above (bitwise the same
-      // sum), so K values cross instead of one row per 1024 indices (issue 15 item 5: a drum's load every step).
-      if (static_cast<int>(total.extent(0)) < K) total = Total("rd::BlockSum_total", K);
-      auto tt = total;
-      Kokkos::parallel_for(
-          label, Kokkos::RangePolicy<Space>(0, K), KOKKOS_LAMBDA(const int c) {
-            double a = init;
-            for (long long b = 0; b < nb; ++b) a = block_combine<Max>(a, s(b, c));
-            tt(c) = a;
-          });
-      auto h = Kokkos::create_mirror_view(tt);
-      Kokkos::deep_copy(h, tt);
-      for (int c = 0; c < K; ++c) out[c] = h(c);
-    }
-    return out;
+    return nb;
+  }
+  // The block sums added in block order into total(0..K-1), one thread per value.
+  template <int K, bool Max> void combine_on_device(const char* label, long long nb) {
+    if (static_cast<int>(total.extent(0)) < K) total = Total("rd::BlockSum_total", K);
+    auto tt = total;
+    auto s = scratch;
+    constexpr double init = Max ? -1e300 : 0.0;
+    Kokkos::parallel_for(
+        label, Kokkos::RangePolicy<Space>(0, K), KOKKOS_LAMBDA(const int c) {
+          double a = init;
+          for (long long b = 0; b < nb; ++b) a = block_combine<Max>(a, s(b, c));
+          tt(c) = a;
+        });
   }
 };
 

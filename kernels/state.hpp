@@ -20,6 +20,7 @@
 #include "backends/spaces.hpp"
 #include "kernels/contact/contact.hpp"
 #include "kernels/engine.hpp"
+#include "kernels/machine.hpp"
 #include "kernels/neighbor.hpp"
 #include "kernels/reduce.hpp"
 #include "kernels/walls.hpp"
@@ -230,6 +231,16 @@ template <int D, class Space> struct Walls : ViewTypes<D, Space> {
   }
 };
 
+// The roller machines, one per case (one today), where the kernels run (kernels/machine_step.hpp): used when
+// `kernel` (a device, or EngineConfig::machine_kernel); else the step runs on the host's own copy.
+template <int D, class Space> struct Machines : ViewTypes<D, Space> {
+  using T = ViewTypes<D, Space>;
+  typename T::template V1<MachineParams> params;
+  typename T::template V1<MachineState> state;
+  bool kernel = false;
+  long long copies = 0, copied_bytes = 0;  // HostTraffic: the state copied back, once a step
+};
+
 // Rigid bodies of several particles (clumps; kernels/bodies.hpp), indexed by body, never permuted: the pebbles'
 // `body` index is the link. The body frame is the principal frame. 3D rotation is NO_SQUISH's (Miller et al. 2002):
 // q the orientation quaternion (w, x, y, z; body to world), pi its conjugate momentum, pi = 2 q (0, L_body);
@@ -312,6 +323,7 @@ template <int D, class Space, class F> struct EngineData : ViewTypes<D, Space> {
   Bonds<D, Space> bonds;
   PairList<D, Space> pairs;
   Walls<D, Space> walls;
+  Machines<D, Space> machines;
 };
 
 // Whether listed pair k (particles i, j) is a contact: the bounding circles overlap; with polygons (poly), whose
@@ -340,6 +352,12 @@ template <class F, class Table> KOKKOS_FORCEINLINE_FUNCTION ContactParams pick_p
 template <int K, int D, class Space, class F, class Fn> std::vector<double> sum_by_id(EngineData<D, Space, F>& e, const char* label, const Fn& f) {
   auto idx = e.p.index_of_id;
   return e.bsum.template sum<K>(label, e.p.n, KOKKOS_LAMBDA(const long long k, double* acc) { f(static_cast<long long>(idx(k)), acc); });
+}
+// The same sum left where the space computes (BlockSum::sum_in_place), for a kernel to read.
+template <int K, int D, class Space, class F, class Fn>
+typename BlockSum<Space>::Total sum_by_id_in_place(EngineData<D, Space, F>& e, const char* label, const Fn& f) {
+  auto idx = e.p.index_of_id;
+  return e.bsum.template sum_in_place<K>(label, e.p.n, KOKKOS_LAMBDA(const long long k, double* acc) { f(static_cast<long long>(idx(k)), acc); });
 }
 
 }  // namespace rd

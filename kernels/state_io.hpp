@@ -235,6 +235,9 @@ template <int D, class Space, class F> EngineState save_state(EngineData<D, Spac
   EngineState st;
   st.kernel = kernel;
   st.dim = D;
+  // the device's walls, not the host's mirror: a machine's step poses its wall on the device, and the host's own
+  // first half may differ from it in the last bits (FMA contraction); every host edit is pushed at once
+  Kokkos::deep_copy(e.walls.host, e.walls.dev);
   visit_state(e, [&](const char* name, auto& m) {
     using T = std::remove_cv_t<std::remove_reference_t<decltype(m)>>;
     StateBlock b;

@@ -57,6 +57,20 @@ inline WallDev make_wall_dev(const WallSpec& s, int dim) {
   return d;
 }
 
+// A driven wall's pose from time `now` on: centre (or reference point), velocity and angular velocity, 3
+// components each, and angle (IEngine::set_wall_state, and the machine's step on the device).
+KOKKOS_INLINE_FUNCTION void pose_wall(WallDev& d, const double* pos, const double* vel, const double* om, double angle, double now) {
+  for (int c = 0; c < 3; ++c) {
+    d.p[c] = pos[c];
+    d.vel[c] = vel[c];
+    d.omega[c] = om[c];
+  }
+  d.angle = angle;
+  d.cos_a = compat::cos(angle);
+  d.sin_a = compat::sin(angle);
+  d.t_ref = now;
+}
+
 template <int D> struct WallHit {
   double dist;  // signed distance of the particle centre from the wall surface (m)
   Vec<D> n;     // unit normal, particle -> wall

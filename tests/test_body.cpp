@@ -3,6 +3,8 @@
 // support without slip (seed 004's impact roller), in 2D and 3D.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <random>
 
 #include "core/roller.hpp"
@@ -241,13 +243,30 @@ struct Towed {
   double vz_max = 0.0, force_max = 0.0;  // m/s, N
   double balance = 0.0, throughput = 0.0;  // the machine's energy: held - put in, and the largest work term (J)
 };
-Towed tow(int dim, double friction, double step = 0.0) {
+// Each step's trace (TowStep): the machine's record, and the step's host traffic and list work, for the machine
+// kernel's test below.
+struct TowStep {
+  std::uint64_t rec;    // FNV-1a of the machine's record, every number of it (the padding after `pass` aside)
+  double x;             // m, along the lane
+  HostTraffic traffic;  // this step's
+  long long checks, builds;
+};
+std::uint64_t record_hash(const RollerRecord& r) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&](const void* p, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
+  };
+  add(&r, offsetof(RollerRecord, pass));
+  add(&r.pass, sizeof(r.pass));
+  return h;
+}
+Towed tow(int dim, double friction, double step = 0.0, bool kernel = false, int passes = 1, std::vector<TowStep>* trace = nullptr) {
   RollerSpec r = module_spec(0.115, 0.01);
   r.half_width = 0.05;
   r.x_start = step > 0.0 ? 0.2 : 0.0;
   r.x_end = -0.3;
   r.velocity = 0.299;
-  r.passes = 1;
+  r.passes = passes;
   r.roundtrip = false;
   SupportSpec sp;
   sp.x_min = -1.0;
@@ -267,6 +286,7 @@ Towed tow(int dim, double friction, double step = 0.0) {
   EngineConfig c = test::config(dim, test::linear(1e5, 1e5), 1000.0);
   c.dt = 5e-6;
   c.walls = {polygon_wall(r, 0.05, 0.0)};
+  c.machine_kernel = kernel;
   r.wall = 0;
   ParticleInput in;  // one fixed particle far away: the engine needs one
   in.x = dim == 2 ? std::vector<double>{0.9, -0.9} : std::vector<double>{0.9, 0.9, -0.9};
@@ -281,12 +301,20 @@ Towed tow(int dim, double friction, double step = 0.0) {
   Towed t{0, 0, 1e9, -1e9};
   const double z0 = m.record().z;
   while (!m.finished(e->time())) {
+    const HostTraffic before = e->host_traffic();
+    const NeighborStats list = e->neighbor_stats();
     e->step_begin();
     m.pre_force(*e);
     e->step_forces();
     m.post_force(*e);
     e->step_end();
     const RollerRecord& q = m.record();
+    if (trace) {
+      const HostTraffic after = e->host_traffic();
+      const NeighborStats now = e->neighbor_stats();
+      const HostTraffic step_traffic{after.round_trips - before.round_trips, after.bytes - before.bytes};
+      trace->push_back({record_hash(q), q.x, step_traffic, now.checks - list.checks, now.rebuilds - list.rebuilds});
+    }
     t.z_min = std::min(t.z_min, q.z - z0);
     t.z_max = std::max(t.z_max, q.z - z0);
     t.vz_max = std::max(t.vz_max, std::fabs(q.vz));
@@ -337,5 +365,34 @@ TEST_CASE("towed module climbs onto a higher frame along the edge's normal, not 
     CHECK(t.vz_max < 1.0);                 // the tow's speed is 0.3 m/s
     CHECK(t.force_max < 200.0 * 3.64 * 9.81);
     CHECK(std::fabs(t.balance) < 0.01 * t.throughput);
+  }
+}
+
+TEST_CASE("the machine's step in a kernel on its own copy (a device's path) gives the host's bits, one copy back a step", "[body][roller][machine]") {
+  // a module on two frames over two one-way passes: corners on the supports, the climb, a set-down at x_start
+  for (const int dim : {2, 3}) {
+    std::vector<TowStep> host, kernel;
+    tow(dim, 2.0, 0.015, false, 2, &host);
+    tow(dim, 2.0, 0.015, true, 2, &kernel);
+    REQUIRE(host.size() == kernel.size());
+    long long differing = 0, plain = 0, other = 0, jumps = 0;
+    for (std::size_t k = 0; k < host.size(); ++k) {
+      differing += host[k].rec != kernel[k].rec;
+      const bool jump = k > 0 && std::fabs(host[k].x - host[k - 1].x) > 0.1;  // set back by 0.5 m
+      jumps += jump;
+      // a step without a displacement check, a list build or a set-down: the machine's copy back alone
+      if (host[k].checks == 0 && host[k].builds == 0 && !jump) {
+        ++plain;
+        for (const auto* t : {&host[k].traffic, &kernel[k].traffic})
+          other += t->round_trips != 1 || t->bytes != static_cast<long long>(sizeof(MachineState));
+      }
+    }
+    INFO("dim " << dim << ": " << host.size() << " steps, " << plain << " without list work or set-down, " << jumps << " set-downs; MachineState "
+                << sizeof(MachineState) << " bytes");
+    CHECK(differing == 0);
+    CHECK(jumps == 1);
+    CHECK(plain > static_cast<long long>(host.size()) / 2);
+    CHECK(other == 0);
+    CHECK(sizeof(MachineState) < 512);
   }
 }

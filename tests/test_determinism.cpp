@@ -171,6 +171,13 @@ TEST_CASE("results do not depend on the skin or the re-sort (a drum on a clump b
   CHECK(hash("\n[neighbor]\nresort_every = 1\n") == h);
   CHECK(hash("\n[neighbor]\nresort_every = 0\n") == h);  // never re-sorted, not even at an engine's first build
   CHECK(hash("\n[neighbor]\ncheck_max = 1\n") == h);  // the displacement checked every step
+  // and with the machine's step in a kernel on the engine's own copy, as a device runs it (kernels/machine_step.hpp)
+  RunOptions o;
+  o.quiet = true;
+  o.write_output = false;
+  Scene k = parse_scene(base, path);
+  k.engine.machine_kernel = true;
+  CHECK(Simulation(k, o).run().state_hash == h);
 }
 
 TEST_CASE("a displacement check every few steps rebuilds when one every step would (same trajectory)", "[determinism]") {

@@ -201,6 +201,15 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   CHECK(b.sinkage == a.sinkage);
   CHECK(b.settlement == a.settlement);
   CHECK(b.settlement_by_pass == a.settlement_by_pass);
+  // resumed with the machine's step in a kernel on the engine's own copy (a device's path): the restored state reaches it
+  Scene sk = s;
+  sk.engine.machine_kernel = true;
+  RunOptions rk = r;
+  rk.out_dir = (dir / "rk").string();
+  const RunSummary bk = Simulation(sk, rk).run();
+  CHECK(bk.state_hash == a.state_hash);
+  CHECK(bk.work_excitation == a.work_excitation);
+  CHECK(bk.sinkage == a.sinkage);
   // resumed into the folder of the run it resumes: that run's file is kept as it was, the resumed one written beside it
   auto bytes = [](const fs::path& f) {
     std::ifstream in(f, std::ios::binary);

@@ -206,6 +206,12 @@ TEST_CASE("bad roller input is refused naming the key", "[roller][scene]") {
       {polygon(ok), "roller.start_height", "needs roller.start_height or a [[roller.support]]"},
       {polygon(ok + "[[roller.support]]\nx_min = 0.0\nx_max = 0.8\nheight = 0.5\nstiffness = 1e13\n"), "roller.support[0].stiffness", "dt <="},
       {polygon(ok + "corner_radius = 0.1\n"), "roller.corner_radius", "out of range"},
+      {polygon(ok + [] {
+         std::string five;
+         for (int k = 0; k < 5; ++k) five += "[[roller.support]]\nx_min = 0.0\nx_max = 0.8\nheight = 0.5\nstiffness = 1e5\n";
+         return five;
+       }()),
+       "roller.support", "at most 4"},
       {polygon(ok + "sides = 9\n"), "roller.sides", "[3, 8]"},
   };
   for (const auto& c : cases) {
