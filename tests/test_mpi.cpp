@@ -198,12 +198,18 @@ TEST_CASE("sweeps over MPI: the one-process summary bitwise per case, a killed c
     waitpid(job, &status, 0);
     INFO(slurp(dir / "killrank.log"));
     CHECK(exit_code(status) != 0);
+    // its cases die with it: within 10 s (a loaded machine takes a while to take the job down; a case that wrote
+    // its summary before it died is complete, so the count waits for them)
+    bool cases_alive = true;
+    for (int i = 0; i < 1000 && cases_alive; ++i) {
+      cases_alive = find_process({" run ", (out / "cases").string()}) > 0;
+      if (cases_alive) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    CHECK_FALSE(cases_alive);
     const int done = complete();
     CHECK(done >= 1);
     CHECK(done < 4);
     CHECK_FALSE(fs::exists(out / "summary.csv"));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    CHECK(find_process({" run ", (out / "cases").string()}) < 0);  // its cases died with it
     const auto [rc, log] = shell(mpirun(2) + sweep_cmd(out), dir / "rerun.log");
     INFO(log);
     CHECK(rc == 0);
