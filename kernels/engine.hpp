@@ -134,7 +134,7 @@ struct EngineConfig {
   // every wall each step, with the same results (a diagnostic of the near-wall mask).
   bool wall_culling = true;
   // Run the machine's step in a one-thread kernel on its own copy, as a device does, on a host space too (a
-  // diagnostic: tests/test_machine.cpp finds the same bits both ways).
+  // diagnostic: tests/test_body.cpp, test_determinism.cpp and test_restart.cpp find the same bits both ways).
   bool machine_kernel = false;
 };
 

@@ -238,7 +238,7 @@ template <int D, class Space> struct Machines : ViewTypes<D, Space> {
   typename T::template V1<MachineParams> params;
   typename T::template V1<MachineState> state;
   bool kernel = false;
-  long long copies = 0, copied_bytes = 0;  // HostTraffic: the state copied back, once a step
+  long long copies = 0, copied_bytes = 0;  // HostTraffic: the state copied back once a step, and machine_set's copies there
 };
 
 // Rigid bodies of several particles (clumps; kernels/bodies.hpp), indexed by body, never permuted: the pebbles'
