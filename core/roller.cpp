@@ -87,8 +87,8 @@ double RollerSpec::schedule_end() const {
 
 Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec) {
   const std::vector<double> core = spec_.core_vertices();
-  if (core.size() > 2 * static_cast<std::size_t>(kMaxMachineVertices) || spec_.supports.size() > static_cast<std::size_t>(kMaxSupports))
-    throw std::runtime_error(fmt::format("roller: at most {} sides and {} [[roller.support]] blocks", kMaxMachineVertices, kMaxSupports));
+  if (core.size() > 2 * static_cast<std::size_t>(kMaxBodyVertices) || spec_.supports.size() > static_cast<std::size_t>(kMaxSupports))
+    throw std::runtime_error(fmt::format("roller: at most {} sides and {} [[roller.support]] blocks", kMaxBodyVertices, kMaxSupports));
   p_.dim = dim;
   p_.wall = spec_.wall;
   p_.ncore = static_cast<int>(core.size() / 2);
@@ -108,9 +108,9 @@ Roller::Roller(const RollerSpec& spec, int dim, double gravity) : spec_(spec) {
 }
 
 double Roller::rest_on_support(double x) const {
-  const SupportSpec* under = nullptr;
-  for (const SupportSpec& sp : spec_.supports)
-    if (x >= sp.x_min && x <= sp.x_max) under = &sp;
+  const SupportDev* under = nullptr;
+  for (int k = 0; k < p_.nsup; ++k)
+    if (x >= p_.sup[k].x_min && x <= p_.sup[k].x_max) under = &p_.sup[k];
   if (!under) return std::nan("");
   const double sg = p_.dim == 2 ? 1.0 : -1.0;
   double low = 1e300;
@@ -193,16 +193,18 @@ void Roller::place(IEngine& e, const std::string& scene_path) {
   p_.dt = e.config().dt;
   t0_ = e.time();
   e.set_reference();
-  for (SupportSpec& sp : spec_.supports)
+  // the supports as the machine sees them (p_.sup, the one copy saved with the state): a height from the surface
+  // is resolved here, the scene's spec is left as written
+  for (std::size_t k = 0; k < spec_.supports.size(); ++k) {
+    const SupportSpec& sp = spec_.supports[k];
+    double height = sp.height;
     if (sp.height_from_surface) {
       Box all;
       all.lo = e.config().domain_lo;
       all.hi = e.config().domain_hi;
-      sp.height = e.box_stats({all})[0].top;
+      height = e.box_stats({all})[0].top;
     }
-  for (std::size_t k = 0; k < spec_.supports.size(); ++k) {
-    const SupportSpec& sp = spec_.supports[k];
-    p_.sup[k] = SupportDev{sp.x_min, sp.x_max, sp.height, sp.stiffness, sp.damping_ratio, sp.friction};
+    p_.sup[k] = SupportDev{sp.x_min, sp.x_max, height, sp.stiffness, sp.damping_ratio, sp.friction};
   }
   s_.x = spec_.x_start;
   s_.vx = s_.vz = s_.omega = 0.0;
@@ -287,10 +289,7 @@ template <class Fn> void Roller::visit_state(Fn&& fn) {
                     &p_.z_place, &p_.s0, &s_.angle, &s_.fsx, &s_.fsz, &s_.tsup, &s_.exc, &s_.fpx, &s_.last_dz, &s_.last_dx,
                     &s_.last_dt_work, &s_.coupling_damper, &s_.sup_dz, &s_.sup_dx, &s_.sup_dt})
     fn(*p);
-  for (std::size_t k = 0; k < spec_.supports.size(); ++k) {
-    fn(spec_.supports[k].height);
-    fn(p_.sup[k].height);
-  }
+  for (int k = 0; k < p_.nsup; ++k) fn(p_.sup[k].height);
 }
 
 std::vector<double> Roller::state() const {
@@ -304,11 +303,13 @@ std::vector<double> Roller::state() const {
 
 void Roller::set_state(const std::vector<double>& s, IEngine& e) {
   std::size_t k = 0;
-  visit_state([&](double& v) {
-    if (k >= s.size()) throw std::runtime_error("roller: saved machine state is too short");
-    v = s[k++];
-  });
-  if (s.size() != k + kRecordWords) throw std::runtime_error("roller: saved machine state has the wrong size");
+  visit_state([&](double&) { ++k; });
+  if (s.size() != k + kRecordWords)
+    throw std::runtime_error(fmt::format("roller: the saved machine state has {} numbers, this build's has {}: it was saved by a build whose machine "
+                                         "state differs; run the case again from its specimen",
+                                         s.size(), k + kRecordWords));
+  k = 0;
+  visit_state([&](double& v) { v = s[k++]; });
   static_assert(std::is_trivially_copyable_v<RollerRecord>);
   std::memcpy(static_cast<void*>(&s_.rec), s.data() + k, sizeof(RollerRecord));
   e.machine_set(p_, s_);

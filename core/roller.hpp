@@ -93,7 +93,7 @@ class Roller {
   };
   SchedulePoint schedule(double tau) const;
   const RollerRecord& record() const { return s_.rec; }
-  // The machine's state during a run (restarts): every value that changes, including the supports' heights
+  // The machine's state during a run (restarts): every value that changes, including the supports' heights (p_.sup)
   // resolved at placement, as numbers; set_state() takes what state() gave, in the same build, and gives it to the
   // engine (whose walls came with its own state).
   std::vector<double> state() const;
@@ -106,7 +106,7 @@ class Roller {
   void reposition(IEngine& e, double z_old, double zf_old);
   double rest_on_support(double x) const;  // polygon: centre height resting at the present angle; NaN if no support
 
-  RollerSpec spec_;
+  const RollerSpec spec_;  // as the scene wrote it; what placement resolves lives in p_
   double t0_ = 0;
   MachineParams p_;  // set at construction and placement
   MachineState s_;   // the step's state: the engine's copy after each machine_post

@@ -136,6 +136,9 @@ struct EngineConfig {
   // Run the machine's step in a one-thread kernel on its own copy, as a device does, on a host space too (a
   // diagnostic: tests/test_body.cpp, test_determinism.cpp and test_restart.cpp find the same bits both ways).
   bool machine_kernel = false;
+  // Read each displacement check a step late, with the step's one copy back (the machine's), as a device does, on
+  // a host space too (a diagnostic: tests/test_body.cpp and test_determinism.cpp find the same bits both ways).
+  bool deferred_check = false;
 };
 
 // Rigid bodies (clumps) of several particles, its pebbles: host arrays, row-major, one row per body. The body
@@ -311,7 +314,8 @@ struct HostTraffic {
 
 struct NeighborStats {
   long long pairs = 0, rebuilds = 0;
-  long long checks = 0, dangerous = 0;  // displacement checks; those that found a particle past half the skin after a longer interval
+  // displacement checks; those that found a particle past half the skin after a longer interval (read a step late: any)
+  long long checks = 0, dangerous = 0;
   double cell_size = 0, large_threshold = 0;
   long long large_particles = 0;
 };

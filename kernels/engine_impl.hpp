@@ -49,6 +49,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     W.push();
     for (int c = 0; c < 3; ++c) e_.gravity[c] = cfg.gravity[c];
     e_.alpha = cfg.local_damping;
+    e_.pairs.deferred = cfg.deferred_check || !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+    e_.pairs.check = decltype(e_.pairs.check)("rd::displacement_check");
   }
 
   // ---- set-up ---------------------------------------------------------------------------------------
@@ -84,6 +86,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       rebuild(e_.pairs.rebuilds == 0 && e_.cfg.resort_every > 0);
       compute_forces(0.0);  // no history increment at the first evaluation
       e_.forces_valid = true;
+      if (e_.pairs.deferred) build_check();  // again: the build's own one saw no forces yet (the accelerations)
     }
     for (long long s = 0; s < steps; ++s) {
       step_begin();
@@ -95,6 +98,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     if (!e_.forces_valid) run(0);
     if (e_.bodies.n > 0) phase(kRegionFirstHalf, e_.times.integrate, [&] { return bodies_first_half(e_), 0.0; });
     auto& L = e_.pairs;
+    if (L.deferred) return step_begin_deferred();
     const bool check = --L.until_check <= 0;
     const double half = 0.5 * e_.cfg.skin, dt = e_.cfg.dt;
     double t_safe = 0.0;
@@ -120,10 +124,54 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     L.interval = steps < e_.cfg.check_max - 1 ? 1 + static_cast<int>(steps) : std::max(1, e_.cfg.check_max);
     L.until_check = L.interval;
   }
-  // Host changes that may speed particles up beyond the schedule's margin: check at the next step. A wall's fastest
-  // point (its centre's speed plus its turn times its reach) raises the schedule's wall speed, the largest so far,
-  // so that a drum vibrating at a steady amplitude does not force a check every step.
-  void recheck() { e_.pairs.until_check = 0; }
+  // The deferred schedule (a device, or EngineConfig::deferred_check): no step waits for a check. A check's least
+  // time t (integrate_first_half) is left where the space computes and read at the next step, brought by the
+  // step's one copy back when a machine ran (machine_step.hpp), else copied alone. Its prediction covers the
+  // floor(t / dt) steps after its positions (at most check_max, and no more than the fastest wall allows), so the
+  // next check is made at the last covered step, and a step that no check covers rebuilds the list first. A build
+  // is a check too: it measures at its own positions (rebuild). Under the margin's assumption that step_begin's
+  // check makes (twice the speed and acceleration) the list rebuilds no later than a check every step would, so
+  // results do not change (tests/test_determinism.cpp); a read check that finds a particle already past half the
+  // skin counts as dangerous (its step's forces used the old list).
+  void step_begin_deferred() {
+    auto& L = e_.pairs;
+    const double half = 0.5 * e_.cfg.skin, dt = e_.cfg.dt;
+    if (L.pending) {
+      double t = L.delivered_t;
+      if (!L.delivered) {
+        Kokkos::deep_copy(t, L.check);
+        e_.traffic.add(sizeof(double));
+      }
+      L.pending = L.delivered = false;
+      if (t < 0.0) ++L.dangerous;
+      if (L.wall_speed > 0.0) t = std::min(t, half / (2.0 * L.wall_speed));
+      const int most = std::max(1, e_.cfg.check_max);
+      L.covered = t < dt ? 0 : (t / dt < most ? static_cast<int>(t / dt) : most);
+    }
+    const bool build = L.covered <= 0, check = !build && L.covered == 1;
+    phase(kRegionFirstHalf, e_.times.integrate, [&] { return integrate_first_half(e_, check, half, &L.check), 0.0; });
+    e_.time += dt;
+    ++e_.step;
+    if (build) {
+      phase(kRegionNeighbor, e_.times.neighbor, [&] { return rebuild(want_resort()), 0.0; });
+      return;
+    }
+    --L.covered;
+    if (check) {
+      ++L.checks;
+      L.pending = true;
+    }
+  }
+  // Host changes that may speed particles up beyond the schedule's margin: check at the next step (the deferred
+  // schedule: rebuild at the next step, which no check made before the change covers). A wall's fastest point (its
+  // centre's speed plus its turn times its reach) raises the schedule's wall speed, the largest so far, so that a
+  // drum vibrating at a steady amplitude does not force a check every step; in the deferred schedule it shortens
+  // what the last check covers instead.
+  void recheck() {
+    e_.pairs.until_check = 0;
+    e_.pairs.pending = e_.pairs.delivered = false;
+    e_.pairs.covered = 0;
+  }
   void wall_moved(int w) {
     const WallDev& d = e_.walls.host(w);
     double v2 = 0.0, o2 = 0.0;
@@ -132,9 +180,15 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       o2 += d.omega[c] * d.omega[c];
     }
     const double speed = std::sqrt(v2) + std::sqrt(o2) * std::max(d.radius, d.bound);
-    if (speed > e_.pairs.wall_speed) {
-      e_.pairs.wall_speed = speed;
-      recheck();
+    auto& L = e_.pairs;
+    if (speed > L.wall_speed) {
+      L.wall_speed = speed;
+      if (!L.deferred) {
+        recheck();
+      } else {
+        const double steps = 0.5 * e_.cfg.skin / (2.0 * speed) / e_.cfg.dt;
+        if (steps < L.covered) L.covered = static_cast<int>(steps);
+      }
     }
   }
   void step_forces() override { compute_forces(e_.cfg.dt); }
@@ -211,7 +265,10 @@ template <int D, class Space, class F> class Engine final : public IEngine {
 
   // ---- saved state -------------------------------------------------------------------------------------
   EngineState save_state() override { return rd::save_state(e_, kernel_); }
-  void load_state(const EngineState& st) override { rd::load_state(e_, st, kernel_); }
+  void load_state(const EngineState& st) override {
+    rd::load_state(e_, st, kernel_);
+    if (e_.pairs.deferred) recheck();  // it keeps no check across a save: the first step rebuilds
+  }
 
   // ---- queries and controls ----------------------------------------------------------------------------
   double time() const override { return e_.time; }
@@ -275,8 +332,8 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   ParticleArray particle_array(const std::string& name) override { return rd::particle_array(e_, name); }
   void force_rebuild(bool resort) override {
-    rebuild(resort);
     recheck();
+    rebuild(resort);  // (after: in the deferred schedule the build's own check is the one that counts)
   }
   void scale_radii(double factor) override {
     rd::scale_radii(e_, factor);
@@ -341,8 +398,19 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   }
   void rebuild(bool resort) {
     build_pairs(e_, resort);
-    e_.pairs.until_check = e_.pairs.interval = 1;  // the next step checks: the speeds are not known here
+    auto& L = e_.pairs;
+    L.until_check = L.interval = 1;  // the next step checks: the speeds are not known here
     e_.walls.near_valid = false;
+    if (L.deferred) build_check();
+  }
+  // The deferred schedule's check at the positions the list was built at, read at the next step.
+  void build_check() {
+    auto& L = e_.pairs;
+    integrate_first_half(e_, true, 0.5 * e_.cfg.skin, &L.check, false);
+    ++L.checks;
+    L.pending = true;
+    L.delivered = false;
+    L.covered = 0;
   }
 
   void allocate(long long n) {

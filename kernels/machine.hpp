@@ -9,12 +9,12 @@
 #pragma once
 #include <cmath>
 
+#include "kernels/engine.hpp"  // kMaxBodyVertices (no Kokkos there)
 #include "kernels/shape.hpp"
 
 namespace rd {
 
 constexpr int kMaxSupports = 4;        // [[roller.support]] blocks of one machine
-constexpr int kMaxMachineVertices = 8;  // a polygon module's core vertices (kMaxBodyVertices)
 
 // What the machine did, for the series, the energy ledger and the readings (downward forces negative: z is up).
 struct RollerRecord {
@@ -49,7 +49,7 @@ struct MachineParams {
   double k_df = 0, c_df = 0, s0 = 0;             // drum-frame coupling: N/m, kg/s, rest offset (m)
   double radius = 0, reach = 0;                  // drum radius or corner rounding (m); largest reach (m)
   double g = 0, dt = 0, lane_y = 0, z_place = 0;  // m/s^2, s, m (3D lane centre), m (centre height at placement)
-  double core[2 * kMaxMachineVertices] = {};     // core vertices (u, w), body frame; a drum: one at the centre
+  double core[2 * kMaxBodyVertices] = {};     // core vertices (u, w), body frame; a drum: one at the centre
   SupportDev sup[kMaxSupports];
 };
 
@@ -63,6 +63,13 @@ struct MachineState {
   // force (N), and the supports' normal and friction sums (N) and moment (N m)
   double coupling_damper = 0, sup_dz = 0, sup_dx = 0, sup_dt = 0;
   RollerRecord rec;
+};
+
+// What a device's machine step copies back to the host, once: the state, and the engine's displacement check made
+// in that step (the deferred schedule reads it at the next step: kernels/state.hpp PairList::deferred).
+struct StepReport {
+  MachineState machine;
+  double check = 0.0;
 };
 
 // Where the first half of a step started (machine_pre_kick), for its work and a set-down.

@@ -33,11 +33,9 @@ template <class Space> struct BlockSum {
     const long long nb = fill<K, Max>(label, n, f);
     ++round_trips;
     bytes += K * static_cast<long long>(sizeof(double));
-    std::vector<double> out(K, Max ? -1e300 : 0.0);
+    std::vector<double> out(K);
     if constexpr (host_sums) {
-      Space().fence();
-      for (long long b = 0; b < nb; ++b)
-        for (int c = 0; c < K; ++c) out[c] = block_combine<Max>(out[c], scratch(b, c));
+      combine_on_host<K, Max>(nb, out.data());
     } else {
       // On a device the block sums are added there, in the same order as the host loop above (bitwise the same
       // sum), so K values cross instead of one row per 1024 indices (issue 15 item 5: a drum's load every step).
@@ -55,12 +53,7 @@ template <class Space> struct BlockSum {
     const long long nb = fill<K, false>(label, n, f);
     if (static_cast<int>(total.extent(0)) < K) total = Total("rd::BlockSum_total", K);
     if constexpr (host_sums) {
-      Space().fence();
-      for (int c = 0; c < K; ++c) {
-        double a = 0.0;
-        for (long long b = 0; b < nb; ++b) a = block_combine<false>(a, scratch(b, c));
-        total(c) = a;
-      }
+      combine_on_host<K, false>(nb, total.data());
     } else {
       combine_on_device<K, false>(label, nb);
     }
@@ -86,6 +79,15 @@ template <class Space> struct BlockSum {
           for (int c = 0; c < K; ++c) s(b, c) = acc[c];
         });
     return nb;
+  }
+  // The block sums added in block order into out[0..K-1] on the host (a host space), as combine_on_device does.
+  template <int K, bool Max> void combine_on_host(long long nb, double* out) const {
+    Space().fence();
+    for (int c = 0; c < K; ++c) {
+      double a = Max ? -1e300 : 0.0;
+      for (long long b = 0; b < nb; ++b) a = block_combine<Max>(a, scratch(b, c));
+      out[c] = a;
+    }
   }
   // The block sums added in block order into total(0..K-1), one thread per value.
   template <int K, bool Max> void combine_on_device(const char* label, long long nb) {

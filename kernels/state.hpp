@@ -190,11 +190,20 @@ template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   int until_check = 0, interval = 1;
   long long checks = 0, dangerous = 0;
   double wall_speed = 0.0;  // the fastest point of any wall so far (m/s)
+  // The deferred schedule (a device; EngineConfig::deferred_check; engine_impl.hpp step_begin_deferred): a check's
+  // least time is left in `check` and read at the next step, brought by the machine's copy back when a machine ran
+  // (delivered, delivered_t); covered: the steps whose positions the last read check's prediction still covers.
+  bool deferred = false, pending = false, delivered = false;
+  int covered = 0;
+  double delivered_t = 0.0;
+  Kokkos::View<double, typename Space::memory_space> check;
 
   void allocate(long long n) {
     until_check = 0;
     interval = 1;
     wall_speed = 0.0;
+    pending = delivered = false;
+    covered = 0;
     xref = decltype(xref)("rd::xref", n);
     row_ptr = V1<int>("rd::row_ptr", n + 1);
     old_row_ptr = V1<int>("rd::old_row_ptr", n + 1);
@@ -231,14 +240,14 @@ template <int D, class Space> struct Walls : ViewTypes<D, Space> {
   }
 };
 
-// The roller machines, one per case (one today), where the kernels run (kernels/machine_step.hpp): used when
-// `kernel` (a device, or EngineConfig::machine_kernel); else the step runs on the host's own copy.
+// The roller machines, one per case (one today), where the kernels run (kernels/machine_step.hpp): used on a
+// device, or on a host space with EngineConfig::machine_kernel; else the step runs on the host's own copy.
 template <int D, class Space> struct Machines : ViewTypes<D, Space> {
   using T = ViewTypes<D, Space>;
   typename T::template V1<MachineParams> params;
-  typename T::template V1<MachineState> state;
-  bool kernel = false;
-  long long copies = 0, copied_bytes = 0;  // HostTraffic: the state copied back once a step, and machine_set's copies there
+  typename T::template V1<StepReport> state;
+  // HostTraffic, counted as a device copies on every space: the state copied back once a step, machine_set's copies
+  long long copies = 0, copied_bytes = 0;
 };
 
 // Rigid bodies of several particles (clumps; kernels/bodies.hpp), indexed by body, never permuted: the pebbles'

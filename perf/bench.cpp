@@ -146,6 +146,7 @@ struct Options {
   long long steps = 0;
   int threads = 1;
   bool peer = false;
+  bool device_steps = false;  // the machine's step in a kernel and the deferred displacement check, as a device runs them
   std::vector<std::string> sets;
 };
 
@@ -233,16 +234,21 @@ int run_case(const Options& o) {
   };
   if (!state.empty() && !fs::exists(state)) prepare();
   ro.profile = true;
+  auto timed_scene = [&] {
+    Scene sc = parse_scene(text, scene_path);
+    sc.engine.machine_kernel = sc.engine.deferred_check = o.device_steps;
+    return sc;
+  };
   std::unique_ptr<Simulation> sim;
   RunSummary s;
   try {
-    sim = std::make_unique<Simulation>(parse_scene(text, scene_path), ro);
+    sim = std::make_unique<Simulation>(timed_scene(), ro);
     s = sim->run();
   } catch (const SceneError& err) {
     if (state.empty()) throw;
     fmt::print("the cached bed does not load ({}): preparing it again\n", err.what());
     prepare();
-    sim = std::make_unique<Simulation>(parse_scene(text, scene_path), ro);
+    sim = std::make_unique<Simulation>(timed_scene(), ro);
     s = sim->run();
   }
   IEngine& e = sim->engine();
@@ -265,9 +271,10 @@ int run_case(const Options& o) {
              s.energy.kinetic_translation, bytes / n);
   const double steps_run = std::max(1.0, static_cast<double>(s.run_steps));
   const NeighborStats ns = e.neighbor_stats();
-  fmt::print("  host round trips per step {:.3f} ({:.0f} bytes; a device copies them, a host space only waits); list builds {}, "
+  fmt::print("  host round trips per step {:.3f} ({:.0f} bytes; a device copies them, a host space only waits{}); list builds {}, "
              "displacement checks {}, dangerous builds {}, listed pairs per particle {:.3f}\n",
-             s.run_traffic.round_trips / steps_run, s.run_traffic.bytes / steps_run, ns.rebuilds, ns.checks, ns.dangerous, ns.pairs / n);
+             s.run_traffic.round_trips / steps_run, s.run_traffic.bytes / steps_run,
+             o.device_steps ? "; steps as a device runs them" : "", ns.rebuilds, ns.checks, ns.dangerous, ns.pairs / n);
   const bool fresh = !fs::exists(o.tsv) || fs::file_size(o.tsv) == 0;
   std::ofstream t(o.tsv, std::ios::app);
   if (fresh)
@@ -276,7 +283,8 @@ int run_case(const Options& o) {
   t << fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{:.6g}\t{:.6g}\t{:.6f}\t{:.6f}\t{:.6g}", o.scene, o.size + (o.bed.empty() ? "" : "-bed"), o.threads,
                    e.kernel_name(), s.particles, s.run_steps, s.run_wall_seconds, rate, cpp0, cpp1, s.energy.kinetic_translation);
   for (double v : phase) t << fmt::format("\t{:.2f}", v / ps * 1e9);
-  t << fmt::format("\t{:.0f}\t{}\t{}\t{}\t{}\n", bytes / n, ROLLERDEM_GIT_REVISION, today(), o.peer ? "peer" : "native", e.space_name());
+  const std::string mode = std::string(o.peer ? "peer" : "native") + (o.device_steps ? "+device-steps" : "");
+  t << fmt::format("\t{:.0f}\t{}\t{}\t{}\t{}\n", bytes / n, ROLLERDEM_GIT_REVISION, today(), mode, e.space_name());
   return 0;
 }
 
@@ -293,6 +301,9 @@ int main(int argc, char** argv) {
   app.add_option("--steps", o.steps, "timed steps (default: the scene's; roller scenes run their schedule)");
   app.add_option("--bed", o.bed, "packing file (x y [z] r per line) instead of the deposited bed");
   app.add_flag("--peer", o.peer, "the peers' damping form and friction limit, no energy bookkeeping");
+  app.add_flag("--device-steps", o.device_steps,
+               "on a host space, run the machine's step in a kernel and read each displacement check a step late, as a device does "
+               "(the host round trips then count what a device copies)");
   app.add_option("--kernels", kernels, "auto, fit (every menu entry the scene fits), or comma-separated menu entries");
   app.add_option("--tsv", o.tsv, "results file (appended)");
   app.add_option("--cache", o.cache, "folder for prepared beds and case scenes");
@@ -337,6 +348,7 @@ int main(int argc, char** argv) {
           if (!o.bed.empty()) cmd += fmt::format(" --bed '{}'", o.bed);
           if (!o.write_scene.empty()) cmd += fmt::format(" --write-scene '{}'", o.write_scene);
           if (o.peer) cmd += " --peer";
+          if (o.device_steps) cmd += " --device-steps";
           for (const auto& kv : o.sets) cmd += fmt::format(" --set '{}'", kv);
           std::fflush(stdout);
           if (std::system(cmd.c_str()) != 0) {

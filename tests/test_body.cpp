@@ -286,7 +286,7 @@ Towed tow(int dim, double friction, double step = 0.0, bool kernel = false, int 
   EngineConfig c = test::config(dim, test::linear(1e5, 1e5), 1000.0);
   c.dt = 5e-6;
   c.walls = {polygon_wall(r, 0.05, 0.0)};
-  c.machine_kernel = kernel;
+  c.machine_kernel = c.deferred_check = kernel;  // as a device steps
   r.wall = 0;
   ParticleInput in;  // one fixed particle far away: the engine needs one
   in.x = dim == 2 ? std::vector<double>{0.9, -0.9} : std::vector<double>{0.9, 0.9, -0.9};
@@ -369,30 +369,42 @@ TEST_CASE("towed module climbs onto a higher frame along the edge's normal, not 
 }
 
 TEST_CASE("the machine's step in a kernel on its own copy (a device's path) gives the host's bits, one copy back a step", "[body][roller][machine]") {
-  // a module on two frames over two one-way passes: corners on the supports, the climb, a set-down at x_start
+  // a module on two frames over two one-way passes: corners on the supports, the climb, a set-down at x_start;
+  // the device's path also reads each displacement check a step late, with the machine's copy back
   for (const int dim : {2, 3}) {
     std::vector<TowStep> host, kernel;
     tow(dim, 2.0, 0.015, false, 2, &host);
     tow(dim, 2.0, 0.015, true, 2, &kernel);
     REQUIRE(host.size() == kernel.size());
-    long long differing = 0, plain = 0, other = 0, jumps = 0;
+    const long long report = static_cast<long long>(sizeof(StepReport));
+    long long differing = 0, plain = 0, other = 0, jumps = 0, device_plain = 0, device_checked = 0, device_other = 0;
     for (std::size_t k = 0; k < host.size(); ++k) {
       differing += host[k].rec != kernel[k].rec;
       const bool jump = k > 0 && std::fabs(host[k].x - host[k - 1].x) > 0.1;  // set back by 0.5 m
       jumps += jump;
-      // a step without a displacement check, a list build or a set-down: the machine's copy back alone
+      // the host's schedule: a step without a displacement check, a list build or a set-down copies the
+      // machine's report alone
       if (host[k].checks == 0 && host[k].builds == 0 && !jump) {
         ++plain;
-        for (const auto* t : {&host[k].traffic, &kernel[k].traffic})
-          other += t->round_trips != 1 || t->bytes != static_cast<long long>(sizeof(MachineState));
+        other += host[k].traffic.round_trips != 1 || host[k].traffic.bytes != report;
+      }
+      // the device's: every step without a build or a set-down, a check's step too
+      if (kernel[k].builds == 0 && !jump) {
+        ++device_plain;
+        device_checked += kernel[k].checks > 0;
+        device_other += kernel[k].traffic.round_trips != 1 || kernel[k].traffic.bytes != report;
       }
     }
-    INFO("dim " << dim << ": " << host.size() << " steps, " << plain << " without list work or set-down, " << jumps << " set-downs; MachineState "
-                << sizeof(MachineState) << " bytes");
+    INFO("dim " << dim << ": " << host.size() << " steps, " << plain << " without list work or set-down, " << jumps << " set-downs; device path: "
+                << device_plain << " steps without a build or set-down, " << device_checked << " of them with a check; StepReport " << report
+                << " bytes");
     CHECK(differing == 0);
     CHECK(jumps == 1);
     CHECK(plain > static_cast<long long>(host.size()) / 2);
     CHECK(other == 0);
-    CHECK(sizeof(MachineState) < 512);
+    CHECK(device_plain > static_cast<long long>(host.size()) * 9 / 10);
+    CHECK(device_checked > 10);
+    CHECK(device_other == 0);
+    CHECK(report < 512);
   }
 }

@@ -178,6 +178,11 @@ TEST_CASE("results do not depend on the skin or the re-sort (a drum on a clump b
   Scene k = parse_scene(base, path);
   k.engine.machine_kernel = true;
   CHECK(Simulation(k, o).run().state_hash == h);
+  // and with each displacement check read a step late, as a device does (engine_impl.hpp step_begin_deferred)
+  k.engine.deferred_check = true;
+  Simulation deferred(k, o);
+  CHECK(deferred.run().state_hash == h);
+  CHECK(deferred.engine().neighbor_stats().dangerous == 0);
 }
 
 TEST_CASE("a displacement check every few steps rebuilds when one every step would (same trajectory)", "[determinism]") {
@@ -186,13 +191,14 @@ TEST_CASE("a displacement check every few steps rebuilds when one every step wou
     NeighborStats list;
     HostTraffic traffic;
   };
-  auto run = [](int check_max, bool clumps) {
+  auto run = [](int check_max, bool clumps, bool deferred = false) {
     RunOptions o;
     o.quiet = true;
     o.write_output = false;
     const std::string path = std::string(ROLLERDEM_SOURCE_DIR) + "/tests/scenes/" + (clumps ? "clump_determinism.toml" : "determinism.toml");
     Scene sc = load_scene(path);
     sc.engine.check_max = check_max;
+    sc.engine.deferred_check = deferred;
     Simulation sim(sc, o);
     const RunSummary s = sim.run();
     return Run{s.state_hash, sim.engine().neighbor_stats(), sim.engine().host_traffic()};
@@ -206,5 +212,12 @@ TEST_CASE("a displacement check every few steps rebuilds when one every step wou
     INFO("checks: every step " << every.list.checks << ", scheduled " << scheduled.list.checks);
     CHECK(scheduled.list.checks * 2 < every.list.checks);
     CHECK(scheduled.traffic.round_trips < every.traffic.round_trips);
+    // read a step late (a device's schedule): the same trajectory, no check found a particle already past the half,
+    // and the list rebuilds no less often (it rebuilds a step before the half may be passed)
+    const Run late = run(50, clumps, true);
+    INFO("deferred: " << late.list.rebuilds << " builds, " << late.list.checks << " checks");
+    CHECK(late.hash == every.hash);
+    CHECK(late.list.dangerous == 0);
+    CHECK(late.list.rebuilds >= every.list.rebuilds);
   }
 }

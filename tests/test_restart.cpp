@@ -203,7 +203,7 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   CHECK(b.settlement_by_pass == a.settlement_by_pass);
   // resumed with the machine's step in a kernel on the engine's own copy (a device's path): the restored state reaches it
   Scene sk = s;
-  sk.engine.machine_kernel = true;
+  sk.engine.machine_kernel = sk.engine.deferred_check = true;  // (and the check read a step late, as a device does)
   RunOptions rk = r;
   rk.out_dir = (dir / "rk").string();
   const RunSummary bk = Simulation(sk, rk).run();
