@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -181,6 +182,9 @@ template <class Fn> int exit_code_of(Fn&& fn) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Line by line: an error (stderr) printed into a log that takes both streams lands after the progress before it,
+  // not inside a buffered line of it.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   CLI::App app{"rollerdem " ROLLERDEM_VERSION ": discrete element simulation of granular layers compacted by rollers"};
   app.require_subcommand(1);
   int threads = 0;

@@ -36,6 +36,9 @@ template <class... S> struct SpaceList {};
 // X(space) for every enabled space, device spaces first.
 #define RD_FOR_EACH_SPACE(X) RD_IF_CUDA(X) RD_IF_HIP(X) RD_IF_OPENMP(X) RD_IF_SERIAL(X)
 
+// Whether host code reaches the memory of T (an execution space, memory space or View): false on a device.
+template <class T> inline constexpr bool host_reaches = Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename T::memory_space>::accessible;
+
 // Short lower-case names used on the command line and in output metadata.
 template <class Space> inline std::string space_name() {
   std::string n = Space::name();

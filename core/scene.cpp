@@ -174,12 +174,9 @@ std::uint64_t fnv1a64(const std::string& s) {
   return h;
 }
 
-std::string specimen_text(const std::string& text, const std::string& path) {
-  toml::value root = parse_toml(text, path);
-  auto& t = root.as_table();
-  for (const char* k : {"roller", "settlement", "measure", "layers", "output"}) t.erase(k);
-  if (t.count("run") && t.at("run").is_table()) t.at("run").as_table().erase("time");
-  // a canonical text: keys sorted (toml11 keeps a hash map), full double precision
+namespace {
+// Keys sorted (toml11 keeps a hash map), full double precision; no comments, no layout.
+std::string canonical(const toml::value& root) {
   std::function<std::string(const toml::value&)> canon = [&](const toml::value& v) -> std::string {
     if (v.is_table()) {
       std::map<std::string, const toml::value*> sorted;
@@ -198,6 +195,17 @@ std::string specimen_text(const std::string& text, const std::string& path) {
   };
   return canon(root);
 }
+}  // namespace
+
+std::string specimen_text(const std::string& text, const std::string& path) {
+  toml::value root = parse_toml(text, path);
+  auto& t = root.as_table();
+  for (const char* k : {"roller", "settlement", "measure", "layers", "output"}) t.erase(k);
+  if (t.count("run") && t.at("run").is_table()) t.at("run").as_table().erase("time");
+  return canonical(root);
+}
+
+std::string canonical_scene_text(const std::string& text, const std::string& path) { return canonical(parse_toml(text, path)); }
 
 std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value) {
   toml::value root = parse_toml(text, path);

@@ -130,6 +130,8 @@ Scene load_scene(const std::string& path);
 // ([roller], [settlement], [[measure]], [layers], [output], run.time), canonically (keys sorted, full
 // precision): scenes with the same specimen text deposit bitwise identical beds.
 std::string specimen_text(const std::string& text, const std::string& path);
+// The whole scene in the same canonical form: what a checkpoint resumes (comments and layout may change between).
+std::string canonical_scene_text(const std::string& text, const std::string& path);
 // The text with one key set: key "roller.frequency" or "contact[1].mu", value in TOML ("25.0", "\"free\"").
 // An empty value removes the key. The result is re-serialised TOML (comments dropped). SceneError naming the key
 // if a table on its path is missing.

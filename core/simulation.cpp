@@ -363,11 +363,13 @@ bool Simulation::start() {
     if (checkpoint != resumed)
       throw SceneError(fmt::format("{}: {}", file, resumed ? "is a prepared specimen, not a checkpoint: use --load-prepared"
                                                             : "is a checkpoint of a run, not a prepared specimen: use --resume"));
-    const std::string expect = resumed ? fmt::format("{:016x}", fnv1a64(scene_.text)) : specimen;
-    if (saved.specimen_hash != expect)
+    const std::string expect = resumed ? fmt::format("{:016x}", fnv1a64(canonical_scene_text(scene_.text, scene_.path))) : specimen;
+    // (checkpoints written before 2026-12-25 hold the hash of the scene's raw text)
+    const bool raw_match = resumed && saved.specimen_hash == fmt::format("{:016x}", fnv1a64(scene_.text));
+    if (saved.specimen_hash != expect && !raw_match)
       throw SceneError(fmt::format("{}: the saved {} ({}) is not the one scene {} describes ({}): {}", file, resumed ? "run" : "specimen",
                                    saved.specimen_hash, scene_.path, expect,
-                                   resumed ? "a checkpoint resumes the same scene text only" : "a key that shapes the bed differs"));
+                                   resumed ? "a checkpoint resumes the same scene only (its comments and layout may differ, no key)" : "a key that shapes the bed differs"));
     try {
       engine_->load_state(saved.engine);
     } catch (const std::runtime_error& e) {  // e.g. saved by a build of the same commit with other engine state

@@ -49,7 +49,6 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     W.push();
     for (int c = 0; c < 3; ++c) e_.gravity[c] = cfg.gravity[c];
     e_.alpha = cfg.local_damping;
-    e_.pairs.deferred = cfg.deferred_check || !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
     e_.pairs.check = decltype(e_.pairs.check)("rd::displacement_check");
   }
 
@@ -86,7 +85,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
       rebuild(e_.pairs.rebuilds == 0 && e_.cfg.resort_every > 0);
       compute_forces(0.0);  // no history increment at the first evaluation
       e_.forces_valid = true;
-      if (e_.pairs.deferred) build_check();  // again: the build's own one saw no forces yet (the accelerations)
+      if (deferred()) build_check();  // (here, not in that build: it saw no forces yet, the accelerations)
     }
     for (long long s = 0; s < steps; ++s) {
       step_begin();
@@ -98,7 +97,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     if (!e_.forces_valid) run(0);
     if (e_.bodies.n > 0) phase(kRegionFirstHalf, e_.times.integrate, [&] { return bodies_first_half(e_), 0.0; });
     auto& L = e_.pairs;
-    if (L.deferred) return step_begin_deferred();
+    if (deferred()) return step_begin_deferred();
     const bool check = --L.until_check <= 0;
     const double half = 0.5 * e_.cfg.skin, dt = e_.cfg.dt;
     double t_safe = 0.0;
@@ -133,6 +132,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   // check makes (twice the speed and acceleration) the list rebuilds no later than a check every step would, so
   // results do not change (tests/test_determinism.cpp); a read check that finds a particle already past half the
   // skin counts as dangerous (its step's forces used the old list).
+  bool deferred() const { return e_.cfg.deferred_check || !host_reaches<Space>; }
   void step_begin_deferred() {
     auto& L = e_.pairs;
     const double half = 0.5 * e_.cfg.skin, dt = e_.cfg.dt;
@@ -183,7 +183,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto& L = e_.pairs;
     if (speed > L.wall_speed) {
       L.wall_speed = speed;
-      if (!L.deferred) {
+      if (!deferred()) {
         recheck();
       } else {
         const double steps = 0.5 * e_.cfg.skin / (2.0 * speed) / e_.cfg.dt;
@@ -267,7 +267,7 @@ template <int D, class Space, class F> class Engine final : public IEngine {
   EngineState save_state() override { return rd::save_state(e_, kernel_); }
   void load_state(const EngineState& st) override {
     rd::load_state(e_, st, kernel_);
-    if (e_.pairs.deferred) recheck();  // it keeps no check across a save: the first step rebuilds
+    if (deferred()) recheck();  // it keeps no check across a save: the first step rebuilds
   }
 
   // ---- queries and controls ----------------------------------------------------------------------------
@@ -401,12 +401,12 @@ template <int D, class Space, class F> class Engine final : public IEngine {
     auto& L = e_.pairs;
     L.until_check = L.interval = 1;  // the next step checks: the speeds are not known here
     e_.walls.near_valid = false;
-    if (L.deferred) build_check();
+    if (deferred() && e_.forces_valid) build_check();  // (without forces: run() checks after the first ones)
   }
   // The deferred schedule's check at the positions the list was built at, read at the next step.
   void build_check() {
     auto& L = e_.pairs;
-    integrate_first_half(e_, true, 0.5 * e_.cfg.skin, &L.check, false);
+    displacement_check_into(e_, 0.5 * e_.cfg.skin, L.check);
     ++L.checks;
     L.pending = true;
     L.delivered = false;

@@ -1,6 +1,6 @@
-// Velocity Verlet for the particles: the first half-kick and the drift (with check: returning how long every
-// particle can still move before it has moved half the skin since the last list build, which schedules the next
-// check and rebuild; engine_impl.hpp), and the second half-kick.
+// Velocity Verlet for the particles: the first half-kick and the drift (with check: how long every particle can
+// still move before it has moved half the skin since the last list build, which schedules the next check and
+// rebuild; engine_impl.hpp), and the second half-kick.
 // Fixed particles keep their velocity; rotation-locked ones their angular velocity (zero). Clump pebbles are
 // moved by their body (kernels/bodies.hpp) before the first half: here only their displacement is measured.
 // Touches Particles' x, v, w only.
@@ -9,15 +9,65 @@
 
 namespace rd {
 
-// check: the least over the particles of the time (s) in which particle i, at twice its speed and twice its
-// acceleration now, would have moved `half` since the list's build: 2 r / (sqrt(v'^2 + 2 a' r) + v') with v' = 2|v|,
-// a' = 2|f|/m, r = half - |x - x_build|; negative when a particle has already moved more than half; 1e300 when none
-// moves. Without check: 0, and no result crosses to the host. With `into` (the deferred schedule, engine_impl.hpp
-// step_begin_deferred) the least is left in that view where the space computes, and 0 is returned; drift = false
-// only measures (a build's own check, at the positions it was built at).
+// The displacement check's least time of particle i: how long it, at twice its speed and twice its acceleration now,
+// takes to have moved `half` since the list's build, given its squared displacement d2 since then:
+// 2 r / (sqrt(v'^2 + 2 a' r) + v') with v' = 2|v|, a' = 2|f|/m (a pebble: its body's, turn's and centripetal
+// acceleration at the pebble), r = half - sqrt(d2); -1 when it has already moved more than half; 1e300 at rest.
+template <int D, class Space, class F> struct SafeTime {
+  using T = ViewTypes<D, Space>;
+  typename T::VD v, f;
+  typename T::template V1<double> mass;
+  typename T::template V1<unsigned> flags;
+  typename T::template V1<int> body;
+  typename T::VD off;
+  decltype(Bodies<D, Space>::f) bf;
+  decltype(Bodies<D, Space>::t) bt, bw;  // (R components: not bf's type in 2D)
+  decltype(Bodies<D, Space>::inertia) b_inertia;
+  decltype(Bodies<D, Space>::mass) b_mass;
+  double half;
+  SafeTime(const EngineData<D, Space, F>& e, double h)
+      : v(e.p.v), f(e.p.f), mass(e.p.mass), flags(e.p.flags), body(e.p.body), off(e.p.offset), bf(e.bodies.f), bt(e.bodies.t),
+        bw(e.bodies.w), b_inertia(e.bodies.inertia), b_mass(e.bodies.mass), half(h) {}
+  KOKKOS_INLINE_FUNCTION double operator()(const long long i, const double d2) const {
+    const unsigned fl = flags(i);
+    double v2 = 0.0, f2 = 0.0;
+    for (int d = 0; d < D; ++d) {
+      v2 += v(i, d) * v(i, d);
+      f2 += f(i, d) * f(i, d);
+    }
+    // (a fixed particle's velocity is prescribed: no acceleration)
+    double a = (fl & kFlagFixed) ? 0.0 : compat::sqrt(f2) / mass(i);
+    if (fl & kFlagPebble) {
+      const int b = body(i);
+      double F2 = 0.0, T2 = 0.0, W2 = 0.0, o2 = 0.0, imin = 1e300;
+      for (int d = 0; d < D; ++d) {
+        F2 += bf(b, d) * bf(b, d);
+        o2 += off(i, d) * off(i, d);
+      }
+      for (int d = 0; d < rot_dim(D); ++d) {
+        T2 += bt(b, d) * bt(b, d);
+        W2 += bw(b, d) * bw(b, d);
+      }
+      for (int c = 0; c < 3; ++c)
+        if (b_inertia(b, c) > 0.0 && b_inertia(b, c) < imin) imin = b_inertia(b, c);
+      const double ro = compat::sqrt(o2);
+      a = compat::sqrt(F2) / b_mass(b) + compat::sqrt(T2) / imin * ro + W2 * ro;
+    }
+    if (d2 > half * half) return -1.0;  // past the half already (the test a check every step makes)
+    const double vm = 2.0 * compat::sqrt(v2), am = 2.0 * a;
+    const double room = half - compat::sqrt(d2);
+    // the root of v' t + a' t^2 / 2 = room in the form without cancellation
+    const double den = compat::sqrt(vm * vm + 2.0 * am * room) + vm;
+    return den > 0.0 ? 2.0 * room / den : 1e300;
+  }
+};
+
+// The first half-kick and the drift. With check: the least SafeTime over the particles after the drift, returned,
+// or, with `into` (the deferred schedule, engine_impl.hpp step_begin_deferred), left in that view where the space
+// computes and 0 returned. Without check: 0, and no result crosses to the host.
 template <int D, class Space, class F>
 double integrate_first_half(EngineData<D, Space, F>& e, bool check, double half,
-                            const Kokkos::View<double, typename Space::memory_space>* into = nullptr, bool drift = true) {
+                            const Kokkos::View<double, typename Space::memory_space>* into = nullptr) {
   using Policy = typename ViewTypes<D, Space>::Policy;
   auto x = e.p.x, v = e.p.v, f = e.p.f, xr = e.pairs.xref;
   auto w = e.p.w, t = e.p.t;
@@ -58,61 +108,32 @@ double integrate_first_half(EngineData<D, Space, F>& e, bool check, double half,
     Kokkos::parallel_for("rd::integrate_first_half", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i) { (void)kick_drift(i); });
     return 0.0;
   }
-  // the squared displacement since the build, without moving (drift = false)
-  auto moved2 = KOKKOS_LAMBDA(const long long i) {
-    double d2 = 0.0;
-    for (int d = 0; d < D; ++d) d2 += (x(i, d) - xr(i, d)) * (x(i, d) - xr(i, d));
-    return d2;
+  const SafeTime<D, Space, F> safe(e, half);
+  auto least_time = KOKKOS_LAMBDA(const long long i, double& t_min) {
+    const double ti = safe(i, kick_drift(i));
+    if (ti < t_min) t_min = ti;
   };
-  double least = 1e300;
-  auto body = e.p.body;
-  auto off = e.p.offset;
-  auto bf = e.bodies.f;
-  auto bt = e.bodies.t, bw = e.bodies.w;  // (R components: not bf's type in 2D)
-  auto b_inertia = e.bodies.inertia;
-  auto b_mass = e.bodies.mass;
-  auto safe_time = KOKKOS_LAMBDA(const long long i, double& t_min) {
-      const double d2 = drift ? kick_drift(i) : moved2(i);
-      const unsigned fl = flags(i);
-      double v2 = 0.0, f2 = 0.0;
-      for (int d = 0; d < D; ++d) {
-        v2 += v(i, d) * v(i, d);
-        f2 += f(i, d) * f(i, d);
-      }
-      // (a fixed particle's velocity is prescribed: no acceleration)
-      double a = (fl & kFlagFixed) ? 0.0 : compat::sqrt(f2) / mass(i);
-      if (fl & kFlagPebble) {  // moved by its body: the body's acceleration, its turn's and the centripetal one at the pebble
-        const int b = body(i);
-        double F2 = 0.0, T2 = 0.0, W2 = 0.0, o2 = 0.0, imin = 1e300;
-        for (int d = 0; d < D; ++d) {
-          F2 += bf(b, d) * bf(b, d);
-          o2 += off(i, d) * off(i, d);
-        }
-        for (int d = 0; d < rot_dim(D); ++d) {
-          T2 += bt(b, d) * bt(b, d);
-          W2 += bw(b, d) * bw(b, d);
-        }
-        for (int c = 0; c < 3; ++c)
-          if (b_inertia(b, c) > 0.0 && b_inertia(b, c) < imin) imin = b_inertia(b, c);
-        const double ro = compat::sqrt(o2);
-        a = compat::sqrt(F2) / b_mass(b) + compat::sqrt(T2) / imin * ro + W2 * ro;
-      }
-      const double vm = 2.0 * compat::sqrt(v2), am = 2.0 * a;
-      const double room = half - compat::sqrt(d2);
-      // the root of v' t + a' t^2 / 2 = room in the form without cancellation: 2 room / (sqrt(v'^2 + 2 a' room) + v')
-      const double den = compat::sqrt(vm * vm + 2.0 * am * room) + vm;
-      double ti;
-      if (d2 > half * half) ti = -1.0;  // past the half already (the test a check every step makes)
-      else ti = den > 0.0 ? 2.0 * room / den : 1e300;
-      if (ti < t_min) t_min = ti;
-  };
-  const char* label = drift ? "rd::integrate_first_half" : "rd::displacement_check";
   if (into) {
-    Kokkos::parallel_reduce(label, Policy(0, e.p.n), safe_time, Kokkos::Min<double, typename Space::memory_space>(*into));
+    Kokkos::parallel_reduce("rd::integrate_first_half", Policy(0, e.p.n), least_time, Kokkos::Min<double, typename Space::memory_space>(*into));
     return 0.0;
   }
-  Kokkos::parallel_reduce(label, Policy(0, e.p.n), safe_time, Kokkos::Min<double>(least));
+  double least = 1e300;
+  Kokkos::parallel_reduce("rd::integrate_first_half", Policy(0, e.p.n), least_time, Kokkos::Min<double>(least));
   return least;
+}
+
+// A list build's own check (the deferred schedule), at the positions it was built at (no displacement yet), left in
+// `into` where the space computes.
+template <int D, class Space, class F>
+void displacement_check_into(const EngineData<D, Space, F>& e, double half, const Kokkos::View<double, typename Space::memory_space>& into) {
+  using Policy = typename ViewTypes<D, Space>::Policy;
+  const SafeTime<D, Space, F> safe(e, half);
+  Kokkos::parallel_reduce(
+      "rd::displacement_check", Policy(0, e.p.n), KOKKOS_LAMBDA(const long long i, double& t_min) {
+        const double ti = safe(i, 0.0);
+        if (ti < t_min) t_min = ti;
+      },
+      Kokkos::Min<double, typename Space::memory_space>(into));
 }
 
 template <int D, class Space, class F> void integrate_second_half(EngineData<D, Space, F>& e) {

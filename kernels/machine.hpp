@@ -66,7 +66,7 @@ struct MachineState {
 };
 
 // What a device's machine step copies back to the host, once: the state, and the engine's displacement check made
-// in that step (the deferred schedule reads it at the next step: kernels/state.hpp PairList::deferred).
+// in that step (the deferred schedule reads it at the next step: engine_impl.hpp step_begin_deferred).
 struct StepReport {
   MachineState machine;
   double check = 0.0;

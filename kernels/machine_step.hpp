@@ -16,13 +16,13 @@ namespace rd {
 
 // Whether the machine steps in a kernel on its own copy (always on a device).
 template <class Space> bool machine_in_kernel(const EngineConfig& cfg) {
-  return cfg.machine_kernel || !Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+  return cfg.machine_kernel || !host_reaches<Space>;
 }
 
 template <int D, class Space, class F> void machine_set(EngineData<D, Space, F>& e, const MachineParams& P, const MachineState& S) {
   auto& M = e.machines;
   ++M.copies;
-  M.copied_bytes += static_cast<long long>(sizeof(MachineParams) + sizeof(MachineState));
+  M.copied_bytes += static_cast<long long>(sizeof(MachineParams) + sizeof(StepReport));  // (what is sent: the state in its report)
   if (!machine_in_kernel<Space>(e.cfg)) return;
   if (M.params.extent(0) < 1) {
     M.params = decltype(M.params)("rd::machine_params", 1);
@@ -66,7 +66,7 @@ void machine_post(EngineData<D, Space, F>& e, const MachineParams& P, MachineSta
   M.copied_bytes += static_cast<long long>(sizeof(StepReport));
   const double now = e.time;
   const bool loaded = e.record_walls;
-  // the deferred schedule's check of this step comes back with the state (PairList::deferred)
+  // the deferred schedule's check of this step comes back with the state (PairList::pending; engine_impl.hpp step_begin_deferred)
   const bool take = L.pending && !L.delivered;
   typename BlockSum<Space>::Total total;
   if (loaded) total = sum_by_id_in_place<6>(e, "rd::machine_load", wall_load_term(e, P.wall));

@@ -503,7 +503,7 @@ template <int D, class Space, class F> ParticleArray particle_array(EngineData<D
     out.cols = out.rows > 0 ? static_cast<int>(view.size() / view.extent(0)) : static_cast<int>(view.extent(1) * view.extent(2));
     if (out.cols == 0) out.cols = 1;
     out.kind = std::is_same_v<T, double> ? 'd' : std::is_same_v<T, int> ? 'i' : std::is_same_v<T, unsigned> ? 'u' : std::is_same_v<T, long long> ? 'q' : 'f';
-    out.host = Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename V::memory_space>::accessible;
+    out.host = host_reaches<V>;
     out.keep = std::make_shared<V>(view);
   });
   if (!found) {

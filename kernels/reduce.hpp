@@ -6,7 +6,7 @@
 #pragma once
 #include <vector>
 
-#include "backends/compat.hpp"
+#include "backends/spaces.hpp"
 
 namespace rd {
 
@@ -61,7 +61,7 @@ template <class Space> struct BlockSum {
   }
 
   // (public: a CUDA lambda's enclosing member function may not be private)
-  static constexpr bool host_sums = Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+  static constexpr bool host_sums = host_reaches<Space>;
 
   // Each block's K values into scratch(b, 0..K-1); the number of blocks.
   template <int K, bool Max, class F> long long fill(const char* label, long long n, const F& f) {

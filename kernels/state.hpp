@@ -190,10 +190,10 @@ template <int D, class Space> struct PairList : ViewTypes<D, Space> {
   int until_check = 0, interval = 1;
   long long checks = 0, dangerous = 0;
   double wall_speed = 0.0;  // the fastest point of any wall so far (m/s)
-  // The deferred schedule (a device; EngineConfig::deferred_check; engine_impl.hpp step_begin_deferred): a check's
+  // The deferred schedule (a device, or EngineConfig::deferred_check: engine_impl.hpp deferred, step_begin_deferred): a check's
   // least time is left in `check` and read at the next step, brought by the machine's copy back when a machine ran
   // (delivered, delivered_t); covered: the steps whose positions the last read check's prediction still covers.
-  bool deferred = false, pending = false, delivered = false;
+  bool pending = false, delivered = false;
   int covered = 0;
   double delivered_t = 0.0;
   Kokkos::View<double, typename Space::memory_space> check;

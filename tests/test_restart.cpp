@@ -236,7 +236,12 @@ TEST_CASE("a run resumed from a checkpoint mid-pass ends bitwise identical, mach
   l.load_prepared = o.checkpoint_file;
   CHECK_THROWS_WITH(Simulation(s, l).run(), Catch::Contains("use --resume"));
   const Scene f = parse_scene(set_scene_key(s.text, s.path, "roller.frequency", "25.0"), "f.toml");
-  CHECK_THROWS_WITH(Simulation(f, r).run(), Catch::Contains("same scene text only"));
+  CHECK_THROWS_WITH(Simulation(f, r).run(), Catch::Contains("same scene only"));
+  // its comments and layout are not the scene: they may change in between (a scene header corrected mid-run)
+  const Scene commented = parse_scene("# a corrected header\n\n" + s.text + "\n# a closing remark\n", s.path);
+  RunOptions again = r;
+  again.out_dir = (dir / "c").string();
+  CHECK(Simulation(commented, again).run().state_hash == a.state_hash);
   fs::remove_all(dir);
 }
 
