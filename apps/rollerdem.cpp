@@ -202,6 +202,9 @@ int main(int argc, char** argv) {
   run->add_flag("--no-output", no_output, "write no files");
   run->add_flag("--quiet", opt.quiet, "no progress lines");
   run->add_flag("--print-hash", print_hash, "print a hash of the final state (determinism checks)");
+  run->add_flag("--profile", opt.profile,
+                "print where the run phase's wall time went (list builds, pair forces, gather, integration, machine, measurements, output); "
+                "each part is fenced, which costs a little speed");
   run->add_option("--threads", threads, "OpenMP threads");
 
   auto* check = app.add_subcommand("check", "validate a scene and print its time step estimates");
@@ -621,6 +624,16 @@ int main(int argc, char** argv) {
       if (s.run_steps > 0)
         fmt::print("run phase: {} steps in {:.1f} s wall ({:.3g} particle-steps/s)\n", s.run_steps, s.run_wall_seconds,
                    s.run_steps * double(s.particles) / std::max(s.run_wall_seconds, 1e-9));
+      if (opt.profile && s.run_steps > 0) {
+        std::string parts;
+        double timed = 0.0;
+        for (const auto& [name, sec] : s.run_phases.named()) {
+          parts += fmt::format("{}{} {:.3g} s ({:.1f} %)", parts.empty() ? ": " : ", ", name, sec, 100.0 * sec / std::max(s.run_wall_seconds, 1e-9));
+          timed += sec;
+        }
+        fmt::print("run phase by part{}, the rest {:.3g} s ({:.1f} %)\n", parts, s.run_wall_seconds - timed,
+                   100.0 * (s.run_wall_seconds - timed) / std::max(s.run_wall_seconds, 1e-9));
+      }
       const rd::NeighborStats ns = sim.engine().neighbor_stats();
       fmt::print("pair list: {} builds, {} displacement checks ({:.3g} per step), {} dangerous builds\n", ns.rebuilds, ns.checks,
                  ns.checks / std::max(1.0, double(s.steps)), ns.dangerous);

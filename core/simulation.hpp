@@ -8,6 +8,7 @@
 #include <set>
 #include <memory>
 #include <stdexcept>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,10 @@ struct PhaseSeconds {
   double neighbor = 0, pair = 0, gather = 0, integrate = 0, machine = 0, measure = 0, output = 0;
   PhaseSeconds operator-(const PhaseSeconds& o) const {
     return {neighbor - o.neighbor, pair - o.pair, gather - o.gather, integrate - o.integrate, machine - o.machine, measure - o.measure, output - o.output};
+  }
+  // (name, seconds) in the order the step runs them, for printing
+  std::array<std::pair<const char*, double>, 7> named() const {
+    return {{{"neighbor", neighbor}, {"pair", pair}, {"gather", gather}, {"integrate", integrate}, {"machine", machine}, {"measure", measure}, {"output", output}}};
   }
 };
 

@@ -257,16 +257,16 @@ int run_case(const Options& o) {
   const double n = static_cast<double>(s.particles), ps = n * static_cast<double>(s.run_steps);
   const double rate = ps / s.run_wall_seconds;
   const double cpp0 = 2.0 * s.run_contacts_start / n, cpp1 = 2.0 * s.contacts / n;
-  const PhaseSeconds& p = s.run_phases;
-  const double phase[7] = {p.neighbor, p.pair, p.gather, p.integrate, p.machine, p.measure, p.output};
-  const char* names[7] = {"neighbor", "pair", "gather", "integrate", "machine", "measure", "output"};
   fmt::print("{} ({} threads, kernel {}, {}): {} particles, {} steps in {:.2f} s: {:.3g} particle-steps/s, {:.3g} contacts/s\n", label,
              o.threads, e.kernel_name(), o.peer ? "peer physics" : "native physics", s.particles, s.run_steps, s.run_wall_seconds, rate,
              0.5 * (cpp0 + cpp1) * 0.5 * n * s.run_steps / s.run_wall_seconds);
   std::string ph;
-  for (int k = 0; k < 7; ++k) ph += fmt::format("  {} {:.1f}", names[k], phase[k] / ps * 1e9);
-  fmt::print("  ns per particle-step:{}  (other {:.1f})\n", ph,
-             (s.run_wall_seconds - (phase[0] + phase[1] + phase[2] + phase[3] + phase[4] + phase[5] + phase[6])) / ps * 1e9);
+  double timed = 0.0;
+  for (const auto& [name, sec] : s.run_phases.named()) {
+    ph += fmt::format("  {} {:.1f}", name, sec / ps * 1e9);
+    timed += sec;
+  }
+  fmt::print("  ns per particle-step:{}  (other {:.1f})\n", ph, (s.run_wall_seconds - timed) / ps * 1e9);
   fmt::print("  contacts per particle {:.4f} -> {:.4f}, kinetic energy {:.6g} J, state {:.0f} bytes per particle\n", cpp0, cpp1,
              s.energy.kinetic_translation, bytes / n);
   const double steps_run = std::max(1.0, static_cast<double>(s.run_steps));
@@ -282,7 +282,7 @@ int run_case(const Options& o) {
          "ke_end_J\tns_neighbor\tns_pair\tns_gather\tns_integrate\tns_machine\tns_measure\tns_output\tbytes_per_particle\tcommit\tdate\tmode\tspace\n";
   t << fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{:.6g}\t{:.6g}\t{:.6f}\t{:.6f}\t{:.6g}", o.scene, o.size + (o.bed.empty() ? "" : "-bed"), o.threads,
                    e.kernel_name(), s.particles, s.run_steps, s.run_wall_seconds, rate, cpp0, cpp1, s.energy.kinetic_translation);
-  for (double v : phase) t << fmt::format("\t{:.2f}", v / ps * 1e9);
+  for (const auto& [name, sec] : s.run_phases.named()) t << fmt::format("\t{:.2f}", sec / ps * 1e9);
   const std::string mode = std::string(o.peer ? "peer" : "native") + (o.device_steps ? "+device-steps" : "");
   t << fmt::format("\t{:.0f}\t{}\t{}\t{}\t{}\n", bytes / n, ROLLERDEM_GIT_REVISION, today(), mode, e.space_name());
   return 0;

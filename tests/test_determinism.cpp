@@ -55,6 +55,34 @@ TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forc
   same_hash_everywhere("determinism.toml");
 }
 
+TEST_CASE("run --profile says where the run phase's time went and changes no result", "[determinism][cli]") {
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/determinism.toml --no-output --profile --print-hash --threads 1 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[1024];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  REQUIRE(pclose(p) == 0);
+  INFO(out);
+  const auto k = out.find("state hash: ");
+  REQUIRE(k != std::string::npos);
+  CHECK(out.substr(k + 12, 16) == run_hash("--threads 1"));
+  const auto line_at = out.find("run phase by part: ");
+  REQUIRE(line_at != std::string::npos);
+  const std::string line = out.substr(line_at, out.find('\n', line_at) - line_at);
+  // every part and the rest, their shares of the run phase's wall time adding up to it
+  double total = 0.0;
+  for (const char* part : {"neighbor", "pair", "gather", "integrate", "machine", "measure", "output", "the rest"}) {
+    const auto at = line.find(std::string(part) + " ");
+    REQUIRE(at != std::string::npos);
+    const auto open = line.find('(', at);
+    total += std::stod(line.substr(open + 1));
+  }
+  CHECK(total == Approx(100.0).margin(0.5));
+  const auto pair_at = line.find("pair ");
+  CHECK(std::stod(line.substr(line.find('(', pair_at) + 1)) > 0.0);  // a bed of touching discs spends time on its pairs
+}
+
 TEST_CASE("clumps: bitwise identical for 1, 2 and 4 threads, with forced rebuilds and on Serial", "[determinism]") {
   // a dense placement of two-disc and bubble-packed clumps, deposited and pressed by a lid (tests/scenes/clump_determinism.toml)
   same_hash_everywhere("clump_determinism.toml");
