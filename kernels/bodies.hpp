@@ -32,17 +32,32 @@ template <int D, class W, class Q, class P, class I> KOKKOS_INLINE_FUNCTION void
   }
 }
 
-// Pebble i of body b takes the body's pose (x), or only its velocities (move_x false).
-template <int D, class E> KOKKOS_INLINE_FUNCTION void pebble_from_body(const E& k, long long b, int i, bool move_x, bool rot) {
+// Body b's orientation as its pebbles take it, read once per body: 3D the quaternion, 2D the cosine and sine of
+// the angle (two transcendental calls per body, not per pebble: they were most of a clump bed's integration).
+struct BodyTurn {
+  double q[4] = {1.0, 0.0, 0.0, 0.0};
+  double c = 1.0, s = 0.0;
+};
+template <int D, class E> KOKKOS_INLINE_FUNCTION BodyTurn body_turn(const E& k, long long b) {
+  BodyTurn t;
+  if constexpr (D == 3) {
+    for (int a = 0; a < 4; ++a) t.q[a] = k.q(b, a);
+  } else {
+    t.c = compat::cos(k.q(b, 0));
+    t.s = compat::sin(k.q(b, 0));
+  }
+  return t;
+}
+
+// Pebble i of body b takes the body's pose (x, with its turn), or only its velocities (move_x false: turn unused).
+template <int D, class E> KOKKOS_INLINE_FUNCTION void pebble_from_body(const E& k, long long b, int i, bool move_x, bool rot, const BodyTurn& turn) {
   if (move_x) {
     double o[3] = {k.off(i, 0), k.off(i, 1), D == 3 ? k.off(i, D - 1) : 0.0}, r[3];
     if constexpr (D == 3) {
-      const double qq[4] = {k.q(b, 0), k.q(b, 1), k.q(b, 2), k.q(b, 3)};
-      quat::rotate(qq, o, r);
+      quat::rotate(turn.q, o, r);
     } else {
-      const double c = compat::cos(k.q(b, 0)), s = compat::sin(k.q(b, 0));
-      r[0] = c * o[0] - s * o[1];
-      r[1] = s * o[0] + c * o[1];
+      r[0] = turn.c * o[0] - turn.s * o[1];
+      r[1] = turn.s * o[0] + turn.c * o[1];
     }
     for (int d = 0; d < D; ++d) k.x(i, d) = k.bx(b, d) + r[d];
   }
@@ -201,7 +216,8 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
       });
   Kokkos::parallel_for(
       "rd::body_pebble_velocity", Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot);
+        const BodyTurn none;
+        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot, none);
       });
   // each pebble's share of solid: the body's (its mass over the first pebble's density; 2D: per thickness) over the sum
   // of its pebbles' discs (spheres)
@@ -303,7 +319,8 @@ template <int D, class Space, class F> void bodies_first_half(EngineData<D, Spac
             k.q(b, 0) += dt * k.bw(b, 0);
           }
         }
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), true, rot);
+        const BodyTurn turn = body_turn<D>(k, b);
+        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), true, rot, turn);
       });
 }
 
@@ -327,7 +344,8 @@ template <int D, class Space, class F> void bodies_second_half(EngineData<D, Spa
             k.bw(b, 0) += 0.5 * dt / k.inertia(b, 0) * k.bt(b, 0);
           }
         }
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot);
+        const BodyTurn none;
+        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot, none);
       });
 }
 

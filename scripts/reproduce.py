@@ -13,6 +13,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 
 import numpy as np
@@ -53,7 +54,10 @@ class Case:
     def series(self, name):
         """A series of the case's HDF5 output as {column: array}; a resumed run's files (<stem>.resumed-N.h5)
         continue the original's: rows before each file's first time come from the files before it."""
-        files = sorted(glob.glob(os.path.join(self.dir, "*.h5")), key=lambda p: (".resumed-" in p, p))
+        def order(p):  # the original first, then resumed-1, resumed-2, ..., resumed-10 by number, not by text
+            m = re.search(r"\.resumed-(\d+)\.h5$", p)
+            return (1, int(m.group(1)), p) if m else (0, 0, p)
+        files = sorted(glob.glob(os.path.join(self.dir, "*.h5")), key=order)
         merged = None
         for path in files:
             with h5py.File(path, "r") as f:
