@@ -625,14 +625,11 @@ int main(int argc, char** argv) {
         fmt::print("run phase: {} steps in {:.1f} s wall ({:.3g} particle-steps/s)\n", s.run_steps, s.run_wall_seconds,
                    s.run_steps * double(s.particles) / std::max(s.run_wall_seconds, 1e-9));
       if (opt.profile && s.run_steps > 0) {
+        const double wall = std::max(s.run_wall_seconds, 1e-9), rest = s.run_wall_seconds - s.run_phases.total();
         std::string parts;
-        double timed = 0.0;
-        for (const auto& [name, sec] : s.run_phases.named()) {
-          parts += fmt::format("{}{} {:.3g} s ({:.1f} %)", parts.empty() ? ": " : ", ", name, sec, 100.0 * sec / std::max(s.run_wall_seconds, 1e-9));
-          timed += sec;
-        }
-        fmt::print("run phase by part{}, the rest {:.3g} s ({:.1f} %)\n", parts, s.run_wall_seconds - timed,
-                   100.0 * (s.run_wall_seconds - timed) / std::max(s.run_wall_seconds, 1e-9));
+        for (const auto& [name, sec] : s.run_phases.named())
+          parts += fmt::format("{}{} {:.3g} s ({:.1f} %)", parts.empty() ? ": " : ", ", name, sec, 100.0 * sec / wall);
+        fmt::print("run phase by part{}, the rest {:.3g} s ({:.1f} %)\n", parts, rest, 100.0 * rest / wall);
       }
       const rd::NeighborStats ns = sim.engine().neighbor_stats();
       fmt::print("pair list: {} builds, {} displacement checks ({:.3g} per step), {} dangerous builds\n", ns.rebuilds, ns.checks,

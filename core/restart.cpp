@@ -70,7 +70,7 @@ void Simulation::write_checkpoint(long long target, const std::string& path) {
   io::SavedState st;
   st.program_version = ROLLERDEM_VERSION;
   st.git_revision = ROLLERDEM_GIT_REVISION;
-  st.specimen_hash = fmt::format("{:016x}", fnv1a64(canonical_scene_text(scene_.text, scene_.path)));  // the whole scene: a run
+  st.specimen_hash = scene_hash();  // the whole scene: a run, not a specimen
   st.values = {{"stage", 1.0}, {"target_step", static_cast<double>(target)}};
   visit_run_values([&](const char* name, auto& v) { st.values[name] = static_cast<double>(v); });
   if (roller_) {

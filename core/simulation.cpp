@@ -62,6 +62,8 @@ void Simulation::count_intervals() {
 
 Simulation::~Simulation() = default;
 
+std::string Simulation::scene_hash() const { return fmt::format("{:016x}", fnv1a64(canonical_scene_text(scene_.text, scene_.path))); }
+
 PhaseSeconds Simulation::phases_now() const {
   PhaseSeconds p = phases_;
   const PhaseTimes e = engine_->phase_times();
@@ -363,7 +365,7 @@ bool Simulation::start() {
     if (checkpoint != resumed)
       throw SceneError(fmt::format("{}: {}", file, resumed ? "is a prepared specimen, not a checkpoint: use --load-prepared"
                                                             : "is a checkpoint of a run, not a prepared specimen: use --resume"));
-    const std::string expect = resumed ? fmt::format("{:016x}", fnv1a64(canonical_scene_text(scene_.text, scene_.path))) : specimen;
+    const std::string expect = resumed ? scene_hash() : specimen;
     // (checkpoints written before 2026-12-25 hold the hash of the scene's raw text)
     const bool raw_match = resumed && saved.specimen_hash == fmt::format("{:016x}", fnv1a64(scene_.text));
     if (saved.specimen_hash != expect && !raw_match)

@@ -90,6 +90,7 @@ struct PhaseSeconds {
   PhaseSeconds operator-(const PhaseSeconds& o) const {
     return {neighbor - o.neighbor, pair - o.pair, gather - o.gather, integrate - o.integrate, machine - o.machine, measure - o.measure, output - o.output};
   }
+  double total() const { return neighbor + pair + gather + integrate + machine + measure + output; }
   // (name, seconds) in the order the step runs them, for printing
   std::array<std::pair<const char*, double>, 7> named() const {
     return {{{"neighbor", neighbor}, {"pair", pair}, {"gather", gather}, {"integrate", integrate}, {"machine", machine}, {"measure", measure}, {"output", output}}};
@@ -207,6 +208,8 @@ class Simulation {
   // the [layers] and [[measure]] rows now, as each(name, fill) (core/simulation_rows.hpp)
   template <class Each> void measures_now(Each&& each);
   PhaseSeconds phases_now() const;
+  // The run's scene as a checkpoint records it: the hash of its canonical text (comments and layout left out).
+  std::string scene_hash() const;
   // restarts (core/restart.cpp): the run values a checkpoint holds, in one list for writing and reading
   template <class Fn> void visit_run_values(Fn&& fn);
   void write_checkpoint(long long target, const std::string& path);

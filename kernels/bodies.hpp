@@ -49,18 +49,20 @@ template <int D, class E> KOKKOS_INLINE_FUNCTION BodyTurn body_turn(const E& k, 
   return t;
 }
 
-// Pebble i of body b takes the body's pose (x, with its turn), or only its velocities (move_x false: turn unused).
-template <int D, class E> KOKKOS_INLINE_FUNCTION void pebble_from_body(const E& k, long long b, int i, bool move_x, bool rot, const BodyTurn& turn) {
-  if (move_x) {
-    double o[3] = {k.off(i, 0), k.off(i, 1), D == 3 ? k.off(i, D - 1) : 0.0}, r[3];
-    if constexpr (D == 3) {
-      quat::rotate(turn.q, o, r);
-    } else {
-      r[0] = turn.c * o[0] - turn.s * o[1];
-      r[1] = turn.s * o[0] + turn.c * o[1];
-    }
-    for (int d = 0; d < D; ++d) k.x(i, d) = k.bx(b, d) + r[d];
+// Pebble i of body b takes the body's position and turn.
+template <int D, class E> KOKKOS_INLINE_FUNCTION void pebble_position(const E& k, long long b, int i, const BodyTurn& turn) {
+  double o[3] = {k.off(i, 0), k.off(i, 1), D == 3 ? k.off(i, D - 1) : 0.0}, r[3];
+  if constexpr (D == 3) {
+    quat::rotate(turn.q, o, r);
+  } else {
+    r[0] = turn.c * o[0] - turn.s * o[1];
+    r[1] = turn.s * o[0] + turn.c * o[1];
   }
+  for (int d = 0; d < D; ++d) k.x(i, d) = k.bx(b, d) + r[d];
+}
+
+// Pebble i of body b takes the body's velocities at its position: v = V + w x (x - X), w = w_body.
+template <int D, class E> KOKKOS_INLINE_FUNCTION void pebble_velocity(const E& k, long long b, int i, bool rot) {
   Vec<D> r;
   for (int d = 0; d < D; ++d) r[d] = k.x(i, d) - k.bx(b, d);
   Vec<D> v = load<D>(k.bv, b);
@@ -216,8 +218,7 @@ template <int D, class Space, class F> void setup_bodies(EngineData<D, Space, F>
       });
   Kokkos::parallel_for(
       "rd::body_pebble_velocity", Policy(0, nb), KOKKOS_LAMBDA(const long long b) {
-        const BodyTurn none;
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot, none);
+        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_velocity<D>(k, b, k.idx(k.pid(s)), rot);
       });
   // each pebble's share of solid: the body's (its mass over the first pebble's density; 2D: per thickness) over the sum
   // of its pebbles' discs (spheres)
@@ -320,7 +321,11 @@ template <int D, class Space, class F> void bodies_first_half(EngineData<D, Spac
           }
         }
         const BodyTurn turn = body_turn<D>(k, b);
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), true, rot, turn);
+        for (int s = k.start(b); s < k.start(b + 1); ++s) {
+          const int i = k.idx(k.pid(s));
+          pebble_position<D>(k, b, i, turn);
+          pebble_velocity<D>(k, b, i, rot);
+        }
       });
 }
 
@@ -344,8 +349,7 @@ template <int D, class Space, class F> void bodies_second_half(EngineData<D, Spa
             k.bw(b, 0) += 0.5 * dt / k.inertia(b, 0) * k.bt(b, 0);
           }
         }
-        const BodyTurn none;
-        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_from_body<D>(k, b, k.idx(k.pid(s)), false, rot, none);
+        for (int s = k.start(b); s < k.start(b + 1); ++s) pebble_velocity<D>(k, b, k.idx(k.pid(s)), rot);
       });
 }
 

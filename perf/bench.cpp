@@ -261,12 +261,8 @@ int run_case(const Options& o) {
              o.threads, e.kernel_name(), o.peer ? "peer physics" : "native physics", s.particles, s.run_steps, s.run_wall_seconds, rate,
              0.5 * (cpp0 + cpp1) * 0.5 * n * s.run_steps / s.run_wall_seconds);
   std::string ph;
-  double timed = 0.0;
-  for (const auto& [name, sec] : s.run_phases.named()) {
-    ph += fmt::format("  {} {:.1f}", name, sec / ps * 1e9);
-    timed += sec;
-  }
-  fmt::print("  ns per particle-step:{}  (other {:.1f})\n", ph, (s.run_wall_seconds - timed) / ps * 1e9);
+  for (const auto& [name, sec] : s.run_phases.named()) ph += fmt::format("  {} {:.1f}", name, sec / ps * 1e9);
+  fmt::print("  ns per particle-step:{}  (other {:.1f})\n", ph, (s.run_wall_seconds - s.run_phases.total()) / ps * 1e9);
   fmt::print("  contacts per particle {:.4f} -> {:.4f}, kinetic energy {:.6g} J, state {:.0f} bytes per particle\n", cpp0, cpp1,
              s.energy.kinetic_translation, bytes / n);
   const double steps_run = std::max(1.0, static_cast<double>(s.run_steps));

@@ -15,8 +15,9 @@ using namespace rd;
 
 namespace {
 
-std::string run_hash(const std::string& extra, const std::string& scene = "determinism.toml") {
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/" + scene + " --no-output --quiet --print-hash " + extra + " 2>&1";
+// `rollerdem run` on a scene of tests/scenes/ with --no-output --print-hash and `extra`: its output (it must succeed).
+std::string run_output(const std::string& extra, const std::string& scene = "determinism.toml") {
+  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/" + scene + " --no-output --print-hash " + extra + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);
   std::string out;
@@ -25,10 +26,16 @@ std::string run_hash(const std::string& extra, const std::string& scene = "deter
   const int rc = pclose(p);
   INFO(cmd << "\n" << out);
   REQUIRE(rc == 0);
+  return out;
+}
+
+std::string hash_in(const std::string& out) {
   const auto k = out.find("state hash: ");
   REQUIRE(k != std::string::npos);
   return out.substr(k + 12, 16);
 }
+
+std::string run_hash(const std::string& extra, const std::string& scene = "determinism.toml") { return hash_in(run_output("--quiet " + extra, scene)); }
 
 double max_difference(const HostSnapshot& a, const HostSnapshot& b) {
   double d = 0;
@@ -56,17 +63,9 @@ TEST_CASE("bitwise identical for 1, 2 and 4 threads, with a moving wall and forc
 }
 
 TEST_CASE("run --profile says where the run phase's time went and changes no result", "[determinism][cli]") {
-  const std::string cmd = std::string(ROLLERDEM_BINARY) + " run " + ROLLERDEM_SOURCE_DIR + "/tests/scenes/determinism.toml --no-output --profile --print-hash --threads 1 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::string out;
-  char buf[1024];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  REQUIRE(pclose(p) == 0);
+  const std::string out = run_output("--profile --threads 1");
   INFO(out);
-  const auto k = out.find("state hash: ");
-  REQUIRE(k != std::string::npos);
-  CHECK(out.substr(k + 12, 16) == run_hash("--threads 1"));
+  CHECK(hash_in(out) == run_hash("--threads 1"));
   const auto line_at = out.find("run phase by part: ");
   REQUIRE(line_at != std::string::npos);
   const std::string line = out.substr(line_at, out.find('\n', line_at) - line_at);
