@@ -242,7 +242,7 @@ std::vector<std::pair<std::string, std::string>> summary_row(const RunSummary& s
     num("breakage_ratio", s.breakage_ratio);
     num("breakage_ratio_area", s.breakage_ratio_area);
   }
-  r.emplace_back("state_hash", fmt::format("{:016x}", s.state_hash));
+  r.emplace_back("state_hash", hex(s.state_hash));
   return r;
 }
 
@@ -371,8 +371,8 @@ int run_sweep(const SweepOptions& opt) {
     const std::string where = fmt::format("{} (sweep case {}: {})", opt.base_scene, k, label);
     Scene sc = parse_scene(c.text, where);
     check_scene(sc);  // the time-step and machine checks a run makes (SceneError)
-    c.hash = hex(fnv1a64(c.text + "\n" + ROLLERDEM_VERSION + "\n" + ROLLERDEM_GIT_REVISION));
-    c.specimen = hex(fnv1a64(specimen_text(c.text, where)));
+    c.hash = fnv1a64_hex(c.text + "\n" + ROLLERDEM_VERSION + "\n" + ROLLERDEM_GIT_REVISION);
+    c.specimen = fnv1a64_hex(specimen_text(c.text, where));
     c.dir = fs::path(opt.out_dir) / "cases" / c.hash;
   }
   // over MPI (mpirun -np N rollerdem sweep): every rank has built the same cases; each prepares and runs its share,

@@ -174,6 +174,8 @@ std::uint64_t fnv1a64(const std::string& s) {
   return h;
 }
 
+std::string fnv1a64_hex(const std::string& s) { return fmt::format("{:016x}", fnv1a64(s)); }
+
 namespace {
 // Keys sorted (toml11 keeps a hash map), full double precision; no comments, no layout.
 std::string canonical(const toml::value& root) {

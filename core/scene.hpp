@@ -137,6 +137,7 @@ std::string canonical_scene_text(const std::string& text, const std::string& pat
 // if a table on its path is missing.
 std::string set_scene_key(const std::string& text, const std::string& path, const std::string& key, const std::string& value);
 std::uint64_t fnv1a64(const std::string& s);
+std::string fnv1a64_hex(const std::string& s);  // the same, as the 16 hex digits files and folders are named by
 
 // Damping ratio for a coefficient of restitution (seed 004 eq. 2): beta = -ln e / sqrt(pi^2 + ln^2 e).
 double damping_ratio_from_restitution(double e);

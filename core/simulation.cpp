@@ -62,7 +62,7 @@ void Simulation::count_intervals() {
 
 Simulation::~Simulation() = default;
 
-std::string Simulation::scene_hash() const { return fmt::format("{:016x}", fnv1a64(canonical_scene_text(scene_.text, scene_.path))); }
+std::string Simulation::scene_hash() const { return fnv1a64_hex(canonical_scene_text(scene_.text, scene_.path)); }
 
 PhaseSeconds Simulation::phases_now() const {
   PhaseSeconds p = phases_;
@@ -339,7 +339,7 @@ bool Simulation::start() {
     checkpoint_index_ = numbered.empty() ? 0 : numbered.back().first;  // go on numbering after the ones there
   }
   next_checkpoint_wall_ = wall_seconds_now() + opt_.checkpoint_every_wall;
-  const std::string specimen = fmt::format("{:016x}", fnv1a64(specimen_text(scene_.text, scene_.path)));
+  const std::string specimen = fnv1a64_hex(specimen_text(scene_.text, scene_.path));
   io::SavedState saved;
   if (loaded) {
     const std::string file = resumed ? opt_.resume : opt_.load_prepared;
@@ -367,7 +367,7 @@ bool Simulation::start() {
                                                             : "is a checkpoint of a run, not a prepared specimen: use --resume"));
     const std::string expect = resumed ? scene_hash() : specimen;
     // (checkpoints written before 2026-12-25 hold the hash of the scene's raw text)
-    const bool raw_match = resumed && saved.specimen_hash == fmt::format("{:016x}", fnv1a64(scene_.text));
+    const bool raw_match = resumed && saved.specimen_hash == fnv1a64_hex(scene_.text);
     if (saved.specimen_hash != expect && !raw_match)
       throw SceneError(fmt::format("{}: the saved {} ({}) is not the one scene {} describes ({}): {}", file, resumed ? "run" : "specimen",
                                    saved.specimen_hash, scene_.path, expect,
